@@ -1,0 +1,43 @@
+// Private helpers of the calibration module (not installed). Statistics shared by the Ceres engine and the
+// paper-model layer; the only GSL user is stats.cpp, the only Ceres users are engine.cpp and power_fit.cpp.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "terrafit/calibration/fit.h"
+
+namespace terrafit::calibration::detail {
+
+// Two-sided 95 % Student-t quantile t(0.975, dof) from GSL (gsl_cdf_tdist_Pinv). NaN for dof <= 0.
+double t_quantile_975(int dof);
+// Wald-Wolfowitz runs test on the signs of `r` (exact zeros skipped): z score and two-sided normal p value.
+// NaN when fewer than two signs of each kind occur.
+void runs_test(const std::vector<double>& r, double* z, double* p);
+// Durbin-Watson statistic of the sequence r; differences across a change of group[i] are skipped.
+double durbin_watson(const std::vector<double>& r, const std::vector<int>& group);
+
+// Fills covariance, correlation, stderr_, ci95 of the varying parameters and statistics.covariance_ok from
+// the weighted Jacobian `jw` (rows = points, columns = varying parameters, d(y_fit)/dp / sigma_i, already
+// multiplied by sqrt(robust weight) when a robust loss is used) and the variance factor `scale`
+// (reduced chi^2, or 1 with absolute SDs). Singular or ill-conditioned J^T W J -> covariance_ok = false,
+// NaN covariance and a warning.
+void fill_covariance(FitResult& fit, const Eigen::MatrixXd& jw, double scale);
+
+// Goodness-of-fit statistics from observed/fitted/residuals/sigma already stored in `fit`
+// (chi2, R^2, adjusted R^2, RMSE, AIC/AICc/BIC, Durbin-Watson, runs test). n_varying must be set.
+void fill_goodness(FitResult& fit);
+
+// Flags at_bound on varying parameters (within 1e-8 relative of a finite bound) and adds warnings.
+void flag_bounds(FitResult& fit);
+
+// Least-squares line y = c0 + c1 x; returns false if fewer than 2 distinct x.
+bool line_fit(const std::vector<double>& x, const std::vector<double>& y, double* c0, double* c1);
+// Log-log line through the points with x > 0 and y > 0: y = exp(c0) x^c1. Returns false if not possible.
+bool loglog_fit(const std::vector<double>& x, const std::vector<double>& y, double* c0, double* c1);
+
+// Formats a double for reports: "%.*g" with `digits` significant digits, "nan"/"inf" spelled out.
+std::string fmt(double v, int digits = 6);
+
+}  // namespace terrafit::calibration::detail

@@ -1,0 +1,1 @@
+terrafit_add_module(models DEPENDS terrafit::io)

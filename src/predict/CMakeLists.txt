@@ -1,0 +1,1 @@
+terrafit_add_module(predict DEPENDS terrafit::calibration)

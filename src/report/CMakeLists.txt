@@ -1,0 +1,1 @@
+terrafit_add_module(report DEPENDS terrafit::calibration)
