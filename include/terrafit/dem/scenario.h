@@ -1,0 +1,207 @@
+// A DEM intrusion scenario (sand bed + foot + contact physics + numerics) and the call that runs it.
+// This is the library API the CLI (`terrafit simulate`) and the diagnosis module use. SI units throughout.
+// Physics, equations and references: docs/dem.md. Set-up after Han et al., Energies 2020, 13, 1867, Sec. 2.4.
+//
+// Typical use:
+//   auto s = terrafit::dem::Scenario::preset("circular", "quartz-sand-3");
+//   s.physics.cohesion = terrafit::dem::CohesionModel::kSjkr;      // switch a sub-model on
+//   s.sand.particle_particle.cohesion_energy_density_J_m3 = 5e4;
+//   terrafit::Curve c = terrafit::dem::run_intrusion(s);            // force-depth curve, meta.source = "dem"
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "terrafit/io/curve.h"
+
+namespace terrafit::dem {
+
+// ---- Contact sub-models; each has a "none" variant so a physics effect can be switched off. -------------
+enum class NormalModel { kNone, kHertz };              // Hertz: F = 4/3 E* sqrt(R*) delta^1.5
+enum class TangentialModel { kNone, kMindlin };        // Mindlin spring with history, Coulomb cap mu*Fn
+enum class DampingModel { kNone, kRestitution };       // viscous, from restitution (Hertz-Mindlin beta formula)
+enum class RollingModel { kNone, kConstantTorque };    // constant directional torque mu_r * R* * Fn (EDEM CDT)
+enum class CohesionModel { kNone, kSjkr };             // simplified JKR: F = k * contact area, k [J/m^3]
+enum class ShapeMix { kIrregular, kSpheres };          // sand's sphere/strip/polygon mix, or spheres only
+enum class BedFileFormat { kBinary, kJson };
+
+std::string_view to_string(NormalModel v);
+std::string_view to_string(TangentialModel v);
+std::string_view to_string(DampingModel v);
+std::string_view to_string(RollingModel v);
+std::string_view to_string(CohesionModel v);
+std::string_view to_string(ShapeMix v);
+// from_string: throw InputError naming the accepted values.
+NormalModel normal_model_from_string(std::string_view s);
+TangentialModel tangential_model_from_string(std::string_view s);
+DampingModel damping_model_from_string(std::string_view s);
+RollingModel rolling_model_from_string(std::string_view s);
+CohesionModel cohesion_model_from_string(std::string_view s);
+ShapeMix shape_mix_from_string(std::string_view s);
+
+struct ContactModels {
+  NormalModel normal = NormalModel::kHertz;
+  TangentialModel tangential = TangentialModel::kMindlin;
+  DampingModel damping = DampingModel::kRestitution;
+  RollingModel rolling = RollingModel::kConstantTorque;
+  CohesionModel cohesion = CohesionModel::kNone;
+  bool IsValid(std::string* error) const;
+};
+
+// Elastic solid.
+struct Material {
+  double density_kg_m3 = 2650.0;   // solid density [kg/m^3]
+  double shear_modulus_Pa = 5.28e6;  // G [Pa]
+  double poisson = 0.48;           // nu [-], 0 <= nu < 0.5
+  bool IsValid(std::string* error) const;
+};
+
+// Interaction parameters of one material pair.
+struct PairParameters {
+  double restitution = 0.3;        // coefficient of restitution e, 0 < e <= 1 [-]
+  double friction = 0.3;           // static (Coulomb) friction mu_s [-]
+  double rolling_friction = 0.2;   // rolling friction mu_r [-] (torque = mu_r * R* * Fn)
+  double cohesion_energy_density_J_m3 = 0.0;  // SJKR k [J/m^3]; used only with CohesionModel::kSjkr
+  bool IsValid(std::string* error) const;
+};
+
+// One sieve class of a particle size distribution.
+struct SizeClass {
+  double d_min_m = 0.0;            // lower sieve size [m]
+  double d_max_m = 0.0;            // upper sieve size [m]
+  double mass_fraction = 0.0;      // share of the mass [-] (normalised over all classes)
+};
+
+// A granular medium: particles, their shape mix and the three contact pairs.
+struct Sand {
+  std::string name = "quartz-sand-3";
+  std::vector<SizeClass> size_distribution;  // unscaled (real) sieve sizes
+  // Coarse-graining factor: every particle diameter is multiplied by this (>= 1). Densities, moduli,
+  // friction and restitution are kept; the particle count falls as size_scale^-3. docs/dem.md says what
+  // that does to the physics (fewer grains across the foot, no real particle-size effect below the scale).
+  double size_scale = 2.5;
+  // Number shares of the three shapes (sphere, strip, polygon); normalised. ShapeMix::kSpheres ignores them.
+  double share_sphere = 0.2, share_strip = 0.2, share_polygon = 0.6;
+  Material particle;
+  PairParameters particle_particle;  // Table 3
+  PairParameters particle_foot;      // particle-steel (Sec. 2.4): e 0.3, mu 0.3, mu_r 0.2
+  PairParameters particle_wall;      // particle-container wall (default: as particle-steel)
+  Material foot_material{7850.0, 7.0e10, 0.3};  // steel (Sec. 2.4)
+  Material wall_material{7850.0, 7.0e10, 0.3};
+  bool IsValid(std::string* error) const;
+};
+
+// "quartz-sand-1", "quartz-sand-2", "quartz-sand-3" (Tables 1-3 of the seed paper). Throws InputError.
+Sand sand_preset(std::string_view name);
+std::vector<std::string> sand_preset_names();
+
+// Bed preparation in a box [0, box_x] x [0, box_y] x [0, inf) with its floor at z = 0.
+struct BedOptions {
+  double box_x_m = 0.07;           // container inner length [m]
+  double box_y_m = 0.07;           // container inner width [m]
+  double bed_depth_m = 0.035;      // target settled bed depth (free surface above the floor) [m]
+  // Packing fraction assumed when choosing how many particles to insert [-].
+  double assumed_packing = 0.58;
+  // Settling ends when the mean kinetic energy per particle is below this fraction of m g d (mean particle
+  // weight times mean diameter) [-], checked every 100 steps, after at least min_settle_time_s.
+  double settle_ke_fraction = 1e-4;
+  double min_settle_time_s = 0.05; // [s]
+  double max_settle_time_s = 2.0;  // settling that has not met the threshold by then is a SolverError [s]
+  // Optional compaction: a flat plate moves down onto the surface until the mean pressure under it reaches
+  // compaction_pressure_Pa, holds, and is then withdrawn; the bed settles again.
+  bool compacted = false;
+  double compaction_pressure_Pa = 2000.0;  // [Pa]
+  double compaction_speed_m_per_s = 0.05;  // plate speed [m/s]
+  uint64_t seed = 1;               // random insertion (positions, sizes, shapes, orientations)
+  bool IsValid(std::string* error) const;
+};
+
+// The intrusion: the foot, centred over the box, moves down at constant speed from just above the surface.
+struct IntrusionOptions {
+  std::string foot = "circular";   // geometry::FootShape name
+  double foot_scale = 0.25;        // linear scale of the paper's foot (the paper's DEM used 1/4)
+  double speed_m_per_s = 0.05;     // constant downward speed [m/s] (paper: 120 mm/min = 0.002 m/s)
+  double max_depth_m = 0.015;      // stop at this depth below the free surface [m]
+  double depth_step_m = 0.0005;    // force is sampled every depth step [m]
+  // Force at a sample = mean over the last `average_window_m` of travel (smooths contact noise) [m].
+  double average_window_m = 0.0005;
+  double start_gap_m = 0.002;      // foot's lowest point starts this far above the free surface [m]
+  // Quasi-static limit held: the run reports max inertial number I = (v / L) d sqrt(rho / p) and
+  // flags (in the result) any sample above this value [-]. L = foot width, d = mean diameter,
+  // p = force / cross-section.
+  double inertial_number_limit = 1e-2;
+  bool IsValid(std::string* error) const;
+};
+
+struct NumericsOptions {
+  double dt_safety = 0.2;          // time step = dt_safety * Rayleigh time of the smallest sphere [-]
+  // Largest accepted step as a fraction of the Rayleigh time; above it the run is refused (InputError).
+  double dt_stable_limit = 0.35;
+  double dt_s = 0.0;               // requested step [s]; 0 = automatic (dt_safety * Rayleigh time)
+  double skin_fraction = 0.3;      // neighbour-list skin as a fraction of the largest sphere radius [-]
+  int threads = 0;                 // OpenMP threads; 0 = OpenMP default
+  double gravity_m_s2 = 9.81;      // [m/s^2], acts in -z
+  bool IsValid(std::string* error) const;
+};
+
+struct OutputOptions {
+  std::string vtk_dir;             // "" = no particle snapshots; else VTK XML (.vtp) files written here
+  double vtk_every_m = 0.0025;     // snapshot every this much foot travel during intrusion [m]
+  bool progress = false;           // progress bar on stderr (the CLI turns it on for a terminal)
+  std::string save_bed;            // write the prepared bed here ("" = do not)
+  BedFileFormat save_bed_format = BedFileFormat::kBinary;
+};
+
+struct Scenario {
+  Sand sand;
+  ShapeMix shape = ShapeMix::kIrregular;
+  ContactModels physics;
+  BedOptions bed;
+  IntrusionOptions intrusion;
+  NumericsOptions numerics;
+  OutputOptions output;
+  std::string bed_file;            // load this prepared bed instead of preparing one ("" = prepare)
+
+  // The default scenario for a foot and a sand preset (both names; throw InputError if unknown).
+  static Scenario preset(std::string_view foot, std::string_view sand);
+  bool IsValid(std::string* error) const;
+};
+
+// JSON (docs/dem.md lists every key). Unknown keys, wrong types and invalid values throw InputError naming
+// the key path (e.g. "bed.box_x_m"). Missing keys keep the preset's value; "foot" and "sand" select it.
+Scenario scenario_from_json_text(const std::string& text, const std::string& source_name);
+Scenario load_scenario(const std::string& path);
+std::string scenario_to_json_text(const Scenario& s);  // every parameter, pretty-printed
+
+// Progress: fraction in [0, 1] of the whole run and a short phase label ("settle", "compact", "intrude").
+using ProgressFn = std::function<void(double fraction, const std::string& phase)>;
+
+struct IntrusionResult {
+  Curve curve;                     // depth_m (below the free surface), force_N, pressure_Pa; meta filled
+  std::string scenario_json;       // scenario_to_json_text plus "run" facts (seed, version, dt, counts)
+  double dt_s = 0.0;               // time step used [s]
+  double rayleigh_time_s = 0.0;    // Rayleigh time of the smallest sphere [s]
+  std::size_t n_bodies = 0;        // rigid particles (clumps count once)
+  std::size_t n_spheres = 0;       // contact spheres
+  double free_surface_z_m = 0.0;   // measured free surface height above the floor [m]
+  double packing_fraction = 0.0;   // settled solid fraction of the bed [-]
+  double max_inertial_number = 0.0;  // over samples with force > 0 [-]
+  bool quasi_static = true;        // max_inertial_number <= intrusion.inertial_number_limit
+  std::size_t steps = 0;           // total time steps (preparation + intrusion)
+  std::size_t intrusion_steps = 0;
+  double wall_seconds = 0.0;       // elapsed time of the whole run [s]
+  double intrusion_wall_seconds = 0.0;
+};
+
+// Runs the scenario (prepare or load the bed, intrude, sample). Throws InputError for an invalid scenario
+// (including a time step above the stable limit) and SolverError if the bed does not settle.
+IntrusionResult run_intrusion_detailed(const Scenario& scenario, const ProgressFn& progress = {});
+Curve run_intrusion(const Scenario& scenario);
+
+// Library version string written into the scenario JSON.
+std::string_view dem_version();
+
+}  // namespace terrafit::dem
