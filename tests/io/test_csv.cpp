@@ -1,0 +1,176 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "terrafit/error.h"
+#include "terrafit/io/csv.h"
+
+using terrafit::InputError;
+using terrafit::io::parse_curve_csv;
+
+namespace {
+// Expects parse to throw InputError whose message contains every fragment.
+void expect_error(const std::string& text, std::initializer_list<std::string> fragments) {
+  try {
+    parse_curve_csv(text, "data.csv");
+    FAIL() << "no error for:\n" << text;
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    for (const auto& f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "message: " << msg << "\nmissing: " << f;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << "error must be one line: " << msg;
+  }
+}
+}  // namespace
+
+TEST(CsvReader, ConvertsHeaderUnitsToSi) {
+  auto rec = parse_curve_csv("depth_mm,force_kN,pressure_kPa\n1,0.5,10\n2,1.5,20\n3,2.5,30\n", "x.csv");
+  ASSERT_EQ(rec.replicates.size(), 1u);
+  const auto& c = rec.combined;
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_DOUBLE_EQ(c.depth_m[1], 0.002);
+  EXPECT_DOUBLE_EQ(c.force_N[2], 2500.0);
+  EXPECT_DOUBLE_EQ(c.pressure_Pa[0], 10000.0);
+}
+
+TEST(CsvReader, AcceptsBomCrlfAndMetadataComments) {
+  const std::string text = "\xEF\xBB\xBF# foot: circular\r\n# medium: quartz-sand-2\r\n# speed_m_per_s: 0.002\r\n"
+                           "# operator: ann\r\nsinkage_m,force_N,time_s\r\n0.001,1,0\r\n0.002,2,1\r\n0.003,3,2\r\n";
+  auto rec = parse_curve_csv(text, "x.csv");
+  EXPECT_EQ(rec.combined.meta.foot, "circular");
+  EXPECT_EQ(rec.combined.meta.medium, "quartz-sand-2");
+  EXPECT_DOUBLE_EQ(rec.combined.meta.speed_m_per_s, 0.002);
+  EXPECT_EQ(rec.combined.meta.extra.at("operator"), "ann");
+  EXPECT_EQ(rec.combined.size(), 3u);
+}
+
+TEST(CsvReader, LongFormReplicatesCombineToMeanAndSampleSd) {
+  // Three replicates F = k z with k = 1, 2, 3 on the same grid: mean 2z, sample SD z.
+  std::string text = "trial,depth_m,force_N\n";
+  for (int r = 1; r <= 3; ++r)
+    for (int i = 1; i <= 5; ++i) text += "t" + std::to_string(r) + "," + std::to_string(0.01 * i) + "," +
+                                          std::to_string(r * 0.01 * i) + "\n";
+  auto rec = parse_curve_csv(text, "x.csv");
+  ASSERT_EQ(rec.replicates.size(), 3u);
+  EXPECT_EQ(rec.replicates[2].replicate, "t3");
+  const auto& c = rec.combined;
+  EXPECT_EQ(c.n_replicates, 3);
+  ASSERT_TRUE(c.has_sd());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    EXPECT_NEAR(c.force_N[i], 2.0 * c.depth_m[i], 1e-12);
+    EXPECT_NEAR(c.sd_N[i], c.depth_m[i], 1e-12);
+  }
+}
+
+TEST(CsvReader, SeveralForceColumnsAreReplicates) {
+  auto rec = parse_curve_csv("depth_mm,force_N_1,force_N_2\n1,1,3\n2,2,4\n3,3,5\n", "x.csv");
+  ASSERT_EQ(rec.replicates.size(), 2u);
+  EXPECT_NEAR(rec.combined.force_N[1], 3.0, 1e-12);
+  EXPECT_NEAR(rec.combined.sd_N[1], std::sqrt(2.0), 1e-12);
+}
+
+TEST(CsvReader, UnloadingTailIsCutWithWarning) {
+  auto rec = parse_curve_csv("depth_mm,force_N\n1,1\n2,2\n3,3\n2.5,1\n2,0\n", "x.csv");
+  EXPECT_EQ(rec.combined.size(), 3u);
+  ASSERT_EQ(rec.warnings.size(), 1u);
+  EXPECT_NE(rec.warnings[0].find("unloading"), std::string::npos);
+}
+
+TEST(CsvReader, RepeatedDepthsAreAveraged) {
+  auto rec = parse_curve_csv("depth_mm,force_N\n1,1\n2,2\n2,4\n2,6\n3,3\n", "x.csv");
+  ASSERT_EQ(rec.combined.size(), 3u);
+  EXPECT_DOUBLE_EQ(rec.combined.force_N[1], 4.0);
+  EXPECT_FALSE(rec.warnings.empty());
+}
+
+TEST(CsvReader, ConstantExtraColumnsBecomeMetadata) {
+  auto rec = parse_curve_csv("trial,plate_diameter_m,sinkage_m,force_N\na,0.06,0.001,1\na,0.06,0.002,2\na,0.06,0.003,3\n"
+                             "b,0.1,0.001,1\nb,0.1,0.002,2\nb,0.1,0.003,3\n", "x.csv");
+  ASSERT_EQ(rec.replicates.size(), 2u);
+  EXPECT_EQ(rec.replicates[0].meta.extra.at("plate_diameter_m"), "0.06");
+  EXPECT_EQ(rec.replicates[1].meta.extra.at("plate_diameter_m"), "0.1");
+}
+
+TEST(CsvReaderErrors, NameFileLineColumnExpectedAndFound) {
+  expect_error("depth_mm,force_N\n1,1\n2,abc\n3,3\n", {"data.csv:3", "force_N", "expected a number", "abc"});
+  expect_error("depth_mm,force_N\n1,1\n2,nan\n3,3\n", {"data.csv:3", "finite"});
+  expect_error("depth_mm,force_N\n1,1\n2,inf\n3,3\n", {"data.csv:3", "finite"});
+  expect_error("depth_mm,force_N\n1,1\n-2,2\n3,3\n", {"data.csv:3", "depth_mm", ">= 0"});
+  expect_error("depth_in,force_N\n1,1\n", {"data.csv:1", "depth_in", "unknown unit 'in'", "mm"});
+  expect_error("depth_mm,force_lbf\n1,1\n", {"unknown unit 'lbf'"});
+  expect_error("1,2\n3,4\n", {"missing header"});
+  expect_error("time_s,force_N\n1,2\n", {"no depth column"});
+  expect_error("depth_mm,time_s\n1,2\n", {"no force or pressure column"});
+  expect_error("", {"empty file"});
+  expect_error("# foot: x\n", {"empty file"});
+  expect_error("depth_mm,force_N\n", {"no data rows"});
+  expect_error("depth_mm,force_N\n1,1\n2,2\n", {"at least 3 points", "found 2"});
+  expect_error("depth_mm,force_N\n1,1\n3,2\n2,2\n4,4\n", {"data.csv:4", "depth must increase"});
+  expect_error("depth_mm,force_N\n1\n", {"data.csv:2", "expected 2 cells"});
+}
+
+TEST(CsvReaderErrors, RandomBytesNeverCrash) {
+  std::mt19937 rng(42);
+  const std::string valid = "# foot: circular\ntrial,depth_mm,force_N,sd_N\na,1,1,0.1\na,2,2,0.1\na,3,3,0.1\nb,1,2,0.2\nb,2,3,0.1\nb,3,4,0.3\n";
+  int parsed = 0, rejected = 0;
+  for (int iter = 0; iter < 3000; ++iter) {
+    std::string s = valid;
+    const int edits = 1 + static_cast<int>(rng() % 6);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t pos = rng() % (s.size() + 1);
+      switch (rng() % 3) {
+        case 0: s.insert(s.begin() + static_cast<long>(pos), static_cast<char>(rng() % 256)); break;
+        case 1: if (pos < s.size()) s.erase(pos, 1); break;
+        default: if (pos < s.size()) s[pos] = static_cast<char>(rng() % 256); break;
+      }
+    }
+    if (iter % 10 == 0) { s.resize(rng() % 64); for (char& c : s) c = static_cast<char>(rng() % 256); }
+    try {
+      auto rec = parse_curve_csv(s, "fuzz.csv");
+      rec.combined.validate();
+      ++parsed;
+    } catch (const InputError&) {
+      ++rejected;
+    }
+  }
+  EXPECT_GT(parsed, 0);
+  EXPECT_GT(rejected, 0);
+}
+
+TEST(CsvWriter, RoundTripsAndWritesAtomically) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "terrafit_io_test";
+  fs::create_directories(dir);
+  terrafit::Curve c;
+  c.depth_m = {0.001, 0.002, 0.003};
+  c.force_N = {1.25, 2.5, 3.75};
+  c.sd_N = {0.1, 0.2, 0.3};
+  c.meta.foot = "circular";
+  c.meta.extra["seed"] = "7";
+  const std::string path = (dir / "c.csv").string();
+  terrafit::io::write_curve_csv(path, c);
+  auto rec = terrafit::io::read_curve_csv(path);
+  EXPECT_EQ(rec.combined.depth_m, c.depth_m);
+  EXPECT_EQ(rec.combined.force_N, c.force_N);
+  EXPECT_EQ(rec.combined.sd_N, c.sd_N);
+  EXPECT_EQ(rec.combined.meta.foot, "circular");
+  EXPECT_EQ(rec.combined.meta.extra.at("seed"), "7");
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos);
+  EXPECT_THROW(terrafit::io::write_curve_csv((dir / "missing" / "c.csv").string(), c), InputError);
+  EXPECT_FALSE(fs::exists(dir / "missing"));
+  terrafit::Curve bad = c;
+  bad.depth_m[1] = 0.0005;
+  const std::string bad_path = (dir / "bad.csv").string();
+  EXPECT_THROW(terrafit::io::write_curve_csv(bad_path, bad), InputError);
+  EXPECT_FALSE(fs::exists(bad_path));
+}
+
+TEST(CsvReader, ReadsBundledPaperCurves) {
+  auto rec = terrafit::io::read_curve_csv(std::string(TERRAFIT_SOURCE_DIR) + "/test_data/han2020/circular_quartz-sand-2.csv");
+  EXPECT_EQ(rec.replicates.size(), 5u);
+  EXPECT_EQ(rec.combined.meta.foot, "circular");
+  EXPECT_GT(rec.combined.size(), 200u);
+  EXPECT_NEAR(rec.combined.depth_m.back(), 0.06, 0.0003);
+}
