@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "terrafit/geometry/foot.h"
@@ -49,7 +50,8 @@ struct FitOptions {
   // With SD weights, treat the SDs as absolute (covariance not rescaled by reduced chi^2). Default false:
   // SDs of a mean of 5 repeats are estimates, so the covariance is scaled, as lmfit/scipy do by default.
   bool absolute_sigma = false;
-  // Robust loss on the (weighted) residuals; scale in the residuals' units (0 = 1.345 * MAD-based sigma).
+  // Robust loss on the (weighted) residuals; scale in the residuals' units (0 = automatic: 1.345 (Huber) or
+  // 2.385 (Cauchy) times 1.4826 MAD of the least-squares residuals).
   LossKind loss = LossKind::kNone;
   double loss_scale = 0.0;
   int max_iterations = 200;
@@ -162,7 +164,12 @@ FitResult fit_replicates_joint(const std::vector<Curve>& replicates, const geome
 // Several feet on one sand sharing the soil's K and n, each with its own exact A(Z): F_i = K A_i(Z) Z^n.
 FitResult fit_feet_joint(const std::vector<Curve>& curves, const std::vector<geometry::Foot>& feet,
                          const ModelOptions& options = {});
-// Dispatch on the model kind (what `terrafit fit --model` calls).
+// Parameter order of the results (names as in FitResult::parameters):
+//   pressure-sinkage: K [Pa m^-n], n [-]            area: a [m^(2-b)], b [-]
+//   revised (curved): K, n, a (fixed), b (fixed), Z_t [m]   revised (flat): K, n
+//   bekker: k_c, k_phi, n                           feet-joint (fit_feet_joint): K, n
+// Dispatch on the model kind (what `terrafit fit --model` calls). kArea fits measured areas F/P when the
+// curve has both force and pressure, else the foot's exact A(Z). kBekker throws (needs several widths).
 FitResult fit_model(models::ModelKind kind, const Curve& curve, const geometry::Foot& foot,
                     const ModelOptions& options = {});
 
@@ -170,5 +177,13 @@ FitResult fit_model(models::ModelKind kind, const Curve& curve, const geometry::
 double evaluate(const FitResult& fit, double z_m);
 // 95 % confidence band of a paper-model fit at the given depths (delta method).
 Band confidence_band(const FitResult& fit, const std::vector<double>& z_m);
+// The same for one group of a joint fit: the plate widths_m[group] of a Bekker fit, the foot feet[group] of a
+// joint feet fit (group 0 = the single curve otherwise). Throws InputError for a group the fit does not have.
+double evaluate(const FitResult& fit, double z_m, int group);
+Band confidence_band(const FitResult& fit, const std::vector<double>& z_m, int group);
+
+// Start values of a power law y = c x^e: the least-squares line through (ln x, ln y) over the points with
+// x > 0 and y > 0 (c = 1, e = 1 if there are fewer than two such points). Returns {c, e}.
+std::pair<double, double> guess_power_law(const std::vector<double>& x, const std::vector<double>& y);
 
 }  // namespace terrafit::calibration

@@ -1,0 +1,618 @@
+// The seed paper's models (Han et al., Energies 2020, 13, 1867) and Bekker's, as fits on the generic engine.
+// Equations, units and decisions: docs/models.md. Every model function here has an analytic gradient.
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "calibration/internal.h"
+#include "terrafit/error.h"
+
+namespace terrafit::calibration {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kUnitK = "Pa m^-n";
+
+json foot_json(const geometry::Foot& f) {
+  return {{"shape", std::string(geometry::to_string(f.shape))}, {"thickness_m", f.thickness_m},
+          {"radius_m", f.radius_m}, {"length_m", f.length_m}, {"width_m", f.width_m}};
+}
+
+geometry::Foot foot_from_json(const json& j) {
+  if (!j.is_object() || !j.contains("shape"))
+    throw InputError("fit result: context.foot must be an object with 'shape' and dimensions");
+  geometry::Foot f;
+  f.shape = geometry::foot_shape_from_string(j.at("shape").get<std::string>());
+  f.thickness_m = j.value("thickness_m", 0.0);
+  f.radius_m = j.value("radius_m", 0.0);
+  f.length_m = j.value("length_m", 0.0);
+  f.width_m = j.value("width_m", 0.0);
+  f.validate();
+  return f;
+}
+
+json curve_context(const Curve& c, const geometry::Foot& foot) {
+  return {{"foot", foot_json(foot)}, {"medium", c.meta.medium}, {"source", c.meta.source},
+          {"curve_foot", c.meta.foot}, {"n_replicates", c.n_replicates}};
+}
+
+Parameter make_param(const std::string& name, double value, const std::string& unit, double lo = -kInf,
+                     double hi = kInf, bool vary = true) {
+  Parameter p;
+  p.name = name;
+  p.value = value;
+  p.unit = unit;
+  p.min = lo;
+  p.max = hi;
+  p.vary = vary;
+  return p;
+}
+
+bool wants_sd(const ModelOptions& o) { return o.fit.weights == WeightKind::kSd; }
+
+// --- Model functions (value and analytic gradient); parameter order as documented in fit.h -------------
+
+// P = K z^n ; p = {K, n}
+double power_value(double z, int, const double* p) { return z > 0 ? p[0] * std::exp(p[1] * std::log(z)) : 0.0; }
+void power_grad(double z, int, const double* p, double* g) {
+  if (!(z > 0)) {
+    g[0] = g[1] = 0;
+    return;
+  }
+  const double lz = std::log(z), zn = std::exp(p[1] * lz);
+  g[0] = zn;
+  g[1] = p[0] * zn * lz;
+}
+
+// F = K A z^n for a constant area A ; p = {K, n}
+ModelValue flat_force_value(double area) {
+  return [area](double z, int g, const double* p) { return area * power_value(z, g, p); };
+}
+ModelGradient flat_force_grad(double area) {
+  return [area](double z, int g, const double* p, double* d) {
+    power_grad(z, g, p, d);
+    d[0] *= area;
+    d[1] *= area;
+  };
+}
+
+// Revised model (curved feet) ; p = {K, n, a, b, Z_t}
+double revised_value(double z, int, const double* p) {
+  return models::revised_force(z, p[0], p[1], p[2], p[3], p[4]);
+}
+void revised_grad(double z, int, const double* p, double* g) {
+  for (int k = 0; k < 5; ++k) g[k] = 0;
+  if (!(z > 0)) return;
+  const double K = p[0], n = p[1], a = p[2], b = p[3], zt = p[4], lz = std::log(z);
+  if (z <= zt) {
+    const double zb = std::exp((n + b) * lz), f = a * K * zb;
+    g[0] = a * zb;
+    g[1] = f * lz;
+    g[2] = K * zb;
+    g[3] = f * lz;
+  } else {
+    const double ztb = std::exp(b * std::log(zt)), zn = std::exp(n * lz), f = a * ztb * K * zn;
+    g[0] = a * ztb * zn;
+    g[1] = f * lz;
+    g[2] = ztb * K * zn;
+    g[3] = f * std::log(zt);
+    g[4] = f * b / zt;
+  }
+}
+
+// Bekker p = (k_c / b_g + k_phi) z^n ; p = {k_c, k_phi, n}
+ModelValue bekker_value(std::vector<double> widths) {
+  return [widths](double z, int g, const double* p) {
+    return models::bekker_pressure(z, p[0], p[1], p[2], widths.at(static_cast<std::size_t>(g)));
+  };
+}
+ModelGradient bekker_grad(std::vector<double> widths) {
+  return [widths](double z, int g, const double* p, double* d) {
+    d[0] = d[1] = d[2] = 0;
+    if (!(z > 0)) return;
+    const double b = widths.at(static_cast<std::size_t>(g)), lz = std::log(z), zn = std::exp(p[2] * lz);
+    d[0] = zn / b;
+    d[1] = zn;
+    d[2] = (p[0] / b + p[1]) * zn * lz;
+  };
+}
+
+// Several feet: F = K A_g(z) z^n ; p = {K, n}
+ModelValue feet_value(std::vector<geometry::Foot> feet) {
+  return [feet](double z, int g, const double* p) {
+    return feet.at(static_cast<std::size_t>(g)).cross_section_m2(z) * power_value(z, g, p);
+  };
+}
+ModelGradient feet_grad(std::vector<geometry::Foot> feet) {
+  return [feet](double z, int g, const double* p, double* d) {
+    const double a = feet.at(static_cast<std::size_t>(g)).cross_section_m2(z);
+    power_grad(z, g, p, d);
+    d[0] *= a;
+    d[1] *= a;
+  };
+}
+
+// Pressure points of one curve: P = pressure_Pa, or F / A(z) where A(z) > 0. Appends to `d` with group `g`.
+int append_pressure_points(const Curve& c, const geometry::Foot& foot, bool sd, int g, DataSet& d,
+                           const std::string& what) {
+  c.validate(what);
+  if (!c.has_pressure() && !c.has_force()) throw InputError(what + ": needs a force or a pressure column");
+  if (sd && !(c.has_pressure() ? !c.sd_Pa.empty() : c.has_sd()))
+    throw InputError(what + ": weights 'sd' need an SD column (sd_N or sd_kPa/sd_Pa)");
+  int skipped = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double z = c.depth_m[i];
+    double area = 1.0;
+    if (!c.has_pressure()) area = foot.cross_section_m2(z);
+    if (!(z > 0) || !(area > 0)) {
+      ++skipped;
+      continue;
+    }
+    d.x.push_back(z);
+    d.y.push_back(c.has_pressure() ? c.pressure_Pa[i] : c.force_N[i] / area);
+    if (sd) d.sigma.push_back(c.has_pressure() ? c.sd_Pa[i] : c.sd_N[i] / area);
+    d.group.push_back(g);
+  }
+  return skipped;
+}
+
+void power_guess(const DataSet& d, double* K, double* n) {
+  double c0, c1;
+  if (detail::loglog_fit(d.x, d.y, &c0, &c1)) {
+    *K = std::exp(c0);
+    *n = c1;
+  } else {
+    double sy = 0, sx = 0;
+    for (std::size_t i = 0; i < d.x.size(); ++i) {
+      sy += d.y[i];
+      sx += d.x[i];
+    }
+    *K = sx > 0 ? std::max(sy / sx, 1e-12) : 1.0;
+    *n = 1.0;
+  }
+  if (!std::isfinite(*K) || *K <= 0) *K = 1.0;
+  if (!std::isfinite(*n)) *n = 1.0;
+}
+
+void require_points(const DataSet& d, std::size_t k, const std::string& what) {
+  if (d.x.size() <= k)
+    throw InputError(what + ": " + std::to_string(d.x.size()) + " usable points (Z > 0, A(Z) > 0) for " +
+                     std::to_string(k) + " parameters; need more points than parameters");
+}
+
+void depth_context(FitResult& r, int skipped) {
+  if (!r.x.empty()) {
+    const auto [lo, hi] = std::minmax_element(r.x.begin(), r.x.end());
+    r.context["depth_range_m"] = json::array({*lo, *hi});
+  }
+  r.context["skipped_points"] = skipped;
+}
+
+// Area law A = a z^b on given points.
+FitResult fit_area_points(DataSet d, const ModelOptions& options, const std::string& what) {
+  require_points(d, 2, what);
+  double a, b;
+  power_guess(d, &a, &b);
+  std::vector<Parameter> ps = {make_param("a", a, "m^(2-b)", 0.0), make_param("b", b, "-")};
+  FitResult r = fit_generic("area", ps, d, power_value, power_grad, options.fit);
+  r.target = "area_m2";
+  return r;
+}
+
+}  // namespace
+
+std::pair<double, double> guess_power_law(const std::vector<double>& x, const std::vector<double>& y) {
+  DataSet d;
+  d.x = x;
+  d.y = y;
+  double c, e;
+  power_guess(d, &c, &e);
+  return {c, e};
+}
+
+FitResult fit_pressure_sinkage(const Curve& curve, const geometry::Foot& foot, const ModelOptions& options) {
+  foot.validate();
+  DataSet d;
+  const int skipped = append_pressure_points(curve, foot, wants_sd(options), 0, d, "pressure-sinkage fit");
+  d.group.clear();
+  require_points(d, 2, "pressure-sinkage fit");
+  double K, n;
+  power_guess(d, &K, &n);
+  std::vector<Parameter> ps = {make_param("K", K, kUnitK, 0.0), make_param("n", n, "-")};
+  FitResult r = fit_generic(std::string(models::to_string(models::ModelKind::kPressureSinkage)), ps, d,
+                            power_value, power_grad, options.fit);
+  r.target = "pressure_Pa";
+  r.context = curve_context(curve, foot);
+  r.context["pressure_from"] = curve.has_pressure() ? "pressure column" : "force / exact A(Z) of the foot";
+  depth_context(r, skipped);
+  return r;
+}
+
+FitResult fit_area_law(const geometry::Foot& foot, int n_points, const ModelOptions& options) {
+  foot.validate();
+  if (n_points < 3) throw InputError("area-law fit: n_points must be >= 3");
+  double zt = std::isfinite(options.zt_m) ? options.zt_m : foot.transition_depth_m();
+  if (!(zt > 0)) zt = foot.thickness_m;
+  if (!(zt > 0)) throw InputError("area-law fit: the fit range Z_t must be positive");
+  DataSet d;
+  for (int i = 1; i <= n_points; ++i) {
+    const double z = zt * i / n_points;
+    d.x.push_back(z);
+    d.y.push_back(foot.cross_section_m2(z));
+  }
+  ModelOptions o = options;
+  o.fit.weights = WeightKind::kNone;
+  o.fit.absolute_sigma = false;
+  FitResult r = fit_area_points(d, o, "area-law fit");
+  r.context = {{"foot", foot_json(foot)}, {"source", "exact cross-section A(Z) of the foot"},
+               {"zt_m", zt}, {"n_samples", n_points}};
+  depth_context(r, 0);
+  return r;
+}
+
+FitResult fit_area_law(const std::vector<double>& depth_m, const std::vector<double>& area_m2,
+                       const ModelOptions& options) {
+  if (depth_m.size() != area_m2.size()) throw InputError("area-law fit: depth and area differ in length");
+  DataSet d;
+  int skipped = 0;
+  for (std::size_t i = 0; i < depth_m.size(); ++i) {
+    if (!std::isfinite(depth_m[i]) || !std::isfinite(area_m2[i]))
+      throw InputError("area-law fit: point " + std::to_string(i) + " is not finite");
+    if (std::isfinite(options.zt_m) && depth_m[i] > options.zt_m) {
+      ++skipped;
+      continue;
+    }
+    if (!(depth_m[i] > 0) || !(area_m2[i] > 0)) {
+      ++skipped;
+      continue;
+    }
+    d.x.push_back(depth_m[i]);
+    d.y.push_back(area_m2[i]);
+  }
+  ModelOptions o = options;
+  o.fit.weights = WeightKind::kNone;
+  o.fit.absolute_sigma = false;
+  FitResult r = fit_area_points(d, o, "area-law fit");
+  r.context = {{"source", "given areas"}};
+  if (std::isfinite(options.zt_m)) r.context["zt_m"] = options.zt_m;
+  depth_context(r, skipped);
+  return r;
+}
+
+FitResult fit_revised(const Curve& curve, const geometry::Foot& foot, const ModelOptions& options) {
+  foot.validate();
+  curve.validate("revised-model fit");
+  if (!curve.has_force()) throw InputError("revised-model fit: needs a force column (force_N)");
+  const bool sd = wants_sd(options);
+  if (sd && !curve.has_sd()) throw InputError("revised-model fit: weights 'sd' need an sd_N column");
+  DataSet d;
+  int skipped = 0;
+  for (std::size_t i = 0; i < curve.size(); ++i) {
+    if (!(curve.depth_m[i] > 0)) {
+      ++skipped;
+      continue;
+    }
+    d.x.push_back(curve.depth_m[i]);
+    d.y.push_back(curve.force_N[i]);
+    if (sd) d.sigma.push_back(curve.sd_N[i]);
+  }
+  // Start values from the pressure on the exact area (log-log line).
+  DataSet pd;
+  for (std::size_t i = 0; i < d.x.size(); ++i) {
+    const double a = foot.cross_section_m2(d.x[i]);
+    if (a > 0) {
+      pd.x.push_back(d.x[i]);
+      pd.y.push_back(d.y[i] / a);
+    }
+  }
+  double K, n;
+  power_guess(pd, &K, &n);
+  const std::string name(models::to_string(models::ModelKind::kRevised));
+  json ctx = curve_context(curve, foot);
+  if (!foot.variable_area()) {
+    // Constant cross-section: F = K A Z^n (Table 6, second row).
+    require_points(d, 2, "revised-model fit");
+    const double area = foot.full_area_m2();
+    std::vector<Parameter> ps = {make_param("K", K, kUnitK, 0.0), make_param("n", n, "-")};
+    FitResult r = fit_generic(name, ps, d, flat_force_value(area), flat_force_grad(area), options.fit);
+    r.target = "force_N";
+    r.context = ctx;
+    r.context["variant"] = "constant cross-section: F = K A Z^n";
+    r.context["area_m2"] = area;
+    r.context["zt_mode"] = "none";
+    depth_context(r, skipped);
+    return r;
+  }
+  // Variable cross-section: area law from the foot's exact A(Z) (or as given), then K, n on the force.
+  double a = options.area_a, b = options.area_b;
+  std::string area_source = "given";
+  if (!(std::isfinite(a) && std::isfinite(b))) {
+    ModelOptions ao;
+    ao.zt_m = foot.transition_depth_m();
+    const FitResult af = fit_area_law(foot, 200, ao);
+    a = af.value("a");
+    b = af.value("b");
+    area_source = "fitted to the exact A(Z) on (0, thickness]";
+  }
+  const bool auto_zt = options.zt_mode == ZtMode::kAuto;
+  double zt = std::isfinite(options.zt_m) ? options.zt_m : foot.transition_depth_m();
+  if (!(zt > 0)) throw InputError("revised-model fit: Z_t must be positive");
+  require_points(d, auto_zt ? 3 : 2, "revised-model fit");
+  auto params_at = [&](double K0, double n0, double zt0, bool vary_zt, double lo, double hi) {
+    return std::vector<Parameter>{make_param("K", K0, kUnitK, 0.0), make_param("n", n0, "-"),
+                                  make_param("a", a, "m^(2-b)", -kInf, kInf, false),
+                                  make_param("b", b, "-", -kInf, kInf, false),
+                                  make_param("Z_t", zt0, "m", lo, hi, vary_zt)};
+  };
+  FitResult r;
+  if (!auto_zt) {
+    r = fit_generic(name, params_at(K, n, zt, false, -kInf, kInf), d, revised_value, revised_grad, options.fit);
+  } else {
+    // Profile of chi^2 over a Z_t grid (K, n refitted at each node), then a refinement with Z_t free.
+    std::vector<double> zs = d.x;
+    std::sort(zs.begin(), zs.end());
+    const double t = foot.transition_depth_m();
+    const double lo = std::max(0.5 * t, zs[std::min<std::size_t>(3, zs.size() - 1)]);
+    const double hi = std::min(1.5 * t, zs[zs.size() - std::min<std::size_t>(4, zs.size())]);
+    if (!(hi > lo))
+      throw InputError("revised-model fit: --zt auto needs data on both sides of the breakpoint (depth range " +
+                       detail::fmt(zs.front()) + " .. " + detail::fmt(zs.back()) + " m)");
+    const int nodes = 41;
+    json prof_z = json::array(), prof_c = json::array();
+    double best = kInf, best_zt = zt, bK = K, bn = n;
+    for (int i = 0; i < nodes; ++i) {
+      const double zi = lo + (hi - lo) * i / (nodes - 1);
+      FitResult pf = fit_generic(name, params_at(K, n, zi, false, -kInf, kInf), d, revised_value, revised_grad,
+                                 options.fit);
+      prof_z.push_back(zi);
+      prof_c.push_back(pf.statistics.chi2);
+      if (pf.statistics.converged && pf.statistics.chi2 < best) {
+        best = pf.statistics.chi2;
+        best_zt = zi;
+        bK = pf.value("K");
+        bn = pf.value("n");
+      }
+    }
+    r = fit_generic(name, params_at(bK, bn, best_zt, true, lo, hi), d, revised_value, revised_grad, options.fit);
+    if (r.statistics.chi2 > best * (1 + 1e-9))
+      r.warnings.push_back("refinement of Z_t did not improve on the profile minimum (chi2 " +
+                           detail::fmt(r.statistics.chi2) + " vs " + detail::fmt(best) + ")");
+    ctx["zt_profile"] = {{"zt_m", prof_z}, {"chi2", prof_c}, {"best_zt_m", best_zt}, {"range_m", {lo, hi}}};
+  }
+  r.target = "force_N";
+  r.context.update(ctx);
+  r.context["variant"] = "variable cross-section: F = a K Z^(n+b) (Z <= Z_t), a Z_t^b K Z^n (Z > Z_t)";
+  r.context["zt_mode"] = auto_zt ? "auto" : "fixed";
+  r.context["area_law"] = {{"a", a}, {"b", b}, {"source", area_source}};
+  depth_context(r, skipped);
+  return r;
+}
+
+FitResult fit_bekker(const std::vector<Curve>& curves, const std::vector<double>& widths_m,
+                     const ModelOptions& options) {
+  if (curves.size() != widths_m.size()) throw InputError("Bekker fit: one plate width per curve is needed");
+  std::set<double> distinct;
+  for (double b : widths_m) {
+    if (!(b > 0) || !std::isfinite(b)) throw InputError("Bekker fit: plate widths must be positive and finite");
+    distinct.insert(b);
+  }
+  if (distinct.size() < 2)
+    throw InputError("Bekker fit: k_c and k_phi are only separable with plates of at least two widths (found " +
+                     std::to_string(distinct.size()) + ")");
+  const bool sd = wants_sd(options);
+  DataSet d;
+  int skipped = 0;
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    const Curve& cv = curves[c];
+    const std::string what = "Bekker fit, curve " + std::to_string(c) + (cv.replicate.empty() ? "" : " (" + cv.replicate + ")");
+    cv.validate(what);
+    if (!cv.has_pressure()) throw InputError(what + ": needs a pressure column (pressure_Pa/kPa/MPa)");
+    if (sd && cv.sd_Pa.empty()) throw InputError(what + ": weights 'sd' need a pressure SD column");
+    for (std::size_t i = 0; i < cv.size(); ++i) {
+      if (!(cv.depth_m[i] > 0)) {
+        ++skipped;
+        continue;
+      }
+      d.x.push_back(cv.depth_m[i]);
+      d.y.push_back(cv.pressure_Pa[i]);
+      if (sd) d.sigma.push_back(cv.sd_Pa[i]);
+      d.group.push_back(static_cast<int>(c));
+    }
+    d.group_names.push_back(cv.replicate.empty() ? "plate " + std::to_string(c) : cv.replicate);
+  }
+  require_points(d, 3, "Bekker fit");
+  // Start: n from the pooled log-log line, then k_c, k_phi by linear least squares at that n.
+  double K0, n0;
+  power_guess(d, &K0, &n0);
+  Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < d.x.size(); ++i) {
+    const double zn = std::exp(n0 * std::log(d.x[i]));
+    const Eigen::Vector2d u(zn / widths_m[static_cast<std::size_t>(d.group[i])], zn);
+    m += u * u.transpose();
+    rhs += u * d.y[i];
+  }
+  Eigen::Vector2d k = m.fullPivLu().solve(rhs);
+  if (!k.allFinite()) k = Eigen::Vector2d(0.0, K0);
+  std::vector<Parameter> ps = {make_param("k_c", k[0], "N m^-(n+1)"), make_param("k_phi", k[1], "N m^-(n+2)"),
+                               make_param("n", n0, "-")};
+  FitResult r = fit_generic(std::string(models::to_string(models::ModelKind::kBekker)), ps, d,
+                            bekker_value(widths_m), bekker_grad(widths_m), options.fit);
+  r.target = "pressure_Pa";
+  r.context = {{"plate_widths_m", widths_m},
+               {"width_convention", "b = smaller plate dimension; radius for a circular plate (Bekker)"},
+               {"medium", curves[0].meta.medium}, {"source", curves[0].meta.source}};
+  for (const char* nm : {"k_c", "k_phi"})
+    if (r.value(nm) < 0)
+      r.warnings.push_back(std::string(nm) + " = " + detail::fmt(r.value(nm)) + " " + r.param(nm).unit +
+                           " is negative: physically odd for Bekker's moduli; reported as fitted, not clamped");
+  depth_context(r, skipped);
+  return r;
+}
+
+FitResult fit_replicates_joint(const std::vector<Curve>& replicates, const geometry::Foot& foot,
+                               const ModelOptions& options) {
+  foot.validate();
+  if (replicates.empty()) throw InputError("joint replicate fit: no replicates");
+  DataSet d;
+  int skipped = 0;
+  for (std::size_t c = 0; c < replicates.size(); ++c) {
+    skipped += append_pressure_points(replicates[c], foot, wants_sd(options), static_cast<int>(c), d,
+                                      "joint replicate fit, replicate " + std::to_string(c));
+    d.group_names.push_back(replicates[c].replicate.empty() ? std::to_string(c) : replicates[c].replicate);
+  }
+  require_points(d, 2, "joint replicate fit");
+  double K, n;
+  power_guess(d, &K, &n);
+  std::vector<Parameter> ps = {make_param("K", K, kUnitK, 0.0), make_param("n", n, "-")};
+  FitResult r = fit_generic(std::string(models::to_string(models::ModelKind::kPressureSinkage)), ps, d,
+                            power_value, power_grad, options.fit);
+  r.target = "pressure_Pa";
+  r.context = curve_context(replicates[0], foot);
+  r.context["joint"] = "replicates sharing K and n";
+  depth_context(r, skipped);
+  return r;
+}
+
+FitResult fit_feet_joint(const std::vector<Curve>& curves, const std::vector<geometry::Foot>& feet,
+                         const ModelOptions& options) {
+  if (curves.size() != feet.size() || curves.empty())
+    throw InputError("joint feet fit: one foot per curve is needed");
+  const bool sd = wants_sd(options);
+  DataSet d;
+  int skipped = 0;
+  json feet_j = json::array();
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    feet[c].validate();
+    const Curve& cv = curves[c];
+    const std::string what = "joint feet fit, curve " + std::to_string(c);
+    cv.validate(what);
+    if (!cv.has_force()) throw InputError(what + ": needs a force column");
+    if (sd && !cv.has_sd()) throw InputError(what + ": weights 'sd' need an sd_N column");
+    for (std::size_t i = 0; i < cv.size(); ++i) {
+      const double z = cv.depth_m[i];
+      if (!(z > 0) || !(feet[c].cross_section_m2(z) > 0)) {
+        ++skipped;
+        continue;
+      }
+      d.x.push_back(z);
+      d.y.push_back(cv.force_N[i]);
+      if (sd) d.sigma.push_back(cv.sd_N[i]);
+      d.group.push_back(static_cast<int>(c));
+    }
+    d.group_names.push_back(feet[c].name());
+    feet_j.push_back(foot_json(feet[c]));
+  }
+  require_points(d, 2, "joint feet fit");
+  DataSet pd = d;
+  for (std::size_t i = 0; i < pd.x.size(); ++i)
+    pd.y[i] /= feet[static_cast<std::size_t>(pd.group[i])].cross_section_m2(pd.x[i]);
+  double K, n;
+  power_guess(pd, &K, &n);
+  std::vector<Parameter> ps = {make_param("K", K, kUnitK, 0.0), make_param("n", n, "-")};
+  FitResult r = fit_generic("feet-joint", ps, d, feet_value(feet), feet_grad(feet), options.fit);
+  r.target = "force_N";
+  r.context = {{"feet", feet_j}, {"medium", curves[0].meta.medium}, {"source", curves[0].meta.source},
+               {"joint", "feet sharing the soil's K and n, each with its exact A(Z)"}};
+  depth_context(r, skipped);
+  return r;
+}
+
+FitResult fit_model(models::ModelKind kind, const Curve& curve, const geometry::Foot& foot,
+                    const ModelOptions& options) {
+  switch (kind) {
+    case models::ModelKind::kPressureSinkage: return fit_pressure_sinkage(curve, foot, options);
+    case models::ModelKind::kRevised: return fit_revised(curve, foot, options);
+    case models::ModelKind::kArea: {
+      if (curve.has_force() && curve.has_pressure()) {
+        // Measured areas A = F / P where both are recorded.
+        std::vector<double> z, a;
+        for (std::size_t i = 0; i < curve.size(); ++i)
+          if (curve.pressure_Pa[i] > 0) {
+            z.push_back(curve.depth_m[i]);
+            a.push_back(curve.force_N[i] / curve.pressure_Pa[i]);
+          }
+        ModelOptions o = options;
+        if (!std::isfinite(o.zt_m)) o.zt_m = foot.variable_area() ? foot.transition_depth_m() : kNaN;
+        FitResult r = fit_area_law(z, a, o);
+        r.context["foot"] = foot_json(foot);
+        r.context["source"] = "A = force / pressure of the curve";
+        return r;
+      }
+      return fit_area_law(foot, 200, options);
+    }
+    case models::ModelKind::kBekker:
+      throw InputError("the Bekker model needs plates of several widths: use fit_bekker (CLI: --plate-column)");
+  }
+  throw InputError("unknown model kind");
+}
+
+// ---- Evaluation of a stored paper-model fit --------------------------------------------------------------
+namespace {
+
+struct ModelFns {
+  ModelValue value;
+  ModelGradient gradient;
+};
+
+ModelFns functions_of(const FitResult& fit) {
+  const json& ctx = fit.context;
+  if (fit.model == "pressure-sinkage" || fit.model == "area") return {power_value, power_grad};
+  if (fit.model == "revised") {
+    if (fit.parameters.size() == 5) return {revised_value, revised_grad};
+    if (!ctx.contains("area_m2")) throw InputError("revised fit result: context.area_m2 is missing");
+    const double area = ctx.at("area_m2").get<double>();
+    return {flat_force_value(area), flat_force_grad(area)};
+  }
+  if (fit.model == "bekker") {
+    if (!ctx.contains("plate_widths_m")) throw InputError("bekker fit result: context.plate_widths_m is missing");
+    const auto w = ctx.at("plate_widths_m").get<std::vector<double>>();
+    return {bekker_value(w), bekker_grad(w)};
+  }
+  if (fit.model == "feet-joint") {
+    std::vector<geometry::Foot> feet;
+    for (const auto& f : ctx.at("feet")) feet.push_back(foot_from_json(f));
+    return {feet_value(feet), feet_grad(feet)};
+  }
+  throw InputError("cannot evaluate model '" + fit.model +
+                   "': expected pressure-sinkage, area, revised, bekker or feet-joint");
+}
+
+void check_group(const FitResult& fit, int group) {
+  int n = 1;
+  if (fit.model == "bekker") n = static_cast<int>(fit.context.at("plate_widths_m").size());
+  if (fit.model == "feet-joint") n = static_cast<int>(fit.context.at("feet").size());
+  if (group < 0 || group >= n)
+    throw InputError("fit result of model '" + fit.model + "' has " + std::to_string(n) + " group(s); group " +
+                     std::to_string(group) + " requested");
+}
+
+}  // namespace
+
+double evaluate(const FitResult& fit, double z_m, int group) {
+  try {
+    const ModelFns f = functions_of(fit);
+    check_group(fit, group);
+    std::vector<double> p;
+    for (const auto& q : fit.parameters) p.push_back(q.value);
+    return f.value(z_m, group, p.data());
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("fit result context: " + std::string(e.what()));
+  }
+}
+double evaluate(const FitResult& fit, double z_m) { return evaluate(fit, z_m, 0); }
+
+Band confidence_band(const FitResult& fit, const std::vector<double>& z_m, int group) {
+  try {
+    const ModelFns f = functions_of(fit);
+    check_group(fit, group);
+    return confidence_band(fit, z_m, f.value, f.gradient, group);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("fit result context: " + std::string(e.what()));
+  }
+}
+Band confidence_band(const FitResult& fit, const std::vector<double>& z_m) { return confidence_band(fit, z_m, 0); }
+
+}  // namespace terrafit::calibration

@@ -1,0 +1,159 @@
+// Fast P = K Z^n fits on ceres::TinySolver, and the straightforward Ceres set-up kept as the reference
+// (docs/performance.md, section "Calibration").
+#include "terrafit/calibration/power_fit.h"
+
+#include <ceres/ceres.h>
+#include <ceres/tiny_solver.h>
+
+#include <cmath>
+#include <thread>
+
+#include "calibration/internal.h"
+#include "terrafit/error.h"
+
+namespace terrafit::calibration {
+
+namespace {
+
+// Residual r_i = exp(c + n ln z_i) - y_i / s with c = ln(K / s): one exp per point gives both the value and,
+// times 1 and ln z_i, the two Jacobian columns. s (the RMS of y) makes the cost O(n) whatever the unit of y,
+// so TinySolver's absolute function tolerance is meaningful.
+struct PowerFunctor {
+  using Scalar = double;
+  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = 2 };
+  const double* lz;
+  const double* y;
+  Eigen::Index n;
+  int NumResiduals() const { return static_cast<int>(n); }
+  bool operator()(const double* x, double* residuals, double* jacobian) const {
+    Eigen::Map<const Eigen::ArrayXd> L(lz, n), Y(y, n);
+    Eigen::Map<Eigen::ArrayXd> R(residuals, n);
+    if (jacobian) {
+      Eigen::Map<Eigen::ArrayXd> J0(jacobian, n), J1(jacobian + n, n);
+      J0 = (x[0] + x[1] * L).exp();
+      R = J0 - Y;
+      J1 = J0 * L;
+      return J0.allFinite();
+    }
+    R = (x[0] + x[1] * L).exp() - Y;
+    return R.allFinite();
+  }
+};
+
+struct PowerResidual {
+  PowerResidual(double z, double y) : z_(z), y_(y) {}
+  template <typename T>
+  bool operator()(const T* K, const T* n, T* r) const {
+    r[0] = K[0] * ceres::pow(T(z_), n[0]) - T(y_);
+    return true;
+  }
+  double z_, y_;
+};
+
+}  // namespace
+
+PowerLawFit fit_power_law_fast(const double* z, const double* y, std::size_t count, PowerLawWorkspace& work) {
+  work.log_z.resize(count);
+  work.y.resize(count);
+  std::size_t m = 0;
+  double ss = 0.0;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!(z[i] > 0)) continue;
+    work.log_z[m] = z[i];
+    work.y[m] = y[i];
+    ss += y[i] * y[i];
+    ++m;
+  }
+  PowerLawFit out;
+  if (m < 3 || !(ss > 0)) return out;
+  const Eigen::Index n = static_cast<Eigen::Index>(m);
+  Eigen::Map<Eigen::ArrayXd> L(work.log_z.data(), n), Y(work.y.data(), n);
+  L = L.log();
+  const double s = std::sqrt(ss / static_cast<double>(m));
+  Y /= s;
+  // Start: log-log regression over the points with y > 0.
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int k = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(Y[i] > 0)) continue;
+    const double ly = std::log(Y[i]);
+    sx += L[i];
+    sy += ly;
+    sxx += L[i] * L[i];
+    sxy += L[i] * ly;
+    ++k;
+  }
+  Eigen::Vector2d x(0.0, 1.0);
+  const double det = k * sxx - sx * sx;
+  if (k >= 2 && det > 0) {
+    x[1] = (k * sxy - sx * sy) / det;
+    x[0] = (sy - x[1] * sx) / k;
+  }
+  PowerFunctor f{work.log_z.data(), work.y.data(), n};
+  ceres::TinySolver<PowerFunctor> solver;
+  solver.options.max_num_iterations = 100;
+  solver.options.function_tolerance = 1e-13 * static_cast<double>(m);
+  solver.options.parameter_tolerance = 1e-11;
+  solver.options.gradient_tolerance = 1e-14;
+  const auto& summary = solver.Solve(f, &x);
+  out.K = s * std::exp(x[0]);
+  out.n = x[1];
+  out.sse = 2.0 * summary.final_cost * s * s;
+  out.iterations = summary.iterations;
+  out.converged = summary.status != ceres::TinySolver<PowerFunctor>::HIT_MAX_ITERATIONS &&
+                  std::isfinite(out.K) && std::isfinite(out.n);
+  return out;
+}
+
+PowerLawFit fit_power_law_fast(const std::vector<double>& z, const std::vector<double>& y) {
+  if (z.size() != y.size()) throw InputError("power-law fit: z and y differ in length");
+  PowerLawWorkspace w;
+  return fit_power_law_fast(z.data(), y.data(), z.size(), w);
+}
+
+PowerLawFit fit_power_law_reference(const std::vector<double>& z, const std::vector<double>& y) {
+  if (z.size() != y.size()) throw InputError("power-law fit: z and y differ in length");
+  const auto [c, e] = guess_power_law(z, y);
+  double K = c, n = e;
+  ceres::Problem problem;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    if (!(z[i] > 0)) continue;
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PowerResidual, 1, 1, 1>(new PowerResidual(z[i], y[i])),
+                             nullptr, &K, &n);
+  }
+  ceres::Solver::Options options;  // defaults, as a first Ceres program would have them
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  PowerLawFit out;
+  out.K = K;
+  out.n = n;
+  out.sse = 2.0 * summary.final_cost;
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.converged = summary.termination_type == ceres::CONVERGENCE;
+  return out;
+}
+
+std::vector<PowerLawFit> fit_power_law_batch(const std::vector<std::vector<double>>& z,
+                                             const std::vector<std::vector<double>>& y, int threads) {
+  if (z.size() != y.size()) throw InputError("power-law batch: z and y hold different numbers of curves");
+  if (threads < 1) throw InputError("power-law batch: threads must be >= 1");
+  for (std::size_t i = 0; i < z.size(); ++i)
+    if (z[i].size() != y[i].size())
+      throw InputError("power-law batch: curve " + std::to_string(i) + " has z and y of different lengths");
+  std::vector<PowerLawFit> out(z.size());
+  auto work = [&](std::size_t begin, std::size_t end) {
+    PowerLawWorkspace ws;
+    for (std::size_t i = begin; i < end; ++i) out[i] = fit_power_law_fast(z[i].data(), y[i].data(), z[i].size(), ws);
+  };
+  const std::size_t t = std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, z.size()));
+  std::vector<std::thread> pool;
+  const std::size_t chunk = (z.size() + t - 1) / t;
+  for (std::size_t k = 1; k < t; ++k)
+    pool.emplace_back(work, std::min(z.size(), k * chunk), std::min(z.size(), (k + 1) * chunk));
+  work(0, std::min(z.size(), chunk));
+  for (auto& th : pool) th.join();
+  return out;
+}
+
+}  // namespace terrafit::calibration
