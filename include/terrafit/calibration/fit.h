@@ -55,7 +55,9 @@ struct FitOptions {
   LossKind loss = LossKind::kNone;
   double loss_scale = 0.0;
   int max_iterations = 200;
-  double function_tolerance = 1e-12;
+  // Ceres stopping rules. The relative cost change is quadratic in the parameter error, so 1e-15 lets the
+  // parameter-step rule (relative step < parameter_tolerance) decide: estimates are good to ~1e-9 relative.
+  double function_tolerance = 1e-15;
   double parameter_tolerance = 1e-12;
   double gradient_tolerance = 1e-14;
   // Returns false and fills *error if an option is out of range.
