@@ -294,6 +294,10 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
   detail::fill_covariance(fit, jw, scale);
   detail::flag_bounds(fit);
   if (!s.converged) fit.warnings.push_back("the solver did not converge: " + s.message);
+  if (s.durbin_watson < 1.0)
+    fit.warnings.push_back("residuals are strongly autocorrelated (Durbin-Watson " + detail::fmt(s.durbin_watson, 3) +
+                           ", runs test p " + detail::fmt(s.runs_p, 3) +
+                           "): the standard errors assume independent points and are likely too small");
   return fit;
 }
 

@@ -1,0 +1,190 @@
+// terrafit fit: calibrate one of the paper's models on a force-depth CSV and print the lmfit-style report.
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "command.h"
+#include "terrafit/calibration/fit.h"
+#include "terrafit/error.h"
+#include "terrafit/io/csv.h"
+
+namespace {
+
+struct FitArgs {
+  std::string data;
+  std::string foot;
+  std::string model = "pressure-sinkage";
+  std::string json;
+  std::string weights = "none";
+  std::string loss = "none";
+  double loss_scale = 0.0;
+  std::string zt;               // "" = foot thickness, "auto", or a depth in m
+  double scale = 1.0;
+  std::string plate_column;
+  bool absolute_sigma = false;
+  bool joint = false;
+  bool brief = false;
+  double min_depth_step = 0.0;
+};
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  for (std::string c; std::getline(ss, c, ',');) {
+    while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
+    while (!c.empty() && c.front() == ' ') c.erase(c.begin());
+    out.push_back(c);
+  }
+  return out;
+}
+
+// Reads a numeric per-replicate column (e.g. plate_diameter_m) from the raw CSV: replicate id -> value.
+// The replicate column is `trial` or `replicate`; the value must be constant within a replicate.
+std::map<std::string, double> replicate_column(const std::string& path, const std::string& column) {
+  std::istringstream in(terrafit::io::read_file(path));
+  std::string line;
+  long lineno = 0;
+  std::vector<std::string> head;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (lineno == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
+    if (line.empty() || line[0] == '#') continue;
+    head = split_csv_line(line);
+    break;
+  }
+  const auto find = [&](const std::string& n) -> long {
+    for (std::size_t i = 0; i < head.size(); ++i)
+      if (head[i] == n) return static_cast<long>(i);
+    return -1;
+  };
+  long ir = find("trial");
+  if (ir < 0) ir = find("replicate");
+  const long iv = find(column);
+  if (iv < 0) throw terrafit::InputError(path, lineno, column, "plate column not found in the header");
+  std::map<std::string, double> out;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line == "\r" || line[0] == '#') continue;
+    const auto cells = split_csv_line(line);
+    if (static_cast<long>(cells.size()) <= std::max(ir, iv))
+      throw terrafit::InputError(path, lineno, column, "row has too few cells");
+    const std::string id = ir >= 0 ? cells[static_cast<std::size_t>(ir)] : "";
+    double v = 0;
+    try {
+      std::size_t used = 0;
+      v = std::stod(cells[static_cast<std::size_t>(iv)], &used);
+      if (used != cells[static_cast<std::size_t>(iv)].size() || !std::isfinite(v)) throw std::invalid_argument("x");
+    } catch (const std::exception&) {
+      throw terrafit::InputError(path, lineno, column, "expected a number, found '" +
+                                                          cells[static_cast<std::size_t>(iv)] + "'");
+    }
+    auto it = out.find(id);
+    if (it != out.end() && it->second != v)
+      throw terrafit::InputError(path, lineno, column, "value changes within replicate '" + id + "'");
+    out[id] = v;
+  }
+  return out;
+}
+
+int run_fit(const FitArgs& a) {
+  namespace tc = terrafit::calibration;
+  const auto kind = terrafit::models::model_kind_from_string(a.model);
+  tc::ModelOptions mo;
+  mo.fit.weights = tc::weight_kind_from_string(a.weights);
+  mo.fit.loss = tc::loss_kind_from_string(a.loss);
+  mo.fit.loss_scale = a.loss_scale;
+  mo.fit.absolute_sigma = a.absolute_sigma;
+  std::string why;
+  if (!mo.fit.IsValid(&why)) throw terrafit::InputError("options: " + why);
+  if (a.zt == "auto") {
+    mo.zt_mode = tc::ZtMode::kAuto;
+  } else if (!a.zt.empty()) {
+    std::size_t used = 0;
+    double v = std::nan("");
+    try {
+      v = std::stod(a.zt, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != a.zt.size() || !(v > 0) || !std::isfinite(v))
+      throw terrafit::InputError("--zt: expected 'auto' or a positive depth in m, found '" + a.zt + "'");
+    mo.zt_m = v;
+  }
+  if (!(a.scale > 0) || !std::isfinite(a.scale)) throw terrafit::InputError("--scale must be positive");
+  terrafit::io::ReadOptions ro;
+  ro.min_depth_step_m = a.min_depth_step;
+  const terrafit::Recording rec = terrafit::io::read_curve_csv(a.data, ro);
+  for (const auto& w : rec.warnings) std::cerr << "terrafit: note: " << w << "\n";
+
+  tc::FitResult fit;
+  if (kind == terrafit::models::ModelKind::kBekker) {
+    if (a.plate_column.empty())
+      throw terrafit::InputError("--model bekker needs --plate-column COLUMN (plate size per replicate)");
+    const auto plates = replicate_column(a.data, a.plate_column);
+    // A diameter column is halved: Bekker's b of a circular plate is its radius (docs/models.md).
+    const bool diameter = a.plate_column.find("diameter") != std::string::npos;
+    std::vector<double> widths;
+    for (const auto& c : rec.replicates) {
+      auto it = plates.find(c.replicate);
+      if (it == plates.end())
+        throw terrafit::InputError(a.data, 0, a.plate_column, "no plate size for replicate '" + c.replicate + "'");
+      widths.push_back(diameter ? it->second / 2 : it->second);
+    }
+    fit = tc::fit_bekker(rec.replicates, widths, mo);
+    fit.context["plate_column"] = a.plate_column;
+  } else {
+    if (a.foot.empty()) throw terrafit::InputError("--foot NAME is required for --model " + a.model);
+    const auto foot = terrafit::geometry::Foot::paper(a.foot, a.scale);
+    if (a.joint && kind == terrafit::models::ModelKind::kPressureSinkage)
+      fit = tc::fit_replicates_joint(rec.replicates, foot, mo);
+    else
+      fit = tc::fit_model(kind, rec.combined, foot, mo);
+    fit.context["foot_scale"] = a.scale;
+  }
+  fit.context["data_file"] = a.data;
+  fit.context["read_warnings"] = rec.warnings;
+  std::cout << (a.brief ? fit.brief_report() : fit.full_report());
+  if (!a.json.empty()) terrafit::io::write_file_atomic(a.json, fit.to_json().dump(2) + "\n");
+  if (!fit.usable()) {
+    std::cerr << "terrafit: the fit is not usable (see [[Warnings]])\n";
+    return terrafit::cli::kExitSolver;
+  }
+  return terrafit::cli::kExitOk;
+}
+
+const bool registered = terrafit::cli::register_command(
+    "fit", "Fit a model (pressure-sinkage, area, revised, bekker) to a force-depth CSV", [](CLI::App& sub) {
+      auto a = std::make_shared<FitArgs>();
+      sub.add_option("data", a->data, "curve CSV (units in the header, e.g. depth_mm, force_N)")->required();
+      sub.add_option("--foot", a->foot, "foot: hemispherical, semicylindrical, rectangular, circular");
+      sub.add_option("--model", a->model, "pressure-sinkage | area | revised | bekker")
+          ->capture_default_str();
+      sub.add_option("--json", a->json, "also write the result as JSON (atomically; input of later commands)");
+      sub.add_option("--weights", a->weights, "none | sd (1/sigma^2 from the SD column)")->capture_default_str();
+      sub.add_flag("--absolute-sigma", a->absolute_sigma, "with --weights sd: SDs are absolute (no rescaling)");
+      sub.add_option("--loss", a->loss, "none | huber | cauchy")->capture_default_str();
+      sub.add_option("--loss-scale", a->loss_scale, "robust loss scale in residual units (0 = from the MAD)");
+      sub.add_option("--zt", a->zt, "revised model breakpoint: auto (profile + refine) or a depth in m "
+                                    "(default: the foot's thickness)");
+      sub.add_option("--scale", a->scale, "linear scale of the paper foot (0.25 = the DEM feet)")
+          ->capture_default_str();
+      sub.add_option("--plate-column", a->plate_column,
+                     "bekker: per-replicate plate size column (a '*diameter*' column is halved to the radius)");
+      sub.add_flag("--joint", a->joint, "pressure-sinkage: fit all replicates jointly instead of their mean");
+      sub.add_flag("--brief", a->brief, "one-line report");
+      sub.add_option("--min-depth-step", a->min_depth_step, "drop points closer than this to the previous depth [m]");
+      sub.footer(
+          "Exit codes: 0 usable fit, 1 fit not usable (no convergence, singular covariance, parameter at a bound;\n"
+          "the report and JSON are still written), 2 bad input.\n"
+          "Examples:\n"
+          "  terrafit fit test_data/han2020/circular_quartz-sand-2.csv --foot circular --model pressure-sinkage\n"
+          "  terrafit fit test_data/han2020/hemispherical_quartz-sand-1.csv --foot hemispherical --model revised \\\n"
+          "      --zt auto --json fit.json\n"
+          "  terrafit fit test_data/han2020/semicylindrical_quartz-sand-3.csv --foot semicylindrical --model area\n"
+          "  terrafit fit plates.csv --model bekker --plate-column plate_diameter_m --loss huber");
+      return terrafit::cli::Runner([a] { return run_fit(*a); });
+    });
+
+}  // namespace
