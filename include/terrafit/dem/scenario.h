@@ -79,6 +79,9 @@ struct SizeClass {
 struct Sand {
   std::string name = "quartz-sand-3";
   std::vector<SizeClass> size_distribution;  // unscaled (real) sieve sizes
+  // Grains finer than this (unscaled) are left out and the remaining mass fractions renormalised [m].
+  // Keeps the smallest sphere, and with it the Rayleigh time step, practical (docs/dem.md).
+  double min_diameter_m = 0.0;
   // Coarse-graining factor: every particle diameter is multiplied by this (>= 1). Densities, moduli,
   // friction and restitution are kept; the particle count falls as size_scale^-3. docs/dem.md says what
   // that does to the physics (fewer grains across the foot, no real particle-size effect below the scale).

@@ -1,0 +1,513 @@
+// Scenario: enum names, sand presets (Han et al. 2020, Tables 1-3), validation and JSON I/O.
+#include "terrafit/dem/scenario.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "terrafit/error.h"
+#include "terrafit/geometry/foot.h"
+#include "terrafit/io/csv.h"
+
+namespace terrafit::dem {
+
+using nlohmann::json;
+
+std::string_view dem_version() { return "terrafit-dem 0.1.0"; }
+
+// ---- enums --------------------------------------------------------------------------------------------------
+namespace {
+template <typename E, std::size_t N>
+E enum_from(std::string_view s, const std::pair<E, const char*> (&table)[N], const char* what) {
+  std::string names;
+  for (const auto& [e, n] : table) {
+    if (s == n) return e;
+    names += (names.empty() ? "" : ", ") + std::string(n);
+  }
+  throw InputError(std::string("unknown ") + what + " '" + std::string(s) + "' (expected one of: " + names + ")");
+}
+template <typename E, std::size_t N>
+std::string_view enum_to(E v, const std::pair<E, const char*> (&table)[N]) {
+  for (const auto& [e, n] : table)
+    if (e == v) return n;
+  return table[0].second;
+}
+const std::pair<NormalModel, const char*> kNormal[] = {{NormalModel::kNone, "none"}, {NormalModel::kHertz, "hertz"}};
+const std::pair<TangentialModel, const char*> kTangential[] = {{TangentialModel::kNone, "none"},
+                                                               {TangentialModel::kMindlin, "mindlin"}};
+const std::pair<DampingModel, const char*> kDamping[] = {{DampingModel::kNone, "none"},
+                                                         {DampingModel::kRestitution, "restitution"}};
+const std::pair<RollingModel, const char*> kRolling[] = {{RollingModel::kNone, "none"},
+                                                         {RollingModel::kConstantTorque, "constant-torque"}};
+const std::pair<CohesionModel, const char*> kCohesion[] = {{CohesionModel::kNone, "none"},
+                                                           {CohesionModel::kSjkr, "sjkr"}};
+const std::pair<ShapeMix, const char*> kShape[] = {{ShapeMix::kIrregular, "irregular"}, {ShapeMix::kSpheres, "spheres"}};
+const std::pair<BedFileFormat, const char*> kBedFormat[] = {{BedFileFormat::kBinary, "binary"},
+                                                            {BedFileFormat::kJson, "json"}};
+}  // namespace
+
+std::string_view to_string(NormalModel v) { return enum_to(v, kNormal); }
+std::string_view to_string(TangentialModel v) { return enum_to(v, kTangential); }
+std::string_view to_string(DampingModel v) { return enum_to(v, kDamping); }
+std::string_view to_string(RollingModel v) { return enum_to(v, kRolling); }
+std::string_view to_string(CohesionModel v) { return enum_to(v, kCohesion); }
+std::string_view to_string(ShapeMix v) { return enum_to(v, kShape); }
+NormalModel normal_model_from_string(std::string_view s) { return enum_from(s, kNormal, "normal model"); }
+TangentialModel tangential_model_from_string(std::string_view s) {
+  return enum_from(s, kTangential, "tangential model");
+}
+DampingModel damping_model_from_string(std::string_view s) { return enum_from(s, kDamping, "damping model"); }
+RollingModel rolling_model_from_string(std::string_view s) { return enum_from(s, kRolling, "rolling model"); }
+CohesionModel cohesion_model_from_string(std::string_view s) { return enum_from(s, kCohesion, "cohesion model"); }
+ShapeMix shape_mix_from_string(std::string_view s) { return enum_from(s, kShape, "particle shape mix"); }
+
+// ---- validation ---------------------------------------------------------------------------------------------
+namespace {
+bool fail(std::string* error, const std::string& msg) {
+  if (error) *error = msg;
+  return false;
+}
+bool finite_pos(double v) { return std::isfinite(v) && v > 0.0; }
+bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
+}  // namespace
+
+bool ContactModels::IsValid(std::string* error) const {
+  if (tangential != TangentialModel::kNone && normal == NormalModel::kNone)
+    return fail(error, "physics.tangential needs physics.normal (the Coulomb cap uses the normal force)");
+  if (rolling != RollingModel::kNone && normal == NormalModel::kNone)
+    return fail(error, "physics.rolling needs physics.normal");
+  return true;
+}
+
+bool Material::IsValid(std::string* error) const {
+  if (!finite_pos(density_kg_m3)) return fail(error, "density_kg_m3 must be positive");
+  if (!finite_pos(shear_modulus_Pa)) return fail(error, "shear_modulus_Pa must be positive");
+  if (!(poisson >= 0.0 && poisson < 0.5)) return fail(error, "poisson must be in [0, 0.5)");
+  return true;
+}
+
+bool PairParameters::IsValid(std::string* error) const {
+  if (!(restitution > 0.0 && restitution <= 1.0)) return fail(error, "restitution must be in (0, 1]");
+  if (!finite_nonneg(friction)) return fail(error, "friction must be >= 0");
+  if (!finite_nonneg(rolling_friction)) return fail(error, "rolling_friction must be >= 0");
+  if (!finite_nonneg(cohesion_energy_density_J_m3)) return fail(error, "cohesion_energy_density_J_m3 must be >= 0");
+  return true;
+}
+
+bool Sand::IsValid(std::string* error) const {
+  std::string e;
+  if (size_distribution.empty()) return fail(error, "sand.size_distribution is empty");
+  double total = 0.0;
+  for (std::size_t k = 0; k < size_distribution.size(); ++k) {
+    const SizeClass& c = size_distribution[k];
+    const std::string at = "sand.size_distribution[" + std::to_string(k) + "]";
+    if (!finite_nonneg(c.d_min_m) || !finite_pos(c.d_max_m) || !(c.d_max_m > c.d_min_m))
+      return fail(error, at + ": need 0 <= d_min_m < d_max_m (sizes in m)");
+    if (!finite_nonneg(c.mass_fraction)) return fail(error, at + ".mass_fraction must be >= 0");
+    if (c.d_max_m > min_diameter_m) total += c.mass_fraction;
+  }
+  if (!(total > 0.0)) return fail(error, "sand: no size class is coarser than sand.min_diameter_m");
+  if (!finite_nonneg(min_diameter_m)) return fail(error, "sand.min_diameter_m must be >= 0");
+  if (!(std::isfinite(size_scale) && size_scale >= 1.0)) return fail(error, "sand.size_scale must be >= 1");
+  if (!finite_nonneg(share_sphere) || !finite_nonneg(share_strip) || !finite_nonneg(share_polygon) ||
+      !(share_sphere + share_strip + share_polygon > 0.0))
+    return fail(error, "sand shape shares must be >= 0 and not all zero");
+  if (!particle.IsValid(&e)) return fail(error, "sand.particle." + e);
+  if (!foot_material.IsValid(&e)) return fail(error, "sand.foot_material." + e);
+  if (!wall_material.IsValid(&e)) return fail(error, "sand.wall_material." + e);
+  if (!particle_particle.IsValid(&e)) return fail(error, "sand.particle_particle." + e);
+  if (!particle_foot.IsValid(&e)) return fail(error, "sand.particle_foot." + e);
+  if (!particle_wall.IsValid(&e)) return fail(error, "sand.particle_wall." + e);
+  return true;
+}
+
+bool BedOptions::IsValid(std::string* error) const {
+  if (!finite_pos(box_x_m) || !finite_pos(box_y_m)) return fail(error, "bed.box_x_m and bed.box_y_m must be positive");
+  if (!finite_pos(bed_depth_m)) return fail(error, "bed.bed_depth_m must be positive");
+  if (!(assumed_packing > 0.05 && assumed_packing < 0.75)) return fail(error, "bed.assumed_packing must be in (0.05, 0.75)");
+  if (!finite_pos(settle_ke_fraction)) return fail(error, "bed.settle_ke_fraction must be positive");
+  if (!finite_nonneg(min_settle_time_s) || !finite_pos(max_settle_time_s) || max_settle_time_s < min_settle_time_s)
+    return fail(error, "bed: need 0 <= min_settle_time_s <= max_settle_time_s");
+  if (!finite_pos(compaction_pressure_Pa)) return fail(error, "bed.compaction_pressure_Pa must be positive");
+  if (!finite_pos(compaction_speed_m_per_s)) return fail(error, "bed.compaction_speed_m_per_s must be positive");
+  return true;
+}
+
+bool IntrusionOptions::IsValid(std::string* error) const {
+  try {
+    (void)geometry::foot_shape_from_string(foot);
+  } catch (const InputError& e) {
+    return fail(error, std::string("intrusion.foot: ") + e.what());
+  }
+  if (!finite_pos(foot_scale)) return fail(error, "intrusion.foot_scale must be positive");
+  if (!finite_pos(speed_m_per_s)) return fail(error, "intrusion.speed_m_per_s must be positive");
+  if (!finite_pos(max_depth_m)) return fail(error, "intrusion.max_depth_m must be positive");
+  if (!finite_pos(depth_step_m) || depth_step_m > max_depth_m)
+    return fail(error, "intrusion.depth_step_m must be positive and <= max_depth_m");
+  if (!finite_pos(average_window_m)) return fail(error, "intrusion.average_window_m must be positive");
+  if (!finite_nonneg(start_gap_m)) return fail(error, "intrusion.start_gap_m must be >= 0");
+  if (!finite_pos(inertial_number_limit)) return fail(error, "intrusion.inertial_number_limit must be positive");
+  return true;
+}
+
+bool NumericsOptions::IsValid(std::string* error) const {
+  if (!finite_pos(dt_safety) || dt_safety > dt_stable_limit)
+    return fail(error, "numerics.dt_safety must be positive and <= numerics.dt_stable_limit");
+  if (!(dt_stable_limit > 0.0 && dt_stable_limit <= 0.5)) return fail(error, "numerics.dt_stable_limit must be in (0, 0.5]");
+  if (!finite_nonneg(dt_s)) return fail(error, "numerics.dt_s must be >= 0");
+  if (!(skin_fraction >= 0.05 && skin_fraction <= 2.0)) return fail(error, "numerics.skin_fraction must be in [0.05, 2]");
+  if (threads < 0 || threads > 256) return fail(error, "numerics.threads must be in [0, 256]");
+  if (!finite_nonneg(gravity_m_s2)) return fail(error, "numerics.gravity_m_s2 must be >= 0");
+  return true;
+}
+
+bool Scenario::IsValid(std::string* error) const {
+  std::string e;
+  if (!sand.IsValid(&e)) return fail(error, e);
+  if (!physics.IsValid(&e)) return fail(error, e);
+  if (!bed.IsValid(&e)) return fail(error, e);
+  if (!intrusion.IsValid(&e)) return fail(error, e);
+  if (!numerics.IsValid(&e)) return fail(error, e);
+  if (!(output.vtk_every_m > 0.0)) return fail(error, "output.vtk_every_m must be positive");
+  // Geometry: the foot must fit in the box with room for grains, and the bed must be deeper than the intrusion.
+  const geometry::Foot f = geometry::Foot::paper(intrusion.foot, intrusion.foot_scale);
+  double d_max = 0.0;
+  for (const auto& c : sand.size_distribution) d_max = std::max(d_max, c.d_max_m);
+  d_max *= sand.size_scale;
+  if (f.extent_x_m() + 2.0 * d_max > bed.box_x_m || f.extent_y_m() + 2.0 * d_max > bed.box_y_m)
+    return fail(error, "bed.box_x_m/box_y_m: the " + f.name() + " foot (" + std::to_string(f.extent_x_m()) + " x " +
+                           std::to_string(f.extent_y_m()) + " m) plus two largest grains does not fit in the box");
+  if (intrusion.max_depth_m + 2.0 * d_max > bed.bed_depth_m)
+    return fail(error, "intrusion.max_depth_m: the intrusion must end at least two largest grains (" +
+                           std::to_string(2.0 * d_max) + " m) above the floor of a " +
+                           std::to_string(bed.bed_depth_m) + " m bed");
+  if (bed.bed_depth_m < 3.0 * d_max) return fail(error, "bed.bed_depth_m must be at least three largest grains");
+  return true;
+}
+
+// ---- presets ------------------------------------------------------------------------------------------------
+std::vector<std::string> sand_preset_names() { return {"quartz-sand-1", "quartz-sand-2", "quartz-sand-3"}; }
+
+Sand sand_preset(std::string_view name) {
+  Sand s;
+  s.name = std::string(name);
+  // Particle-steel (Sec. 2.4) for the foot and the container walls.
+  s.particle_foot = {0.3, 0.3, 0.2, 0.0};
+  s.particle_wall = {0.3, 0.3, 0.2, 0.0};
+  s.particle.density_kg_m3 = 2650.0;  // quartz; the paper gives no solid density
+  s.particle.poisson = 0.48;          // Table 2
+  if (name == "quartz-sand-1") {
+    s.size_distribution = {{0.0, 0.3e-3, 0.033}, {0.3e-3, 0.63e-3, 0.138}, {0.63e-3, 1.25e-3, 0.829}};
+    s.min_diameter_m = 0.3e-3;
+    s.size_scale = 4.0;
+    s.particle.shear_modulus_Pa = 8.12e6;
+    s.particle_particle = {0.55, 0.32, 0.05, 0.0};
+  } else if (name == "quartz-sand-2") {
+    s.size_distribution = {{0.3e-3, 0.63e-3, 0.028}, {0.63e-3, 1.25e-3, 0.65}, {1.25e-3, 1.6e-3, 0.32}};
+    s.min_diameter_m = 0.3e-3;
+    s.size_scale = 3.0;
+    s.particle.shear_modulus_Pa = 5.85e6;
+    s.particle_particle = {0.15, 0.2, 0.2, 0.0};
+  } else if (name == "quartz-sand-3") {
+    s.size_distribution = {{0.63e-3, 1.25e-3, 0.25}, {1.25e-3, 1.6e-3, 0.435}, {1.6e-3, 3.0e-3, 0.315}};
+    s.min_diameter_m = 0.63e-3;
+    s.size_scale = 2.5;
+    s.particle.shear_modulus_Pa = 5.28e6;
+    s.particle_particle = {0.35, 1.16, 0.0, 0.0};
+  } else {
+    throw InputError("unknown sand '" + std::string(name) + "' (expected quartz-sand-1, quartz-sand-2 or quartz-sand-3)");
+  }
+  return s;
+}
+
+Scenario Scenario::preset(std::string_view foot, std::string_view sand) {
+  Scenario s;
+  s.sand = sand_preset(sand);
+  s.intrusion.foot = std::string(geometry::to_string(geometry::foot_shape_from_string(foot)));
+  return s;
+}
+
+// ---- JSON ---------------------------------------------------------------------------------------------------
+namespace {
+
+class Reader {
+ public:
+  Reader(const json& j, std::string path, std::string source) : j_(j), path_(std::move(path)), src_(std::move(source)) {
+    if (!j_.is_object()) err("", "expected a JSON object");
+  }
+  [[noreturn]] void err(const std::string& key, const std::string& msg) const {
+    const std::string k = key.empty() ? path_ : (path_.empty() ? key : path_ + "." + key);
+    throw InputError(src_ + ": key '" + (k.empty() ? std::string("<root>") : k) + "': " + msg);
+  }
+  std::string at(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  bool has(const std::string& key) {
+    seen_.insert(key);
+    return j_.contains(key);
+  }
+  void num(const std::string& key, double& v) {
+    if (!has(key)) return;
+    const json& x = j_.at(key);
+    if (!x.is_number()) err(key, "expected a number, found " + std::string(x.type_name()));
+    v = x.get<double>();
+    if (!std::isfinite(v)) err(key, "expected a finite number");
+  }
+  void integer(const std::string& key, int& v) {
+    if (!has(key)) return;
+    const json& x = j_.at(key);
+    if (!x.is_number_integer()) err(key, "expected an integer, found " + std::string(x.type_name()));
+    v = x.get<int>();
+  }
+  void u64(const std::string& key, uint64_t& v) {
+    if (!has(key)) return;
+    const json& x = j_.at(key);
+    if (!x.is_number_unsigned() && !(x.is_number_integer() && x.get<long long>() >= 0))
+      err(key, "expected a non-negative integer");
+    v = x.get<uint64_t>();
+  }
+  void boolean(const std::string& key, bool& v) {
+    if (!has(key)) return;
+    const json& x = j_.at(key);
+    if (!x.is_boolean()) err(key, "expected true or false, found " + std::string(x.type_name()));
+    v = x.get<bool>();
+  }
+  void str(const std::string& key, std::string& v) {
+    if (!has(key)) return;
+    const json& x = j_.at(key);
+    if (!x.is_string()) err(key, "expected a string, found " + std::string(x.type_name()));
+    v = x.get<std::string>();
+  }
+  template <typename E, typename F>
+  void enumeration(const std::string& key, E& v, F from) {
+    std::string s;
+    if (!has(key)) return;
+    str(key, s);
+    try {
+      v = from(s);
+    } catch (const InputError& e) {
+      err(key, e.what());
+    }
+  }
+  Reader sub(const std::string& key) {
+    seen_.insert(key);
+    return Reader(j_.at(key), at(key), src_);
+  }
+  const json& raw(const std::string& key) {
+    seen_.insert(key);
+    return j_.at(key);
+  }
+  void ignore(const std::string& key) { seen_.insert(key); }
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (!seen_.count(it.key())) err(it.key(), "unknown key");
+  }
+
+ private:
+  const json& j_;
+  std::string path_, src_;
+  std::set<std::string> seen_;
+};
+
+void read_material(Reader r, Material& m) {
+  r.num("density_kg_m3", m.density_kg_m3);
+  r.num("shear_modulus_Pa", m.shear_modulus_Pa);
+  r.num("poisson", m.poisson);
+  r.finish();
+}
+void read_pair(Reader r, PairParameters& p) {
+  r.num("restitution", p.restitution);
+  r.num("friction", p.friction);
+  r.num("rolling_friction", p.rolling_friction);
+  r.num("cohesion_energy_density_J_m3", p.cohesion_energy_density_J_m3);
+  r.finish();
+}
+json material_json(const Material& m) {
+  return {{"density_kg_m3", m.density_kg_m3}, {"shear_modulus_Pa", m.shear_modulus_Pa}, {"poisson", m.poisson}};
+}
+json pair_json(const PairParameters& p) {
+  return {{"restitution", p.restitution}, {"friction", p.friction}, {"rolling_friction", p.rolling_friction},
+          {"cohesion_energy_density_J_m3", p.cohesion_energy_density_J_m3}};
+}
+
+}  // namespace
+
+Scenario scenario_from_json_text(const std::string& text, const std::string& source) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(source + ": not valid JSON: " + e.what());
+  }
+  Reader root(j, "", source);
+  std::string foot = "circular", sand = "quartz-sand-3";
+  root.str("foot", foot);
+  root.str("sand", sand);
+  Scenario s;
+  try {
+    s = Scenario::preset(foot, sand);
+  } catch (const InputError& e) {
+    root.err(root.has("sand") ? "sand" : "foot", e.what());
+  }
+  root.enumeration("shape", s.shape, shape_mix_from_string);
+  root.str("bed_file", s.bed_file);
+  root.ignore("run");      // facts written by a previous run (informative)
+  root.ignore("version");
+  if (root.has("physics")) {
+    Reader r = root.sub("physics");
+    r.enumeration("normal", s.physics.normal, normal_model_from_string);
+    r.enumeration("tangential", s.physics.tangential, tangential_model_from_string);
+    r.enumeration("damping", s.physics.damping, damping_model_from_string);
+    r.enumeration("rolling", s.physics.rolling, rolling_model_from_string);
+    r.enumeration("cohesion", s.physics.cohesion, cohesion_model_from_string);
+    r.finish();
+  }
+  if (root.has("sand_parameters")) {
+    Reader r = root.sub("sand_parameters");
+    r.num("size_scale", s.sand.size_scale);
+    r.num("min_diameter_m", s.sand.min_diameter_m);
+    r.num("share_sphere", s.sand.share_sphere);
+    r.num("share_strip", s.sand.share_strip);
+    r.num("share_polygon", s.sand.share_polygon);
+    if (r.has("size_distribution")) {
+      const json& a = r.raw("size_distribution");
+      if (!a.is_array()) r.err("size_distribution", "expected an array of {d_min_m, d_max_m, mass_fraction}");
+      s.sand.size_distribution.clear();
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        Reader c(a[k], r.at("size_distribution[" + std::to_string(k) + "]"), source);
+        SizeClass sc;
+        c.num("d_min_m", sc.d_min_m);
+        c.num("d_max_m", sc.d_max_m);
+        c.num("mass_fraction", sc.mass_fraction);
+        c.finish();
+        if (sc.d_min_m < 0.0 || sc.d_max_m <= 0.0)
+          c.err("d_max_m", "sizes must not be negative (found d_min_m " + std::to_string(sc.d_min_m) +
+                               ", d_max_m " + std::to_string(sc.d_max_m) + ")");
+        s.sand.size_distribution.push_back(sc);
+      }
+    }
+    if (r.has("particle")) read_material(r.sub("particle"), s.sand.particle);
+    if (r.has("foot_material")) read_material(r.sub("foot_material"), s.sand.foot_material);
+    if (r.has("wall_material")) read_material(r.sub("wall_material"), s.sand.wall_material);
+    if (r.has("particle_particle")) read_pair(r.sub("particle_particle"), s.sand.particle_particle);
+    if (r.has("particle_foot")) read_pair(r.sub("particle_foot"), s.sand.particle_foot);
+    if (r.has("particle_wall")) read_pair(r.sub("particle_wall"), s.sand.particle_wall);
+    r.finish();
+  }
+  if (root.has("bed")) {
+    Reader r = root.sub("bed");
+    r.num("box_x_m", s.bed.box_x_m);
+    r.num("box_y_m", s.bed.box_y_m);
+    r.num("bed_depth_m", s.bed.bed_depth_m);
+    r.num("assumed_packing", s.bed.assumed_packing);
+    r.num("settle_ke_fraction", s.bed.settle_ke_fraction);
+    r.num("min_settle_time_s", s.bed.min_settle_time_s);
+    r.num("max_settle_time_s", s.bed.max_settle_time_s);
+    r.boolean("compacted", s.bed.compacted);
+    r.num("compaction_pressure_Pa", s.bed.compaction_pressure_Pa);
+    r.num("compaction_speed_m_per_s", s.bed.compaction_speed_m_per_s);
+    r.u64("seed", s.bed.seed);
+    r.finish();
+  }
+  if (root.has("intrusion")) {
+    Reader r = root.sub("intrusion");
+    std::string f = s.intrusion.foot;
+    r.str("foot", f);
+    if (f != s.intrusion.foot && root.has("foot")) r.err("foot", "conflicts with the top-level 'foot'");
+    s.intrusion.foot = f;
+    r.num("foot_scale", s.intrusion.foot_scale);
+    r.num("speed_m_per_s", s.intrusion.speed_m_per_s);
+    r.num("max_depth_m", s.intrusion.max_depth_m);
+    r.num("depth_step_m", s.intrusion.depth_step_m);
+    r.num("average_window_m", s.intrusion.average_window_m);
+    r.num("start_gap_m", s.intrusion.start_gap_m);
+    r.num("inertial_number_limit", s.intrusion.inertial_number_limit);
+    r.finish();
+  }
+  if (root.has("numerics")) {
+    Reader r = root.sub("numerics");
+    r.num("dt_safety", s.numerics.dt_safety);
+    r.num("dt_stable_limit", s.numerics.dt_stable_limit);
+    r.num("dt_s", s.numerics.dt_s);
+    r.num("skin_fraction", s.numerics.skin_fraction);
+    r.integer("threads", s.numerics.threads);
+    r.num("gravity_m_s2", s.numerics.gravity_m_s2);
+    r.finish();
+  }
+  if (root.has("output")) {
+    Reader r = root.sub("output");
+    r.str("vtk_dir", s.output.vtk_dir);
+    r.num("vtk_every_m", s.output.vtk_every_m);
+    r.boolean("progress", s.output.progress);
+    r.str("save_bed", s.output.save_bed);
+    r.enumeration("save_bed_format", s.output.save_bed_format,
+                  [](std::string_view v) { return enum_from(v, kBedFormat, "bed file format"); });
+    r.finish();
+  }
+  root.finish();
+  std::string e;
+  if (!s.IsValid(&e)) throw InputError(source + ": " + e);
+  return s;
+}
+
+Scenario load_scenario(const std::string& path) { return scenario_from_json_text(io::read_file(path), path); }
+
+std::string scenario_to_json_text(const Scenario& s) {
+  json j;
+  j["version"] = std::string(dem_version());
+  j["foot"] = s.intrusion.foot;
+  j["sand"] = s.sand.name;
+  j["shape"] = std::string(to_string(s.shape));
+  j["bed_file"] = s.bed_file;
+  j["physics"] = {{"normal", to_string(s.physics.normal)},
+                  {"tangential", to_string(s.physics.tangential)},
+                  {"damping", to_string(s.physics.damping)},
+                  {"rolling", to_string(s.physics.rolling)},
+                  {"cohesion", to_string(s.physics.cohesion)}};
+  json psd = json::array();
+  for (const auto& c : s.sand.size_distribution)
+    psd.push_back({{"d_min_m", c.d_min_m}, {"d_max_m", c.d_max_m}, {"mass_fraction", c.mass_fraction}});
+  j["sand_parameters"] = {{"size_scale", s.sand.size_scale},
+                          {"min_diameter_m", s.sand.min_diameter_m},
+                          {"share_sphere", s.sand.share_sphere},
+                          {"share_strip", s.sand.share_strip},
+                          {"share_polygon", s.sand.share_polygon},
+                          {"size_distribution", psd},
+                          {"particle", material_json(s.sand.particle)},
+                          {"foot_material", material_json(s.sand.foot_material)},
+                          {"wall_material", material_json(s.sand.wall_material)},
+                          {"particle_particle", pair_json(s.sand.particle_particle)},
+                          {"particle_foot", pair_json(s.sand.particle_foot)},
+                          {"particle_wall", pair_json(s.sand.particle_wall)}};
+  j["bed"] = {{"box_x_m", s.bed.box_x_m},
+              {"box_y_m", s.bed.box_y_m},
+              {"bed_depth_m", s.bed.bed_depth_m},
+              {"assumed_packing", s.bed.assumed_packing},
+              {"settle_ke_fraction", s.bed.settle_ke_fraction},
+              {"min_settle_time_s", s.bed.min_settle_time_s},
+              {"max_settle_time_s", s.bed.max_settle_time_s},
+              {"compacted", s.bed.compacted},
+              {"compaction_pressure_Pa", s.bed.compaction_pressure_Pa},
+              {"compaction_speed_m_per_s", s.bed.compaction_speed_m_per_s},
+              {"seed", s.bed.seed}};
+  j["intrusion"] = {{"foot_scale", s.intrusion.foot_scale},
+                    {"speed_m_per_s", s.intrusion.speed_m_per_s},
+                    {"max_depth_m", s.intrusion.max_depth_m},
+                    {"depth_step_m", s.intrusion.depth_step_m},
+                    {"average_window_m", s.intrusion.average_window_m},
+                    {"start_gap_m", s.intrusion.start_gap_m},
+                    {"inertial_number_limit", s.intrusion.inertial_number_limit}};
+  j["numerics"] = {{"dt_safety", s.numerics.dt_safety},
+                   {"dt_stable_limit", s.numerics.dt_stable_limit},
+                   {"dt_s", s.numerics.dt_s},
+                   {"skin_fraction", s.numerics.skin_fraction},
+                   {"threads", s.numerics.threads},
+                   {"gravity_m_s2", s.numerics.gravity_m_s2}};
+  j["output"] = {{"vtk_dir", s.output.vtk_dir},
+                 {"vtk_every_m", s.output.vtk_every_m},
+                 {"progress", s.output.progress},
+                 {"save_bed", s.output.save_bed},
+                 {"save_bed_format", enum_to(s.output.save_bed_format, kBedFormat)}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace terrafit::dem

@@ -1,0 +1,535 @@
+// Particle system: storage, velocity-Verlet integration, neighbour list, contact force loop.
+#include "terrafit/dem/system.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "terrafit/error.h"
+
+namespace terrafit::dem {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+inline Mat3 rotation(double w, double x, double y, double z) {
+  return Quat(w, x, y, z).toRotationMatrix();
+}
+
+// Hertz effective radius of a sphere (radius r) on a foot feature with convex curvature radius rc
+// (+inf flat, 0 edge treated as flat, < 0 cylindrical of radius |rc|).
+inline double foot_r_eff(double r, double rc) {
+  if (!(rc != 0.0) || std::isinf(rc)) return r;
+  if (rc > 0.0) return r * rc / (r + rc);
+  const double rp = r * (-rc) / (r - rc);  // across the axis
+  return std::sqrt(rp * r);                // along the axis the surface is straight
+}
+}  // namespace
+
+System::System(SystemOptions options) : opt_(std::move(options)) {
+  pc_pp_ = make_pair_constants(opt_.particle, opt_.particle, opt_.pp);
+  pc_pf_ = make_pair_constants(opt_.particle, opt_.foot_material, opt_.pf);
+  pc_pw_ = make_pair_constants(opt_.particle, opt_.wall_material, opt_.pw);
+  if (opt_.threads < 1) opt_.threads = 1;
+}
+
+std::size_t System::add_body(const ClumpTemplate& t, double d, const Vec3& pos, const Quat& orient,
+                             const Vec3& vel, const Vec3& omega) {
+  const std::size_t b = mass_.size();
+  const double rho = opt_.particle.density_kg_m3;
+  const double m = rho * kPi / 6.0 * d * d * d;
+  const Vec3 inertia = t.principal_inertia * rho * std::pow(d, 5);
+  const Quat q = orient.normalized();
+  bx_.push_back(pos.x()); by_.push_back(pos.y()); bz_.push_back(pos.z());
+  bvx_.push_back(vel.x()); bvy_.push_back(vel.y()); bvz_.push_back(vel.z());
+  bwx_.push_back(omega.x()); bwy_.push_back(omega.y()); bwz_.push_back(omega.z());
+  // L = R I R^T w
+  const Mat3 R = q.toRotationMatrix();
+  const Vec3 L = R * inertia.asDiagonal() * R.transpose() * omega;
+  blx_.push_back(L.x()); bly_.push_back(L.y()); blz_.push_back(L.z());
+  qw_.push_back(q.w()); qx_.push_back(q.x()); qy_.push_back(q.y()); qz_.push_back(q.z());
+  for (auto* v : {&bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_}) v->push_back(0.0);
+  mass_.push_back(m);
+  ixx_.push_back(inertia.x()); iyy_.push_back(inertia.y()); izz_.push_back(inertia.z());
+  inv_i_min_.push_back(1.0 / inertia.minCoeff());
+  bdiam_.push_back(d);
+  shape_.push_back(static_cast<int>(t.shape));
+  bfirst_.push_back(static_cast<uint32_t>(sr_.size()));
+  bcount_.push_back(static_cast<uint32_t>(t.members.size()));
+  for (const auto& mem : t.members) {
+    const Vec3 o = mem.offset * d;
+    const Vec3 w = pos + R * o;
+    sx_.push_back(w.x()); sy_.push_back(w.y()); sz_.push_back(w.z());
+    sox_.push_back(o.x()); soy_.push_back(o.y()); soz_.push_back(o.z());
+    const double r = mem.radius * d;
+    sr_.push_back(r);
+    r_max_ = std::max(r_max_, r);
+    r_min_ = std::min(r_min_, r);
+    sbody_.push_back(static_cast<uint32_t>(b));
+    for (int k = 0; k < 3 * kWallSlots; ++k) wall_hist_.push_back(0.0);
+  }
+  list_valid_ = false;
+  forces_valid_ = false;
+  return b;
+}
+
+std::size_t System::add_sphere(double radius, const Vec3& position, const Vec3& velocity, const Vec3& omega) {
+  static const ClumpTemplate sphere = make_clump_template(ParticleShape::kSphere);
+  return add_body(sphere, 2.0 * radius, position, Quat::Identity(), velocity, omega);
+}
+
+void System::set_body_velocity(std::size_t b, const Vec3& v) {
+  bvx_[b] = v.x(); bvy_[b] = v.y(); bvz_[b] = v.z();
+}
+void System::set_body_omega(std::size_t b, const Vec3& w) {
+  const Mat3 R = rotation(qw_[b], qx_[b], qy_[b], qz_[b]);
+  const Vec3 L = R * Vec3(ixx_[b], iyy_[b], izz_[b]).asDiagonal() * R.transpose() * w;
+  blx_[b] = L.x(); bly_[b] = L.y(); blz_[b] = L.z();
+  bwx_[b] = w.x(); bwy_[b] = w.y(); bwz_[b] = w.z();
+}
+
+void System::update_sphere_positions() {
+  const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(n_bodies());
+#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 4000)
+  for (std::ptrdiff_t b = 0; b < nb; ++b) {
+    const uint32_t f = bfirst_[b], c = bcount_[b];
+    if (c == 1 && sox_[f] == 0.0 && soy_[f] == 0.0 && soz_[f] == 0.0) {
+      sx_[f] = bx_[b]; sy_[f] = by_[b]; sz_[f] = bz_[b];
+      continue;
+    }
+    const Mat3 R = rotation(qw_[b], qx_[b], qy_[b], qz_[b]);
+    for (uint32_t s = f; s < f + c; ++s) {
+      const Vec3 w = R * Vec3(sox_[s], soy_[s], soz_[s]);
+      sx_[s] = bx_[b] + w.x(); sy_[s] = by_[b] + w.y(); sz_[s] = bz_[b] + w.z();
+    }
+  }
+}
+
+void System::half_kick() {
+  const double h = 0.5 * opt_.dt;
+  const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(n_bodies());
+#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 4000)
+  for (std::ptrdiff_t b = 0; b < nb; ++b) {
+    const double im = h / mass_[b];
+    bvx_[b] += im * bfx_[b]; bvy_[b] += im * bfy_[b]; bvz_[b] += im * bfz_[b];
+    blx_[b] += h * btx_[b]; bly_[b] += h * bty_[b]; blz_[b] += h * btz_[b];
+    if (ixx_[b] == iyy_[b] && iyy_[b] == izz_[b]) {
+      const double ii = 1.0 / ixx_[b];
+      bwx_[b] = blx_[b] * ii; bwy_[b] = bly_[b] * ii; bwz_[b] = blz_[b] * ii;
+    } else {
+      const Mat3 R = rotation(qw_[b], qx_[b], qy_[b], qz_[b]);
+      const Vec3 w = R * (R.transpose() * Vec3(blx_[b], bly_[b], blz_[b])).cwiseQuotient(
+                             Vec3(ixx_[b], iyy_[b], izz_[b]));
+      bwx_[b] = w.x(); bwy_[b] = w.y(); bwz_[b] = w.z();
+    }
+  }
+}
+
+void System::drift() {
+  const double dt = opt_.dt;
+  const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(n_bodies());
+#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 4000)
+  for (std::ptrdiff_t b = 0; b < nb; ++b) {
+    bx_[b] += dt * bvx_[b]; by_[b] += dt * bvy_[b]; bz_[b] += dt * bvz_[b];
+    if (bcount_[b] == 1 && ixx_[b] == iyy_[b] && iyy_[b] == izz_[b]) {
+      // A sphere's orientation does not affect its contacts; keep it integrated all the same.
+    }
+    const double wx = bwx_[b], wy = bwy_[b], wz = bwz_[b];
+    const double wn = std::sqrt(wx * wx + wy * wy + wz * wz);
+    if (wn > 0.0) {
+      const double ang = wn * dt;
+      const double s = std::sin(0.5 * ang) / wn, c = std::cos(0.5 * ang);
+      const Quat dq(c, s * wx, s * wy, s * wz);
+      Quat q = dq * Quat(qw_[b], qx_[b], qy_[b], qz_[b]);
+      q.normalize();
+      qw_[b] = q.w(); qx_[b] = q.x(); qy_[b] = q.y(); qz_[b] = q.z();
+      if (!(ixx_[b] == iyy_[b] && iyy_[b] == izz_[b])) {
+        // Angular velocity from the (conserved during the drift) angular momentum at the new orientation.
+        const Mat3 R = q.toRotationMatrix();
+        const Vec3 w = R * (R.transpose() * Vec3(blx_[b], bly_[b], blz_[b])).cwiseQuotient(
+                               Vec3(ixx_[b], iyy_[b], izz_[b]));
+        bwx_[b] = w.x(); bwy_[b] = w.y(); bwz_[b] = w.z();
+      }
+    }
+  }
+  walls_.plate_z += dt * walls_.plate_vz;
+  walls_.foot_origin.z() += dt * walls_.foot_vz;
+}
+
+bool System::needs_rebuild() const {
+  if (!list_valid_) return true;
+  const double lim = 0.25 * opt_.skin * opt_.skin;
+  const std::size_t ns = n_spheres();
+  for (std::size_t s = 0; s < ns; ++s) {
+    const double dx = sx_[s] - sx0_[s], dy = sy_[s] - sy0_[s], dz = sz_[s] - sz0_[s];
+    if (dx * dx + dy * dy + dz * dz > lim) return true;
+  }
+  return false;
+}
+
+void System::rebuild_neighbours() {
+  ++rebuilds_;
+  const std::size_t ns = n_spheres();
+  std::vector<uint32_t> old_start = std::move(nl_start_), old_j = std::move(nl_j_);
+  std::vector<double> old_hist = std::move(nl_hist_);
+  const bool have_old = old_start.size() == ns + 1;
+  nl_start_.assign(ns + 1, 0);
+  nl_j_.clear();
+  nl_hist_.clear();
+  sx0_ = sx_; sy0_ = sy_; sz0_ = sz_;
+  list_valid_ = true;
+  if (ns == 0) return;
+  // Bins of side >= 2 r_max + skin: any pair within cutoff lies in adjacent bins.
+  Vec3 lo(sx_[0], sy_[0], sz_[0]), hi = lo;
+  for (std::size_t s = 1; s < ns; ++s) {
+    lo = lo.cwiseMin(Vec3(sx_[s], sy_[s], sz_[s]));
+    hi = hi.cwiseMax(Vec3(sx_[s], sy_[s], sz_[s]));
+  }
+  double bin = 2.0 * r_max_ + opt_.skin;
+  const Vec3 ext = hi - lo;
+  // Keep the bin count bounded (sparse, tall insertion columns).
+  while ((std::floor(ext.x() / bin) + 1) * (std::floor(ext.y() / bin) + 1) * (std::floor(ext.z() / bin) + 1) >
+         8.0 * static_cast<double>(ns) + 64.0)
+    bin *= 1.26;
+  const int nx = static_cast<int>(ext.x() / bin) + 1, ny = static_cast<int>(ext.y() / bin) + 1,
+            nz = static_cast<int>(ext.z() / bin) + 1;
+  const std::size_t nbins = static_cast<std::size_t>(nx) * ny * nz;
+  std::vector<uint32_t> sbin(ns), bstart(nbins + 1, 0), items(ns);
+  for (std::size_t s = 0; s < ns; ++s) {
+    const int ix = std::min(nx - 1, static_cast<int>((sx_[s] - lo.x()) / bin));
+    const int iy = std::min(ny - 1, static_cast<int>((sy_[s] - lo.y()) / bin));
+    const int iz = std::min(nz - 1, static_cast<int>((sz_[s] - lo.z()) / bin));
+    sbin[s] = static_cast<uint32_t>((static_cast<std::size_t>(iz) * ny + iy) * nx + ix);
+    ++bstart[sbin[s] + 1];
+  }
+  for (std::size_t b = 0; b < nbins; ++b) bstart[b + 1] += bstart[b];
+  {
+    std::vector<uint32_t> fill(bstart.begin(), bstart.end() - 1);
+    for (std::size_t s = 0; s < ns; ++s) items[fill[sbin[s]]++] = static_cast<uint32_t>(s);
+  }
+  const double skin = opt_.skin;
+  auto visit = [&](std::size_t i, auto&& emit) {
+    const uint32_t bi = sbin[i];
+    const int ix = static_cast<int>(bi % nx), iy = static_cast<int>((bi / nx) % ny),
+              iz = static_cast<int>(bi / (static_cast<std::size_t>(nx) * ny));
+    const double xi = sx_[i], yi = sy_[i], zi = sz_[i], ri = sr_[i];
+    const uint32_t body = sbody_[i];
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int jz = iz + dz;
+      if (jz < 0 || jz >= nz) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int jy = iy + dy;
+        if (jy < 0 || jy >= ny) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int jx = ix + dx;
+          if (jx < 0 || jx >= nx) continue;
+          const std::size_t jb = (static_cast<std::size_t>(jz) * ny + jy) * nx + jx;
+          for (uint32_t k = bstart[jb]; k < bstart[jb + 1]; ++k) {
+            const uint32_t j = items[k];
+            if (j <= i || sbody_[j] == body) continue;
+            const double ddx = xi - sx_[j], ddy = yi - sy_[j], ddz = zi - sz_[j];
+            const double cut = ri + sr_[j] + skin;
+            if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) emit(j);
+          }
+        }
+      }
+    }
+  };
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ns);
+  std::vector<uint32_t> count(ns, 0);
+#pragma omp parallel for schedule(static) num_threads(opt_.threads)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    uint32_t c = 0;
+    visit(static_cast<std::size_t>(i), [&](uint32_t) { ++c; });
+    count[i] = c;
+  }
+  for (std::size_t i = 0; i < ns; ++i) nl_start_[i + 1] = nl_start_[i] + count[i];
+  nl_j_.resize(nl_start_[ns]);
+  nl_hist_.assign(3 * static_cast<std::size_t>(nl_start_[ns]), 0.0);
+#pragma omp parallel for schedule(static) num_threads(opt_.threads)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    uint32_t k = nl_start_[i];
+    visit(static_cast<std::size_t>(i), [&](uint32_t j) { nl_j_[k++] = j; });
+    std::sort(nl_j_.begin() + nl_start_[i], nl_j_.begin() + nl_start_[i + 1]);
+    if (have_old) {
+      // Carry the tangential history of pairs that stay in the list.
+      uint32_t o = old_start[i];
+      const uint32_t oe = old_start[i + 1];
+      for (uint32_t p = nl_start_[i]; p < nl_start_[i + 1]; ++p) {
+        while (o < oe && old_j[o] < nl_j_[p]) ++o;
+        if (o < oe && old_j[o] == nl_j_[p]) {
+          nl_hist_[3 * p] = old_hist[3 * o];
+          nl_hist_[3 * p + 1] = old_hist[3 * o + 1];
+          nl_hist_[3 * p + 2] = old_hist[3 * o + 2];
+        }
+      }
+    }
+  }
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> System::neighbour_pairs() const {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (std::size_t i = 0; i + 1 < nl_start_.size(); ++i)
+    for (uint32_t p = nl_start_[i]; p < nl_start_[i + 1]; ++p) out.emplace_back(i, nl_j_[p]);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> System::brute_force_pairs() const {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (std::size_t i = 0; i < n_spheres(); ++i)
+    for (std::size_t j = i + 1; j < n_spheres(); ++j) {
+      if (sbody_[i] == sbody_[j]) continue;
+      const double dx = sx_[i] - sx_[j], dy = sy_[i] - sy_[j], dz = sz_[i] - sz_[j];
+      const double cut = sr_[i] + sr_[j] + opt_.skin;
+      if (dx * dx + dy * dy + dz * dz < cut * cut) out.emplace_back(i, j);
+    }
+  return out;
+}
+
+void System::compute_forces() {
+  const std::size_t nb = n_bodies(), ns = n_spheres();
+  const int nt = opt_.threads;
+  if (thread_acc_.size() != static_cast<std::size_t>(nt)) thread_acc_.assign(nt, {});
+  const ContactModels& models = opt_.models;
+  const double dt = opt_.dt;
+  const Walls w = walls_;
+  std::vector<double> foot_parts(4 * nt, 0.0);
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ns);
+
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    std::vector<double>& acc = thread_acc_[t];
+    acc.assign(6 * nb, 0.0);
+    double ffx = 0.0, ffy = 0.0, ffz = 0.0, fpz = 0.0;
+    auto apply = [&](uint32_t b, const Vec3& c, const Vec3& f, const Vec3& tq) {
+      const double ax = c.x() - bx_[b], ay = c.y() - by_[b], az = c.z() - bz_[b];
+      double* a = &acc[6 * b];
+      a[0] += f.x(); a[1] += f.y(); a[2] += f.z();
+      a[3] += ay * f.z() - az * f.y() + tq.x();
+      a[4] += az * f.x() - ax * f.z() + tq.y();
+      a[5] += ax * f.y() - ay * f.x() + tq.z();
+    };
+    auto vel_at = [&](uint32_t b, const Vec3& c) -> Vec3 {
+      const double ax = c.x() - bx_[b], ay = c.y() - by_[b], az = c.z() - bz_[b];
+      const double wx = bwx_[b], wy = bwy_[b], wz = bwz_[b];
+      return Vec3(bvx_[b] + wy * az - wz * ay, bvy_[b] + wz * ax - wx * az, bvz_[b] + wx * ay - wy * ax);
+    };
+    ContactOutput out;
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const double xi = sx_[i], yi = sy_[i], zi = sz_[i], ri = sr_[i];
+      const uint32_t bi = sbody_[i];
+      // Sphere-sphere.
+      for (uint32_t p = nl_start_[i]; p < nl_start_[i + 1]; ++p) {
+        const uint32_t j = nl_j_[p];
+        const double dx = xi - sx_[j], dy = yi - sy_[j], dz = zi - sz_[j];
+        const double rs = ri + sr_[j];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        double* h = &nl_hist_[3 * p];
+        if (d2 >= rs * rs) {
+          h[0] = h[1] = h[2] = 0.0;
+          continue;
+        }
+        const double dist = std::sqrt(d2);
+        const uint32_t bj = sbody_[j];
+        ContactInput in;
+        in.overlap = rs - dist;
+        in.n = Vec3(dx, dy, dz) / dist;
+        in.r_eff = ri * sr_[j] / rs;
+        in.m_eff = mass_[bi] * mass_[bj] / (mass_[bi] + mass_[bj]);
+        in.inv_inertia_sum = inv_i_min_[bi] + inv_i_min_[bj];
+        in.dt = dt;
+        const double rdiff = ri - sr_[j];
+        in.contact_radius_sq = std::max(0.0, (d2 - rdiff * rdiff) * (rs * rs - d2) / (4.0 * d2));
+        const Vec3 c = Vec3(xi, yi, zi) - in.n * (ri - 0.5 * in.overlap);
+        in.v_rel = vel_at(bi, c) - vel_at(bj, c);
+        in.w_rel = Vec3(bwx_[bi] - bwx_[bj], bwy_[bi] - bwy_[bj], bwz_[bi] - bwz_[bj]);
+        Vec3 hist(h[0], h[1], h[2]);
+        contact_force(models, pc_pp_, in, hist, &out);
+        h[0] = hist.x(); h[1] = hist.y(); h[2] = hist.z();
+        apply(bi, c, out.force, out.torque);
+        apply(bj, c, -out.force, -out.torque);
+      }
+      // Walls, plate and foot.
+      double* wh = &wall_hist_[3 * kWallSlots * i];
+      auto wall_contact = [&](int slot, double overlap, const Vec3& nrm, const Vec3& wall_v, double r_eff,
+                              const PairConstants& pc) -> Vec3 {
+        double* h = wh + 3 * slot;
+        if (overlap <= 0.0) {
+          h[0] = h[1] = h[2] = 0.0;
+          return Vec3::Zero();
+        }
+        ContactInput in;
+        in.overlap = overlap;
+        in.n = nrm;
+        in.r_eff = r_eff;
+        in.m_eff = mass_[bi];
+        in.inv_inertia_sum = inv_i_min_[bi];
+        in.dt = dt;
+        const Vec3 c = Vec3(xi, yi, zi) - nrm * (ri - 0.5 * overlap);
+        in.v_rel = vel_at(bi, c) - wall_v;
+        in.w_rel = Vec3(bwx_[bi], bwy_[bi], bwz_[bi]);
+        Vec3 hist(h[0], h[1], h[2]);
+        contact_force(models, pc, in, hist, &out);
+        h[0] = hist.x(); h[1] = hist.y(); h[2] = hist.z();
+        apply(bi, c, out.force, out.torque);
+        return out.force;
+      };
+      const Vec3 zero = Vec3::Zero();
+      if (w.floor) wall_contact(0, ri - zi, Vec3(0, 0, 1), zero, ri, pc_pw_);
+      if (w.sides) {
+        wall_contact(1, ri - xi, Vec3(1, 0, 0), zero, ri, pc_pw_);
+        wall_contact(2, ri - (w.x_max - xi), Vec3(-1, 0, 0), zero, ri, pc_pw_);
+        wall_contact(3, ri - yi, Vec3(0, 1, 0), zero, ri, pc_pw_);
+        wall_contact(4, ri - (w.y_max - yi), Vec3(0, -1, 0), zero, ri, pc_pw_);
+      }
+      if (w.plate) {
+        const Vec3 f = wall_contact(5, ri - (w.plate_z - zi), Vec3(0, 0, -1), Vec3(0, 0, w.plate_vz), ri, pc_pw_);
+        fpz -= f.z();
+      }
+      if (w.foot_on) {
+        const Vec3 rel = Vec3(xi, yi, zi) - w.foot_origin;
+        // Cheap reject: below the foot's lowest point by more than a radius, or outside its footprint box.
+        const double ex = 0.5 * w.foot.extent_x_m() + ri, ey = 0.5 * w.foot.extent_y_m() + ri;
+        if (rel.z() > -ri && std::abs(rel.x()) < ex && std::abs(rel.y()) < ey) {
+          const FootClosest fc = foot_closest_point(w.foot, rel);
+          const Vec3 f = wall_contact(6, ri - fc.distance, fc.normal, Vec3(0, 0, w.foot_vz),
+                                      foot_r_eff(ri, fc.curvature_radius), pc_pf_);
+          ffx -= f.x(); ffy -= f.y(); ffz -= f.z();
+        } else {
+          wh[18] = wh[19] = wh[20] = 0.0;
+        }
+      }
+    }
+    foot_parts[4 * t] = ffx; foot_parts[4 * t + 1] = ffy; foot_parts[4 * t + 2] = ffz; foot_parts[4 * t + 3] = fpz;
+#pragma omp barrier
+    // Deterministic reduction: each body sums the thread accumulators in thread order.
+    const double gx = opt_.gravity * std::sin(w.slope_deg * kPi / 180.0);
+    const double gz = -opt_.gravity * std::cos(w.slope_deg * kPi / 180.0);
+    const std::ptrdiff_t nbb = static_cast<std::ptrdiff_t>(nb);
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t b = 0; b < nbb; ++b) {
+      double s[6] = {0, 0, 0, 0, 0, 0};
+      for (int k = 0; k < nt; ++k) {
+        const double* a = &thread_acc_[k][6 * b];
+        for (int c = 0; c < 6; ++c) s[c] += a[c];
+      }
+      bfx_[b] = s[0] + mass_[b] * gx; bfy_[b] = s[1]; bfz_[b] = s[2] + mass_[b] * gz;
+      btx_[b] = s[3]; bty_[b] = s[4]; btz_[b] = s[5];
+    }
+  }
+  foot_force_.setZero();
+  plate_force_z_ = 0.0;
+  for (int k = 0; k < nt; ++k) {
+    foot_force_ += Vec3(foot_parts[4 * k], foot_parts[4 * k + 1], foot_parts[4 * k + 2]);
+    plate_force_z_ += foot_parts[4 * k + 3];
+  }
+  forces_valid_ = true;
+}
+
+void System::step() {
+  if (!(opt_.dt > 0.0)) throw InputError("DEM time step must be positive");
+  if (!list_valid_) {
+    update_sphere_positions();
+    rebuild_neighbours();
+  }
+  if (!forces_valid_) compute_forces();
+  half_kick();
+  drift();
+  update_sphere_positions();
+  if (needs_rebuild()) rebuild_neighbours();
+  compute_forces();
+  half_kick();
+  time_ += opt_.dt;
+  ++steps_;
+}
+
+double System::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t b = 0; b < n_bodies(); ++b) {
+    e += 0.5 * mass_[b] * (bvx_[b] * bvx_[b] + bvy_[b] * bvy_[b] + bvz_[b] * bvz_[b]);
+    e += 0.5 * (bwx_[b] * blx_[b] + bwy_[b] * bly_[b] + bwz_[b] * blz_[b]);
+  }
+  return e;
+}
+
+double System::potential_energy() const {
+  const double gx = opt_.gravity * std::sin(walls_.slope_deg * kPi / 180.0);
+  const double gz = -opt_.gravity * std::cos(walls_.slope_deg * kPi / 180.0);
+  double e = 0.0;
+  for (std::size_t b = 0; b < n_bodies(); ++b) e -= mass_[b] * (gx * bx_[b] + gz * bz_[b]);
+  return e;
+}
+
+double System::elastic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i + 1 < nl_start_.size(); ++i) {
+    for (uint32_t p = nl_start_[i]; p < nl_start_[i + 1]; ++p) {
+      const uint32_t j = nl_j_[p];
+      const double d = Vec3(sx_[i] - sx_[j], sy_[i] - sy_[j], sz_[i] - sz_[j]).norm();
+      const double rs = sr_[i] + sr_[j];
+      if (d < rs) e += hertz_energy(pc_pp_.e_star, sr_[i] * sr_[j] / rs, rs - d);
+    }
+  }
+  for (std::size_t i = 0; i < n_spheres(); ++i) {
+    const double r = sr_[i];
+    auto add = [&](double ov) { if (ov > 0) e += hertz_energy(pc_pw_.e_star, r, ov); };
+    if (walls_.floor) add(r - sz_[i]);
+    if (walls_.sides) {
+      add(r - sx_[i]); add(r - (walls_.x_max - sx_[i]));
+      add(r - sy_[i]); add(r - (walls_.y_max - sy_[i]));
+    }
+  }
+  return e;
+}
+
+void System::sort_spatially() {
+  const std::size_t nb = n_bodies();
+  if (nb == 0) return;
+  const double cell = 2.0 * r_max_ + opt_.skin;
+  std::vector<std::size_t> order(nb);
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<long long> key(nb);
+  for (std::size_t b = 0; b < nb; ++b) {
+    const long long iz = static_cast<long long>(std::floor(bz_[b] / cell));
+    const long long iy = static_cast<long long>(std::floor(by_[b] / cell));
+    const long long ix = static_cast<long long>(std::floor(bx_[b] / cell));
+    key[b] = (iz * 100000 + iy) * 100000 + ix;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  auto perm = [&](auto& v) {
+    auto old = v;
+    for (std::size_t k = 0; k < nb; ++k) v[k] = old[order[k]];
+  };
+  for (auto* v : {&bx_, &by_, &bz_, &bvx_, &bvy_, &bvz_, &bwx_, &bwy_, &bwz_, &blx_, &bly_, &blz_, &qw_, &qx_,
+                  &qy_, &qz_, &bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_, &mass_, &ixx_, &iyy_, &izz_, &bdiam_,
+                  &inv_i_min_})
+    perm(*v);
+  perm(shape_);
+  // Spheres follow their bodies.
+  std::vector<double> ox, oy, oz, rr;
+  std::vector<uint32_t> sb, first(nb), cnt(nb);
+  for (std::size_t k = 0; k < nb; ++k) {
+    const std::size_t b = order[k];
+    first[k] = static_cast<uint32_t>(rr.size());
+    cnt[k] = bcount_[b];
+    for (uint32_t s = bfirst_[b]; s < bfirst_[b] + bcount_[b]; ++s) {
+      ox.push_back(sox_[s]); oy.push_back(soy_[s]); oz.push_back(soz_[s]); rr.push_back(sr_[s]);
+      sb.push_back(static_cast<uint32_t>(k));
+    }
+  }
+  sox_ = ox; soy_ = oy; soz_ = oz; sr_ = rr; sbody_ = sb; bfirst_ = first; bcount_ = cnt;
+  std::fill(wall_hist_.begin(), wall_hist_.end(), 0.0);
+  nl_start_.clear();
+  list_valid_ = false;
+  forces_valid_ = false;
+  update_sphere_positions();
+}
+
+}  // namespace terrafit::dem

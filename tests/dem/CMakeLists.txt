@@ -1,0 +1,4 @@
+terrafit_add_test(dem
+  SOURCES test_contact.cpp test_system.cpp test_scenario.cpp
+  LIBS terrafit::dem
+  TIMEOUT 120)

@@ -1,0 +1,198 @@
+// Contact laws and single-body dynamics against closed forms.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "terrafit/dem/contact.h"
+#include "terrafit/dem/system.h"
+
+using namespace terrafit::dem;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+SystemOptions base_options(double e = 0.5, double mu = 0.5, double mu_r = 0.0) {
+  SystemOptions o;
+  o.particle = {2650.0, 5.0e6, 0.3};
+  o.foot_material = {7850.0, 7.0e10, 0.3};
+  o.wall_material = {7850.0, 7.0e10, 0.3};
+  o.pp = {e, mu, mu_r, 0.0};
+  o.pf = o.pp;
+  o.pw = o.pp;
+  o.gravity = 9.81;
+  o.dt = 0.1 * rayleigh_time(1e-3, o.particle);
+  o.skin = 0.3e-3;
+  o.threads = 1;
+  return o;
+}
+}  // namespace
+
+TEST(Contact, HertzNormalForceMatchesClosedForm) {
+  const Material a{2650.0, 5.0e6, 0.3}, steel{7850.0, 7.0e10, 0.3};
+  const PairConstants pc = make_pair_constants(a, steel, {0.5, 0.3, 0.0, 0.0});
+  const double ea = 2 * 5.0e6 * 1.3, es = 2 * 7.0e10 * 1.3;
+  const double e_star = 1.0 / ((1 - 0.09) / ea + (1 - 0.09) / es);
+  EXPECT_NEAR(pc.e_star / e_star, 1.0, 1e-12);
+  ContactModels m;
+  m.damping = DampingModel::kNone;
+  for (double delta : {1e-6, 1e-5, 5e-5}) {
+    ContactInput in;
+    in.overlap = delta;
+    in.r_eff = 1e-3;
+    in.m_eff = 1e-5;
+    in.n = Vec3(0, 0, 1);
+    in.dt = 1e-6;
+    Vec3 shear = Vec3::Zero();
+    ContactOutput out;
+    contact_force(m, pc, in, shear, &out);
+    const double expected = 4.0 / 3.0 * e_star * std::sqrt(1e-3) * std::pow(delta, 1.5);
+    EXPECT_NEAR(out.force.z() / expected, 1.0, 1e-12);
+    EXPECT_NEAR(out.force.x(), 0.0, 1e-15);
+  }
+}
+
+TEST(Contact, SphereRestsOnFloorAtHertzEquilibriumOverlap) {
+  System sys(base_options(0.3));
+  const double r = 1e-3;
+  sys.add_sphere(r, Vec3(0.005, 0.005, r));
+  sys.walls().x_max = sys.walls().y_max = 0.01;
+  sys.run(40000);
+  const double m = sys.body_mass(0);
+  const PairConstants pc = make_pair_constants(sys.options().particle, sys.options().wall_material, sys.options().pw);
+  const double delta = std::pow(3.0 * m * 9.81 / (4.0 * pc.e_star * std::sqrt(r)), 2.0 / 3.0);
+  const double measured = r - sys.body_position(0).z();
+  EXPECT_NEAR(measured / delta, 1.0, 0.01) << "overlap " << measured << " vs " << delta;
+}
+
+TEST(Contact, DroppedSphereReboundsWithTheSetRestitution) {
+  for (double e : {0.3, 0.5, 0.9}) {
+    SystemOptions o = base_options(e, 0.0);
+    o.gravity = 0.0;
+    System sys(o);
+    const double r = 1e-3;
+    sys.walls().x_max = sys.walls().y_max = 0.01;
+    sys.add_sphere(r, Vec3(0.005, 0.005, r + 1e-5), Vec3(0, 0, -0.5));
+    for (int k = 0; k < 200000 && !(sys.body_position(0).z() > r + 2e-5 && sys.body_velocity(0).z() > 0); ++k)
+      sys.step();
+    const double measured = sys.body_velocity(0).z() / 0.5;
+    EXPECT_NEAR(measured / e, 1.0, 0.02) << "set e = " << e << ", measured " << measured;
+  }
+}
+
+TEST(Contact, RestitutionDoesNotDependOnImpactSpeed) {
+  double first = 0.0;
+  for (double v : {0.05, 0.5, 2.0}) {
+    SystemOptions o = base_options(0.5, 0.0);
+    o.gravity = 0.0;
+    System sys(o);
+    const double r = 1e-3;
+    sys.walls().x_max = sys.walls().y_max = 0.01;
+    sys.add_sphere(r, Vec3(0.005, 0.005, r + 1e-6), Vec3(0, 0, -v));
+    for (int k = 0; k < 400000 && !(sys.body_position(0).z() > r + 2e-6 && sys.body_velocity(0).z() > 0); ++k)
+      sys.step();
+    const double e = sys.body_velocity(0).z() / v;
+    if (first == 0.0) first = e;
+    EXPECT_NEAR(e, first, 0.01 * first);
+  }
+}
+
+// A flat block of four spheres on a slope: sticks below the friction angle, slides above it with
+// a = g (sin theta - mu cos theta).
+TEST(Friction, BlockOnSlopeSticksOrSlidesByItsFrictionCoefficient) {
+  const double mu = 0.5;  // friction angle atan(0.5) = 26.6 deg
+  std::vector<SphereMember> raw;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) raw.push_back({Vec3(0.5 * i - 0.25, 0.5 * j - 0.25, 0.0), 0.25});
+  const ClumpTemplate block = make_clump_template(raw, 80);
+  for (double theta : {20.0, 35.0}) {
+    SystemOptions o = base_options(0.3, mu);
+    System sys(o);
+    sys.walls().sides = false;
+    sys.walls().slope_deg = 0.0;
+    const double d = 4e-3;
+    const double zc = block.members[0].radius * d;  // member centres lie in one principal plane
+    // Find the orientation that puts all four members on the floor: the plane of the members is the one
+    // normal to the principal axis with the largest moment.
+    Eigen::Index axis = 0;
+    block.principal_inertia.maxCoeff(&axis);
+    Quat q = Quat::FromTwoVectors(Vec3::Unit(axis), Vec3::UnitZ());
+    sys.add_body(block, d, Vec3(0.0, 0.0, zc), q);
+    sys.run(3000);  // settle flat
+    sys.walls().slope_deg = theta;
+    const double x0 = sys.body_position(0).x();
+    const double t0 = sys.time();
+    sys.run(static_cast<std::size_t>(0.05 / sys.dt()));
+    const double t = sys.time() - t0;
+    const double dx = sys.body_position(0).x() - x0;
+    const double g = 9.81, th = theta * kPi / 180.0;
+    if (theta < 26.0) {
+      EXPECT_LT(std::abs(dx), 1e-6) << "block should stick at " << theta << " deg";
+    } else {
+      const double a = g * (std::sin(th) - mu * std::cos(th));
+      EXPECT_NEAR(dx / (0.5 * a * t * t), 1.0, 0.05) << "slide at " << theta << " deg";
+    }
+  }
+}
+
+// Constant rolling torque mu_r R F_n on a rolling sphere: deceleration 5/7 mu_r g, stop after 7 v0^2/(10 mu_r g).
+TEST(Rolling, ConstantTorqueStopsARollingSphereWhereTheModelSays) {
+  const double mu_r = 0.1, v0 = 0.05, r = 1e-3;
+  SystemOptions o = base_options(0.3, 0.8, mu_r);
+  System sys(o);
+  sys.walls().sides = false;
+  sys.add_sphere(r, Vec3(0.0, 0.0, r - 1.2e-6));
+  sys.run(4000);
+  const double x0 = sys.body_position(0).x();
+  sys.set_body_velocity(0, Vec3(v0, 0, sys.body_velocity(0).z()));
+  sys.set_body_omega(0, Vec3(0, v0 / r, 0));
+  double last = x0;
+  for (int k = 0; k < 2000000; ++k) {
+    sys.step();
+    if (k % 100 == 0) {
+      const double x = sys.body_position(0).x();
+      if (std::abs(x - last) < 1e-12 && std::abs(sys.body_velocity(0).x()) < 1e-6) break;
+      last = x;
+    }
+  }
+  const double s = sys.body_position(0).x() - x0;
+  const double expected = 7.0 * v0 * v0 / (10.0 * mu_r * 9.81);
+  EXPECT_NEAR(s / expected, 1.0, 0.03) << "stopped after " << s << " m, model " << expected << " m";
+  EXPECT_LT(std::abs(sys.body_velocity(0).x()), 1e-5);
+}
+
+TEST(Rolling, WithoutRollingResistanceTheSphereKeepsRolling) {
+  SystemOptions o = base_options(0.3, 0.8, 0.1);
+  o.models.rolling = RollingModel::kNone;
+  System sys(o);
+  sys.walls().sides = false;
+  const double r = 1e-3;
+  sys.add_sphere(r, Vec3(0.0, 0.0, r - 1.2e-6));
+  sys.run(4000);
+  sys.set_body_velocity(0, Vec3(0.05, 0, sys.body_velocity(0).z()));
+  sys.set_body_omega(0, Vec3(0, 0.05 / r, 0));
+  sys.run(static_cast<std::size_t>(0.05 / sys.dt()));
+  EXPECT_NEAR(sys.body_velocity(0).x(), 0.05, 0.05 * 0.01);
+}
+
+TEST(Cohesion, SjkrHoldsTwoTouchingSpheresTogether) {
+  SystemOptions o = base_options(0.3, 0.3);
+  o.gravity = 0.0;
+  o.models.cohesion = CohesionModel::kSjkr;
+  o.pp.cohesion_energy_density_J_m3 = 1e6;
+  System sys(o);
+  sys.walls().floor = sys.walls().sides = false;
+  const double r = 1e-3;
+  sys.add_sphere(r, Vec3(0, 0, 0));
+  sys.add_sphere(r, Vec3(2 * r - 2e-6, 0, 0), Vec3(0.001, 0, 0));
+  sys.run(20000);
+  const double gap = (sys.body_position(1) - sys.body_position(0)).norm() - 2 * r;
+  EXPECT_LT(gap, 0.0) << "cohesion should keep the spheres in contact";
+  // Without cohesion the same push separates them.
+  o.models.cohesion = CohesionModel::kNone;
+  System free(o);
+  free.walls().floor = free.walls().sides = false;
+  free.add_sphere(r, Vec3(0, 0, 0));
+  free.add_sphere(r, Vec3(2 * r - 2e-6, 0, 0), Vec3(0.001, 0, 0));
+  free.run(20000);
+  EXPECT_GT((free.body_position(1) - free.body_position(0)).norm() - 2 * r, 0.0);
+}

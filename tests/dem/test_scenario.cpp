@@ -1,0 +1,140 @@
+// Scenario validation, JSON, time-step refusal, reproducibility and a tiny intrusion.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "terrafit/dem/bed.h"
+#include "terrafit/dem/scenario.h"
+#include "terrafit/error.h"
+
+using namespace terrafit::dem;
+
+namespace {
+// A very small intrusion: ~600 spheres, 1/10-scale circular foot, 4 mm deep.
+Scenario tiny(int threads) {
+  Scenario s = Scenario::preset("circular", "quartz-sand-2");
+  s.shape = ShapeMix::kSpheres;
+  s.sand.size_scale = 3.0;
+  s.bed.box_x_m = s.bed.box_y_m = 0.025;
+  s.bed.bed_depth_m = 0.016;
+  s.bed.settle_ke_fraction = 1e-3;
+  s.bed.min_settle_time_s = 0.03;
+  s.intrusion.foot_scale = 0.1;
+  s.intrusion.max_depth_m = 0.004;
+  s.intrusion.depth_step_m = 0.0005;
+  s.intrusion.speed_m_per_s = 0.1;
+  s.numerics.threads = threads;
+  return s;
+}
+
+std::string expect_input_error(const std::string& json) {
+  try {
+    (void)scenario_from_json_text(json, "test.json");
+  } catch (const terrafit::InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError for " << json;
+  return "";
+}
+}  // namespace
+
+TEST(Scenario, PresetsCarryTheTablesOfThePaper) {
+  const Sand s1 = sand_preset("quartz-sand-1"), s3 = sand_preset("quartz-sand-3");
+  EXPECT_DOUBLE_EQ(s1.particle.shear_modulus_Pa, 8.12e6);
+  EXPECT_DOUBLE_EQ(s1.particle_particle.restitution, 0.55);
+  EXPECT_DOUBLE_EQ(s3.particle_particle.friction, 1.16);
+  EXPECT_DOUBLE_EQ(s3.particle_foot.restitution, 0.3);
+  EXPECT_DOUBLE_EQ(s3.particle_foot.rolling_friction, 0.2);
+  EXPECT_THROW(sand_preset("quartz-sand-4"), terrafit::InputError);
+}
+
+TEST(Scenario, JsonRoundTripKeepsEveryParameter) {
+  Scenario s = Scenario::preset("hemispherical", "quartz-sand-1");
+  s.physics.cohesion = CohesionModel::kSjkr;
+  s.sand.particle_particle.cohesion_energy_density_J_m3 = 1234.5;
+  s.bed.seed = 99;
+  s.intrusion.speed_m_per_s = 0.01;
+  const std::string text = scenario_to_json_text(s);
+  const Scenario back = scenario_from_json_text(text, "roundtrip");
+  EXPECT_EQ(scenario_to_json_text(back), text);
+  EXPECT_EQ(back.physics.cohesion, CohesionModel::kSjkr);
+  EXPECT_EQ(back.intrusion.foot, "hemispherical");
+  EXPECT_EQ(back.bed.seed, 99u);
+}
+
+TEST(Scenario, UnknownKeyIsRejectedNamingTheKey) {
+  const std::string e = expect_input_error(R"({"bed": {"box_x_m": 0.07, "boxx_y_m": 0.07}})");
+  EXPECT_NE(e.find("bed.boxx_y_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+  const std::string top = expect_input_error(R"({"foot": "circular", "colour": "red"})");
+  EXPECT_NE(top.find("colour"), std::string::npos) << top;
+}
+
+TEST(Scenario, NegativeSizeAndImpossibleSetUpAreRejected) {
+  const std::string neg = expect_input_error(
+      R"({"sand_parameters": {"size_distribution": [{"d_min_m": -0.001, "d_max_m": 0.001, "mass_fraction": 1}]}})");
+  EXPECT_NE(neg.find("size_distribution[0]"), std::string::npos) << neg;
+  const std::string box = expect_input_error(R"({"foot": "rectangular", "bed": {"box_x_m": 0.03}})");
+  EXPECT_NE(box.find("box_x_m"), std::string::npos) << box;
+  const std::string deep = expect_input_error(R"({"intrusion": {"max_depth_m": 0.05}})");
+  EXPECT_NE(deep.find("max_depth_m"), std::string::npos) << deep;
+  const std::string type = expect_input_error(R"({"intrusion": {"speed_m_per_s": "fast"}})");
+  EXPECT_NE(type.find("intrusion.speed_m_per_s"), std::string::npos) << type;
+}
+
+TEST(Scenario, TimeStepAboveTheStableLimitIsRefused) {
+  Scenario s = tiny(1);
+  double tr = 0.0;
+  const double dt = choose_time_step(s, &tr);
+  EXPECT_NEAR(dt, s.numerics.dt_safety * tr, 1e-18);
+  s.numerics.dt_s = 0.5 * tr;  // above 0.35 x Rayleigh
+  try {
+    (void)run_intrusion(s);
+    FAIL() << "unstable step accepted";
+  } catch (const terrafit::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("stable limit"), std::string::npos) << e.what();
+  }
+  s.numerics.dt_s = 0.3 * tr;
+  EXPECT_NEAR(choose_time_step(s), 0.3 * tr, 1e-18);
+}
+
+TEST(Intrusion, SameSeedAndThreadsGiveABitIdenticalCurve) {
+  for (int threads : {1, 2}) {
+    const IntrusionResult a = run_intrusion_detailed(tiny(threads));
+    const IntrusionResult b = run_intrusion_detailed(tiny(threads));
+    ASSERT_EQ(a.curve.size(), 8u);
+    EXPECT_EQ(a.curve.force_N, b.curve.force_N) << threads << " threads";
+    EXPECT_EQ(a.curve.depth_m, b.curve.depth_m);
+    // The foot meets resistance that grows with depth.
+    EXPECT_GT(a.curve.force_N.back(), 0.0);
+    EXPECT_GT(a.curve.force_N.back(), a.curve.force_N[1]);
+    EXPECT_EQ(a.curve.meta.source, "dem");
+    EXPECT_EQ(a.curve.meta.foot, "circular");
+  }
+}
+
+TEST(Intrusion, SavedBedIsReusedAndGivesTheSameCurve) {
+  const std::string path = (std::filesystem::temp_directory_path() / "terrafit_test_bed.bin").string();
+  Scenario s = tiny(1);
+  s.output.save_bed = path;
+  const IntrusionResult first = run_intrusion_detailed(s);
+  Scenario again = tiny(1);
+  again.bed_file = path;
+  const IntrusionResult second = run_intrusion_detailed(again);
+  ASSERT_EQ(first.curve.size(), second.curve.size());
+  // The saved bed drops the residual velocities, so the curves agree closely but not bit for bit.
+  for (std::size_t k = 2; k < first.curve.size(); ++k)
+    EXPECT_NEAR(second.curve.force_N[k], first.curve.force_N[k], 0.1 * first.curve.force_N.back());
+  const PreparedBed bed = load_bed(path);
+  EXPECT_EQ(bed.bodies.size(), first.n_bodies);
+  std::filesystem::remove(path);
+  // JSON format round trip.
+  const std::string jpath = path + ".json";
+  save_bed(jpath, bed, BedFileFormat::kJson);
+  const PreparedBed jb = load_bed(jpath);
+  EXPECT_EQ(jb.bodies.size(), bed.bodies.size());
+  EXPECT_DOUBLE_EQ(jb.bodies[5].position.z(), bed.bodies[5].position.z());
+  std::filesystem::remove(jpath);
+}

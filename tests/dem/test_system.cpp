@@ -1,0 +1,188 @@
+// Clump mass properties, energy conservation, neighbour search, foot geometry and bed packing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "terrafit/dem/bed.h"
+#include "terrafit/dem/system.h"
+#include "terrafit/geometry/foot.h"
+
+using namespace terrafit::dem;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+TEST(Clump, UnionOfTwoSpheresHasTheLensCorrectedVolume) {
+  const double r = 0.5, d = 0.6;
+  const std::vector<SphereMember> two = {{Vec3(-d / 2, 0, 0), r}, {Vec3(d / 2, 0, 0), r}};
+  const MassProperties mp = union_mass_properties(two, 160);
+  const double lens = kPi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12.0;
+  const double v = 2 * 4.0 / 3.0 * kPi * r * r * r - lens;
+  EXPECT_NEAR(mp.volume / v, 1.0, 2e-3);
+  EXPECT_NEAR(mp.centroid.norm(), 0.0, 1e-3);
+}
+
+TEST(Clump, TemplateMassPropertiesMatchAFinerIntegration) {
+  for (ParticleShape s : {ParticleShape::kStrip, ParticleShape::kPolygon}) {
+    const ClumpTemplate t = make_clump_template(s, 96);
+    // Members are in the principal frame: a finer integration of the same union must give a diagonal tensor
+    // equal to principal_inertia, a centroid at the origin and unit volume-equivalent diameter.
+    const MassProperties fine = union_mass_properties(t.members, 240);
+    EXPECT_NEAR(fine.volume / (kPi / 6.0), 1.0, 3e-3) << to_string(s);
+    EXPECT_LT(fine.centroid.norm(), 2e-3) << to_string(s);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(fine.inertia(k, k) / t.principal_inertia(k), 1.0, 5e-3) << to_string(s);
+    const double scale = fine.inertia.diagonal().maxCoeff();
+    EXPECT_LT(std::abs(fine.inertia(0, 1)) / scale, 2e-3);
+    EXPECT_LT(std::abs(fine.inertia(0, 2)) / scale, 2e-3);
+    EXPECT_LT(std::abs(fine.inertia(1, 2)) / scale, 2e-3);
+  }
+}
+
+TEST(Clump, SphereTemplateAndBodyMassAreExact) {
+  const ClumpTemplate t = make_clump_template(ParticleShape::kSphere);
+  EXPECT_DOUBLE_EQ(t.principal_inertia.x(), 0.4 * (kPi / 6.0) * 0.25);
+  SystemOptions o;
+  o.dt = 1e-6;
+  System sys(o);
+  const double d = 3e-3;
+  sys.add_body(make_clump_template(ParticleShape::kPolygon), d, Vec3(0, 0, 0.01), Quat::Identity());
+  EXPECT_NEAR(sys.body_mass(0), o.particle.density_kg_m3 * kPi / 6.0 * d * d * d, 1e-15);
+}
+
+TEST(Energy, ConservedWithoutDissipation) {
+  SystemOptions o;
+  o.particle = {2650.0, 5.0e6, 0.3};
+  o.wall_material = o.particle;
+  o.pp = {1.0, 0.0, 0.0, 0.0};
+  o.pw = o.pp;
+  o.pf = o.pp;
+  o.models.tangential = TangentialModel::kNone;
+  o.models.rolling = RollingModel::kNone;
+  o.dt = 0.1 * rayleigh_time(1e-3, o.particle);
+  o.skin = 0.3e-3;
+  System sys(o);
+  sys.walls().x_max = sys.walls().y_max = 0.012;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 4; ++k)
+        sys.add_sphere(1e-3, Vec3(0.0015 + 0.003 * i, 0.0015 + 0.003 * j, 0.0015 + 0.003 * k),
+                       Vec3(u(rng), u(rng), u(rng)));
+  auto total = [&] { return sys.kinetic_energy() + sys.potential_energy() + sys.elastic_energy(); };
+  sys.step();
+  const double e0 = total();
+  double worst = 0.0;
+  for (int n = 0; n < 40; ++n) {
+    sys.run(500);
+    worst = std::max(worst, std::abs(total() - e0) / e0);
+  }
+  // Stated tolerance: 0.5 % of the total energy over 20000 steps of 0.1 Rayleigh time.
+  EXPECT_LT(worst, 5e-3);
+  EXPECT_GT(sys.neighbour_rebuilds(), 1u);
+}
+
+TEST(Neighbour, ListEqualsBruteForceSearch) {
+  SystemOptions o;
+  o.dt = 1e-6;
+  o.skin = 0.4e-3;
+  o.threads = 2;
+  System sys(o);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 0.03), rr(0.4e-3, 1.5e-3);
+  for (int i = 0; i < 1500; ++i) sys.add_sphere(rr(rng), Vec3(u(rng), u(rng), u(rng)));
+  sys.add_body(make_clump_template(ParticleShape::kPolygon), 3e-3, Vec3(0.015, 0.015, 0.015), Quat::Identity());
+  sys.rebuild_neighbours();
+  const auto list = sys.neighbour_pairs();
+  const auto brute = sys.brute_force_pairs();
+  EXPECT_GT(brute.size(), 1000u);
+  EXPECT_EQ(list, brute);
+}
+
+TEST(Neighbour, EveryContactIsInTheListBetweenRebuilds) {
+  SystemOptions o;
+  o.particle = {2650.0, 5.0e6, 0.3};
+  o.wall_material = o.particle;
+  o.dt = 0.2 * rayleigh_time(0.5e-3, o.particle);
+  o.skin = 0.3e-3;
+  System sys(o);
+  sys.walls().x_max = sys.walls().y_max = 0.012;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.002, 0.010), rr(0.5e-3, 1e-3);
+  for (int i = 0; i < 150; ++i) sys.add_sphere(rr(rng), Vec3(u(rng), u(rng), 0.002 + 3 * u(rng)));
+  for (int n = 0; n < 30; ++n) {
+    sys.run(200);
+    const auto list = sys.neighbour_pairs();
+    for (std::size_t i = 0; i < sys.n_spheres(); ++i)
+      for (std::size_t j = i + 1; j < sys.n_spheres(); ++j) {
+        const double d = (sys.sphere_position(i) - sys.sphere_position(j)).norm();
+        if (d < sys.sphere_radius(i) + sys.sphere_radius(j)) {
+          EXPECT_TRUE(std::binary_search(list.begin(), list.end(), std::make_pair(i, j))) << i << "," << j;
+        }
+      }
+  }
+}
+
+TEST(Foot, ClosestPointAgreesWithTheSurfaceHeightOfTheFootGeometry) {
+  using terrafit::geometry::Foot;
+  using terrafit::geometry::FootShape;
+  std::mt19937_64 rng(5);
+  for (FootShape shape : {FootShape::kHemispherical, FootShape::kSemicylindrical, FootShape::kRectangular,
+                          FootShape::kCircular}) {
+    const Foot f = Foot::paper(shape, 0.25);
+    std::uniform_real_distribution<double> ux(-0.5 * f.extent_x_m(), 0.5 * f.extent_x_m()),
+        uy(-0.5 * f.extent_y_m(), 0.5 * f.extent_y_m());
+    // Surface points are at distance 0; points just below the bottom are at the depth below it.
+    for (int k = 0; k < 400; ++k) {
+      const double x = 0.98 * ux(rng), y = 0.98 * uy(rng);
+      const double h = f.surface_height_m(x, y);
+      if (!std::isfinite(h)) continue;
+      EXPECT_NEAR(foot_closest_point(f, Vec3(x, y, h)).distance, 0.0, 1e-12) << f.name();
+      const FootClosest below = foot_closest_point(f, Vec3(x, y, h - 1e-4));
+      EXPECT_GT(below.distance, 0.0);
+      EXPECT_LE(below.distance, 1e-4 + 1e-12) << f.name();
+      EXPECT_LT(foot_closest_point(f, Vec3(x, y, h + 1e-5)).distance, 0.0) << f.name();
+    }
+    // Brute force: sample the bottom surface densely and compare with points below the foot.
+    const int n = 300;
+    std::vector<Vec3> pts;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j) {
+        const double x = (i / double(n) - 0.5) * f.extent_x_m(), y = (j / double(n) - 0.5) * f.extent_y_m();
+        const double h = f.surface_height_m(x, y);
+        if (std::isfinite(h)) pts.emplace_back(x, y, h);
+      }
+    std::uniform_real_distribution<double> uz(-0.004, 0.0);
+    for (int k = 0; k < 30; ++k) {
+      const Vec3 p(0.6 * ux(rng), 0.6 * uy(rng), uz(rng));
+      double best = 1e9;
+      for (const Vec3& q : pts) best = std::min(best, (p - q).norm());
+      const FootClosest c = foot_closest_point(f, p);
+      EXPECT_LE(c.distance, best + 1e-9) << f.name();
+      EXPECT_NEAR(c.distance, best, 2.0 * f.extent_x_m() / n) << f.name();
+      EXPECT_NEAR((p - c.point).norm(), c.distance, 1e-12);
+    }
+  }
+}
+
+TEST(Bed, SettledSpherePackingFractionIsPlausible) {
+  Scenario s = Scenario::preset("circular", "quartz-sand-3");
+  s.shape = ShapeMix::kSpheres;
+  s.sand.particle_particle.friction = 0.3;
+  s.sand.particle_particle.restitution = 0.3;
+  s.sand.size_scale = 2.0;
+  s.sand.size_distribution = {{1.0e-3, 1.5e-3, 1.0}};
+  s.sand.min_diameter_m = 0.0;
+  s.bed.box_x_m = s.bed.box_y_m = 0.03;
+  s.bed.bed_depth_m = 0.018;
+  s.intrusion.foot_scale = 0.1;
+  s.intrusion.max_depth_m = 0.005;
+  s.bed.settle_ke_fraction = 1e-3;
+  s.numerics.threads = 2;
+  const PreparedBed bed = prepare_bed(s);
+  EXPECT_GT(bed.packing_fraction, 0.55);
+  EXPECT_LT(bed.packing_fraction, 0.64);
+  EXPECT_NEAR(bed.free_surface_z_m, s.bed.bed_depth_m * s.bed.assumed_packing / bed.packing_fraction, 0.004);
+}
