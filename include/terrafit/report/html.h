@@ -28,6 +28,11 @@ struct Cell {
   Mark mark = Mark::kNone;  // colours the cell
   bool numeric = true;      // right-aligned with tabular figures
   std::string title;        // tooltip (e.g. the unrounded value); empty = none
+
+  // Implicit from text, so that rows can be written as {{"1.5"}, {"2.0", Mark::kGood}}.
+  Cell(std::string text_ = {}, Mark mark_ = Mark::kNone, bool numeric_ = true, std::string title_ = {})
+      : text(std::move(text_)), mark(mark_), numeric(numeric_), title(std::move(title_)) {}
+  Cell(const char* text_, Mark mark_ = Mark::kNone) : Cell(std::string(text_), mark_) {}
 };
 inline Cell text_cell(std::string t, Mark m = Mark::kNone) { return Cell{std::move(t), m, false, {}}; }
 

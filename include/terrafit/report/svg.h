@@ -93,7 +93,8 @@ struct Axis {
   std::string unit;            // e.g. "mm"; rendered as "Depth [mm]" (omitted when empty)
   double min = kAuto;          // kAuto = from the data, rounded out to a nice tick
   double max = kAuto;
-  bool include_zero = false;   // extend the automatic range to include 0
+  // Extend the automatic range to include 0; a lower end less than 3 % of the range below 0 is snapped to 0.
+  bool include_zero = false;
   int target_ticks = 6;
   bool grid = true;            // light grid lines at the ticks
   std::string title() const;   // "label [unit]"

@@ -1,0 +1,72 @@
+// `terrafit compare A.csv B.csv [--out X.html] [--json X.json]`: curve A (candidate: simulation or model)
+// against curve B (reference: test) -- overlay, difference A - B, ratio A / B, RMSE / max error / bias overall
+// and by depth band. Prints the metrics; writes the HTML page and JSON sidecar when asked. See docs/report.md.
+#include <cmath>
+#include <iostream>
+#include <memory>
+
+#include "command.h"
+#include "terrafit/error.h"
+#include "terrafit/io/csv.h"
+#include "terrafit/report/html.h"
+#include "terrafit/report/report.h"
+
+namespace terrafit::cli {
+namespace {
+
+struct CompareCliOptions {
+  std::string a, b;
+  std::string out, json, title = "terrafit curve comparison";
+  double ratio_floor_N = report::CompareOptions{}.ratio_floor_N;
+};
+
+int run_compare(const CompareCliOptions& o) {
+  report::CompareOptions opt;
+  opt.ratio_floor_N = o.ratio_floor_N;
+  std::string why;
+  if (!opt.IsValid(&why)) throw InputError("compare: " + why);
+  const Recording a = io::read_curve_csv(o.a);
+  const Recording b = io::read_curve_csv(o.b);
+  const report::Report r = report::build_curve_comparison_report(a, b, opt, o.title);
+  if (!o.out.empty() || !o.json.empty()) {
+    if (o.out.empty()) {
+      io::write_file_atomic(o.json, r.json.dump(2) + "\n");
+    } else {
+      r.write(o.out, o.json);
+    }
+  }
+  const auto& m = r.json["metrics"];
+  auto num = [](const nlohmann::json& v, double scale = 1.0) {
+    return v.is_number() ? report::html::format_number(v.get<double>() * scale, 4) : std::string("n/a");
+  };
+  std::cout << "A = " << o.a << "\nB = " << o.b << "\n";
+  std::cout << "overlap " << num(r.json["overlap_m"][0], 1e3) << " - " << num(r.json["overlap_m"][1], 1e3)
+            << " mm, " << m["n"].get<int>() << " points (error = A - B)\n";
+  std::cout << "  RMSE " << num(m["rmse"]) << " N, max |A-B| " << num(m["max_abs_error"]) << " N at "
+            << num(m["x_at_max_error"], 1e3) << " mm, bias " << num(m["bias"]) << " N, NRMSE " << num(m["nrmse"])
+            << ", R^2 " << num(m["r2"]) << ", median A/B " << num(r.json["median_ratio"]) << "\n";
+  for (const auto& band : r.json["bands"]) {
+    const auto& bm = band["metrics"];
+    std::cout << "  " << num(band["low_m"], 1e3) << " - " << (band["high_m"].is_number() ? num(band["high_m"], 1e3) : "inf")
+              << " mm: n " << bm["n"].get<int>() << ", RMSE " << num(bm["rmse"]) << " N, bias " << num(bm["bias"]) << " N\n";
+  }
+  if (!o.out.empty()) std::cout << "report: " << o.out << "\n";
+  if (!o.json.empty()) std::cout << "data:   " << o.json << "\n";
+  return kExitOk;
+}
+
+const bool registered = register_command(
+    "compare", "Compare curve A (simulation/model) with curve B (test): overlay, difference, ratio, metrics",
+    [](CLI::App& sub) {
+      auto o = std::make_shared<CompareCliOptions>();
+      sub.add_option("A", o->a, "candidate curve CSV (simulation or model)")->required();
+      sub.add_option("B", o->b, "reference curve CSV (test)")->required();
+      sub.add_option("--out,-o", o->out, "HTML page to write");
+      sub.add_option("--json", o->json, "JSON sidecar to write");
+      sub.add_option("--title", o->title, "page title")->capture_default_str();
+      sub.add_option("--ratio-floor", o->ratio_floor_N, "A/B only where |B| >= this force [N]")->capture_default_str();
+      return Runner([o] { return run_compare(*o); });
+    });
+
+}  // namespace
+}  // namespace terrafit::cli
