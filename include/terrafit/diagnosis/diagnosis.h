@@ -1,0 +1,113 @@
+// Mismatch diagnosis: where does a recording (REAL) differ from a simulation (SIM) of the same foot, which
+// physical effect left out of SIM explains it, and how much better does the corrected model fit?
+//   1. Locate  (locate.h): common grid, noise model, penalised segmentation of REAL - SIM.
+//   2. Explain: every candidate effect of the catalogue (effects.h) fitted to REAL as a correction of SIM
+//      with the calibration engine (calibration::fit_generic), on prewhitened residuals (AR(1) noise);
+//      ranked by AICc and by blocked out-of-sample error over depth blocks; plausibility and metadata checks.
+//   3. Say it: a verdict sentence, ambiguity (dAICc < 2) with the measurement that would separate them, or
+//      `none` when nothing beats the noise.
+//   4. Show it: JSON (to_json) and a self-contained HTML report (render_html).
+// SI units inside. docs/diagnosis.md (method, decisions, measured numbers), docs/physics.md (the effects).
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "terrafit/calibration/fit.h"
+#include "terrafit/diagnosis/effects.h"
+#include "terrafit/diagnosis/locate.h"
+#include "terrafit/geometry/foot.h"
+#include "terrafit/io/curve.h"
+
+namespace terrafit::diagnosis {
+
+struct DiagnoseOptions {
+  // Metadata of the REAL test, used only for plausibility checks. NaN = unknown (the REAL curve's
+  // `# speed_m_per_s` metadata is used for the speed when this is NaN and the curve carries it).
+  double speed_m_per_s = std::numeric_limits<double>::quiet_NaN();     // intrusion speed [m/s]
+  double bed_depth_m = std::numeric_limits<double>::quiet_NaN();       // free surface to container floor [m]
+  double container_width_m = std::numeric_limits<double>::quiet_NaN(); // smallest inner width [m]
+  double bulk_density_kg_m3 = 1500.0;  // bed bulk density for the inertia check (dry sand ~1300-1700) [kg/m^3]
+  std::size_t max_grid_points = 500;   // common grid size cap [-]
+  SegmentOptions segmentation;         // penalty and false-alarm rate of the locate step
+  // A candidate must beat `none` by at least this much AICc (Burnham & Anderson: > 10 = essentially no
+  // support for the worse model) ...
+  double min_delta_aicc = 10.0;        // [-]
+  // ... and the correction it makes must be visible above the noise: RMS(corrected - SIM) >=
+  // explained_rms_ratio * RMS(sigma), sigma the marginal (not whitened) noise SD.
+  double explained_rms_ratio = 1.0;    // [-]
+  double ambiguity_delta_aicc = 2.0;   // candidates closer than this to the best are reported as ambiguous
+  int cv_blocks = 5;                   // contiguous depth blocks for the out-of-sample error [-]
+  int cv_top = 4;                      // blocked CV is computed for this many best candidates (and none)
+  bool try_pairs = true;               // fit pairs of effects when the best single one leaves a located mismatch
+  int max_iterations = 100;            // Levenberg-Marquardt iterations per fit
+  // Effects to try (empty = the whole catalogue; variable-area is skipped for flat feet).
+  std::vector<Effect> effects;
+  bool IsValid(std::string* error) const;
+};
+
+// One fitted candidate (a single effect or a pair).
+struct CandidateFit {
+  std::vector<Effect> effects;                 // one, or two for a pair ({} = none)
+  std::string id;                              // "cohesion", "floor+shape", "none"
+  std::vector<calibration::Parameter> parameters;  // physical units, CIs from the GLS covariance
+  int k = 0;                                   // varying parameters
+  double rss_white = 0.0;                      // sum of squared whitened residuals [-]
+  double aicc = 0.0;                           // n ln(rss/n) + 2k + 2k(k+1)/(n-k-1) on whitened residuals
+  double delta_aicc = 0.0;                     // aicc - aicc(best) (0 for the best)
+  double delta_aicc_none = 0.0;                // aicc - aicc(none) (negative = better than none)
+  double rmse_N = 0.0;                         // RMS(REAL - corrected) [N]
+  double explained_rms_N = 0.0;                // RMS(corrected - SIM) [N]
+  double cv_score = std::numeric_limits<double>::quiet_NaN();   // mean whitened^2 error on held-out blocks
+  double cv_rmse_N = std::numeric_limits<double>::quiet_NaN();  // RMS held-out error [N]
+  bool converged = false;
+  bool plausible = true;
+  std::vector<std::string> notes;              // plausibility / metadata checks (why implausible, caveats)
+  std::vector<double> fitted_N;                // corrected SIM on the grid [N]
+};
+
+struct Verdict {
+  Effect effect = Effect::kNone;               // best explanation (first of a pair)
+  std::vector<Effect> effects;                 // all effects of the chosen candidate ({} for none)
+  std::vector<calibration::Parameter> parameters;
+  std::vector<Effect> ambiguous_with;          // plausible candidates with dAICc < ambiguity_delta_aicc
+  std::string separating_measurement;          // what would tell the ambiguous ones apart ("" if none)
+  double delta_aicc_next = 0.0;                // aicc(best) - aicc(next plausible candidate) (<= 0)
+  double delta_aicc_none = 0.0;                // aicc(best) - aicc(none)
+  std::string text;                            // the sentence a person acts on
+};
+
+struct Diagnosis {
+  std::string foot;
+  Grid grid;
+  NoiseModel noise;
+  std::vector<double> difference_N;            // REAL - SIM on the grid [N]
+  std::vector<Segment> segments;
+  std::vector<MismatchInterval> intervals;     // located mismatch (before correction)
+  std::vector<MismatchInterval> intervals_after;  // still located after the chosen correction
+  std::vector<CandidateFit> candidates;        // sorted by AICc (best first); none included
+  Verdict verdict;
+  double rmse_before_N = 0.0, rmse_after_N = 0.0;
+  double speed_m_per_s = std::numeric_limits<double>::quiet_NaN();  // as used for the checks
+  double seconds = 0.0;                        // wall time of diagnose() [s]
+  std::vector<std::string> warnings;
+  const CandidateFit* chosen() const;          // candidate of the verdict (none's entry for none)
+};
+
+// Throws InputError for unusable curves or options; never aborts.
+Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& foot,
+                   const DiagnoseOptions& options = {});
+
+nlohmann::json to_json(const Diagnosis& d);
+// Self-contained HTML page (inline SVG, no scripts).
+std::string render_html(const Diagnosis& d, const std::string& title);
+// Plain-text summary (what the CLI prints).
+std::string summary_text(const Diagnosis& d);
+
+// What measurement would separate two effects (used for ambiguous verdicts).
+std::string separating_measurement(Effect a, Effect b);
+
+}  // namespace terrafit::diagnosis

@@ -1,0 +1,92 @@
+// The catalogue of candidate physical effects the diagnosis can name. Each effect is a correction of the
+// simulated force-depth curve S(z) [N] with named, bounded parameters; equation, units and references of
+// every term are in docs/physics.md. z [m] is depth below the free surface, A(z) [m^2] and V(z) [m^3] the
+// foot's exact cross-section and displaced volume (geometry::Foot), B [m] the foot's smaller footprint
+// width, [z_lo, z_hi] the depth range of the data.
+//
+//   none          M = S
+//   cohesion      M = S + q_c A(z)                              q_c = c N_c  [Pa]   >= 0
+//   overburden    M = S + g_v V(z)                              g_v = rho g N [N/m^3] >= 0
+//   floor         M = S / (1 - exp(-(H - z) / lambda))          H [m] > z_hi, lambda [m] > 0
+//   wall          M = S (1 + kappa w ln(1 + exp((z - z_w)/w)))  z_w [m] onset, kappa [1/m] >= 0, w = 3 % range
+//   shape         M = s S                                       s [-]
+//   compaction    M = alpha S (z / z_ref)^delta                 alpha [-], delta [-] (K x alpha z_ref^-delta, n + delta)
+//   inertia       M = S + q_i A(z) + F_t exp(-z / l_t)          q_i = C_d rho v^2 [Pa], F_t [N], l_t [m]
+//   variable-area M = S (A(z) / A_full)^m                       m [-] (1 = the paper's revision)
+//   datum         M(z) = S(z - delta_z)                         delta_z [m]
+//   compliance    M(z) = F with F = S(z - C F)                  C = 1 / k_rig [m/N] >= 0
+#pragma once
+
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "terrafit/geometry/foot.h"
+
+namespace terrafit::diagnosis {
+
+enum class Effect {
+  kNone,
+  kCohesion,
+  kOverburden,
+  kFloor,
+  kWall,
+  kShape,
+  kCompaction,
+  kInertia,
+  kVariableArea,
+  kDatum,
+  kCompliance,
+};
+// "none", "cohesion", "overburden", "floor", "wall", "shape", "compaction", "inertia", "variable-area",
+// "datum", "compliance".
+std::string_view to_string(Effect e);
+// Throws InputError naming the accepted values.
+Effect effect_from_string(std::string_view name);
+// Every effect except none, in catalogue order.
+const std::vector<Effect>& catalogue();
+
+struct EffectInfo {
+  std::string title;      // "cohesion / capillary bonds"
+  std::string equation;   // as in the table above
+  std::string signature;  // what the mismatch looks like
+};
+const EffectInfo& info(Effect e);
+
+// Whether an effect can act on this foot (variable-area needs a curved foot).
+bool applies_to(Effect e, const geometry::Foot& foot);
+
+// Scales the effects need (computed from the data and the foot).
+struct EffectContext {
+  const geometry::Foot* foot = nullptr;
+  double z_lo = 0.0, z_hi = 0.0;  // depth range of the grid [m]
+  double dz = 0.0;                // grid step [m]
+  double width_m = 0.0;           // B: smaller footprint extent [m]
+  double area_full_m2 = 0.0;      // A_full [m^2]
+  double volume_hi_m3 = 0.0;      // V(z_hi) [m^3]
+  double force_ref_N = 1.0;       // mean |S| on the grid [N] (> 0)
+  double force_max_N = 1.0;       // max |S| on the grid [N] (> 0)
+  double z_ref = 0.0;             // reference depth of the compaction term (geometric mid-range) [m]
+  double area(double z) const;    // A(z), 0 above the surface
+  double volume(double z) const;  // V(z), 0 above the surface
+};
+EffectContext make_context(const geometry::Foot& foot, const std::vector<double>& z_m,
+                           const std::vector<double>& sim_N);
+
+// A parameter in the fit's internal, dimensionless units: physical = offset + scale * internal.
+struct ParameterSpec {
+  std::string name;              // physical name, e.g. "H"
+  std::string unit;              // physical unit, e.g. "m"
+  std::string meaning;           // "floor depth below the free surface"
+  double offset = 0.0, scale = 1.0;
+  double lo = 0.0, hi = 1.0;     // internal bounds
+  std::vector<double> starts;    // internal start values tried (multi-start)
+};
+std::vector<ParameterSpec> parameters(Effect e, const EffectContext& ctx);
+
+using BaseFn = std::function<double(double z_m)>;
+// The corrected curve M(z) for internal parameters p (parameters(e, ctx) order) applied to `base`.
+double apply(Effect e, const EffectContext& ctx, const double* p, double z_m, const BaseFn& base);
+
+}  // namespace terrafit::diagnosis

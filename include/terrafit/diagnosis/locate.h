@@ -1,0 +1,114 @@
+// Step 1 of the mismatch diagnosis: put SIM and REAL on one depth grid, estimate the noise of their
+// difference (level, depth profile and autocorrelation), and locate the depth intervals where REAL - SIM is
+// significantly non-zero by penalised segmentation. SI units: depth [m], force [N]. Method and references:
+// docs/diagnosis.md ("Locate").
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "terrafit/io/curve.h"
+
+namespace terrafit::diagnosis {
+
+// Monotone piecewise-cubic interpolant of tabulated y(x) (Steffen 1990, A&A 239, 443: never overshoots, so a
+// monotone table stays monotone). Outside [x.front, x.back] it extends linearly with the end slopes of the
+// outermost 5 % of the table (at least two points), so that depth-shifted evaluations stay defined.
+class MonotoneInterpolant {
+ public:
+  MonotoneInterpolant() = default;
+  // x strictly increasing, same length as y, at least 2 points; throws InputError otherwise.
+  MonotoneInterpolant(std::vector<double> x, std::vector<double> y);
+  double operator()(double xq) const;
+  double x_min() const { return x_.empty() ? 0.0 : x_.front(); }
+  double x_max() const { return x_.empty() ? 0.0 : x_.back(); }
+  bool empty() const { return x_.empty(); }
+
+ private:
+  std::vector<double> x_, y_, b_, c_, d_;  // y + b dx + c dx^2 + d dx^3 on each interval
+  double slope_lo_ = 0.0, slope_hi_ = 0.0;
+};
+
+// Both curves on one uniform grid over the depth range they share.
+struct Grid {
+  std::vector<double> z_m;        // uniform, strictly increasing [m]
+  std::vector<double> real_N;     // REAL force [N]
+  std::vector<double> sim_N;      // SIM force [N]
+  // SD of each mean curve at the grid points [N] (replicate SD / sqrt(n_replicates)); empty when the curve
+  // carries no SD column.
+  std::vector<double> real_sd_N, sim_sd_N;
+  std::size_t size() const { return z_m.size(); }
+  double step_m() const { return z_m.size() > 1 ? z_m[1] - z_m[0] : 0.0; }
+};
+
+// Uniform grid on the shared depth range with n = min(max_points, max(len(sim), len(real))) points (at least
+// 20); both curves interpolated with MonotoneInterpolant. Throws InputError if either curve has no force
+// column, fewer than 5 points, or the curves share less than 5 % of their depth range.
+Grid common_grid(const Curve& sim, const Curve& real, std::size_t max_points = 500);
+
+// Noise of the difference D = REAL - SIM on the grid, modelled as sigma_i * u_i with u a stationary AR(1)
+// process of unit variance and lag-one correlation rho:
+//   * profile: replicate SDs when the curves carry them, else a local robust scale of the second
+//     differences (MAD / sqrt(6), Gasser et al. 1986) in a moving window;
+//   * level and rho: least-squares fit of the lagged second-difference variogram of D / profile,
+//     E[(u_{i+2h} - 2u_{i+h} + u_i)^2] = s^2 (6 - 8 rho^h + 2 rho^{2h}) + c h^4 (the h^4 term absorbs a smooth
+//     signal's curvature), robust (median) estimates at each lag.
+struct NoiseModel {
+  std::vector<double> sigma_N;     // marginal SD of the noise at each grid point [N]
+  double rho = 0.0;                // lag-one autocorrelation per grid step [-], 0 <= rho < 1
+  double white_sigma_ratio = 1.0;  // (MAD of lag-1 second differences / sqrt 6) / marginal sigma [-]
+  std::string method;              // "replicate SD + variogram" or "variogram"
+  // Variance inflation of a mean over many points: (1 + rho) / (1 - rho) [-].
+  double tau() const { return (1.0 + rho) / (1.0 - rho); }
+  double rms_sigma_N() const;      // sqrt(mean sigma^2) [N]
+};
+// `known_sd_N` (may be empty): SD of D from replicates at each point [N].
+NoiseModel estimate_noise(const std::vector<double>& difference_N, const std::vector<double>& known_sd_N = {});
+
+// Robust SD of white noise from second differences at `lag`: 1.4826 MAD(y_{i+2h} - 2 y_{i+h} + y_i) / sqrt(6).
+double second_difference_sigma(const std::vector<double>& y, std::size_t lag = 1);
+
+// Prewhitening for AR(1) noise: w_0 = e_0, w_i = (e_i - rho e_{i-1}) / sqrt(1 - rho^2), e = r / sigma.
+std::vector<double> whiten(const std::vector<double>& residual_N, const NoiseModel& noise);
+
+// One segment of the residual: [begin, end) grid indices with a fitted straight line u = level + slope (i - mid).
+struct Segment {
+  std::size_t begin = 0, end = 0;
+  double mean_N = 0.0;             // mean of D over the segment [N]
+  double chi2 = 0.0;               // evidence that the line is not zero: sum of fitted^2 / tau [-]
+  double p_value = 1.0;            // chi^2 with 2 dof, before the Bonferroni correction
+  bool significant = false;        // p_value < alpha / (number of segments)
+};
+struct SegmentOptions {
+  // Penalty per additional segment in -2 log-likelihood units: penalty_factor * ln(n_eff), n_eff = n / tau
+  // (BIC with three parameters per segment -- level, slope, change location -- gives 3).
+  double penalty_factor = 3.0;
+  // Family-wise false-alarm rate of the per-segment tests (Bonferroni over segments).
+  double alpha = 0.01;
+  // Shortest segment, in points; 0 = max(5, 2 tau), capped at n / 4.
+  std::size_t min_length = 0;
+  bool IsValid(std::string* error) const;
+};
+// Optimal partitioning with PELT pruning (Killick, Fearnhead & Eckley 2012, JASA 107, 1590) of the
+// standardised residual D / sigma under a piecewise-linear Gaussian cost scaled by 1 / tau.
+std::vector<Segment> segment_residual(const std::vector<double>& difference_N, const NoiseModel& noise,
+                                      const SegmentOptions& options = {});
+
+// A located mismatch: consecutive significant segments with the same sign merged.
+struct MismatchInterval {
+  double from_m = 0.0, to_m = 0.0;  // depth range [m]
+  std::size_t begin = 0, end = 0;   // grid indices [begin, end)
+  double mean_N = 0.0;              // mean REAL - SIM [N]
+  double sd_mean_N = 0.0;           // its standard error with the autocorrelation (sigma sqrt(tau / m)) [N]
+  double mean_pct = 0.0;            // 100 * mean(REAL - SIM) / mean(SIM) [%]
+  double sd_pct = 0.0;              // [%]
+  double max_abs_N = 0.0;           // largest |REAL - SIM| in the interval [N]
+  // Relative mismatch of the deeper half minus that of the shallower half [% points], and its SE.
+  double growth_pct = 0.0, growth_sd_pct = 0.0;
+};
+std::vector<MismatchInterval> locate_intervals(const Grid& grid, const std::vector<double>& difference_N,
+                                               const NoiseModel& noise, const std::vector<Segment>& segments);
+
+}  // namespace terrafit::diagnosis

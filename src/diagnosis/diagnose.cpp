@@ -1,0 +1,695 @@
+// The diagnosis pipeline: locate, explain (fit every candidate with calibration::fit_generic on prewhitened
+// residuals), rank (AICc, blocked CV), check plausibility, decide. Method: docs/diagnosis.md.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "terrafit/diagnosis/diagnosis.h"
+#include "terrafit/error.h"
+
+namespace terrafit::diagnosis {
+
+using calibration::Parameter;
+
+bool DiagnoseOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  auto opt_pos = [](double v) { return std::isnan(v) || (v > 0 && std::isfinite(v)); };
+  if (!opt_pos(speed_m_per_s)) return fail("speed_m_per_s must be positive (or unset)");
+  if (!opt_pos(bed_depth_m)) return fail("bed_depth_m must be positive (or unset)");
+  if (!opt_pos(container_width_m)) return fail("container_width_m must be positive (or unset)");
+  if (!(bulk_density_kg_m3 > 0) || !std::isfinite(bulk_density_kg_m3)) return fail("bulk_density_kg_m3 must be positive");
+  if (max_grid_points < 20) return fail("max_grid_points must be >= 20");
+  if (!(min_delta_aicc >= 0) || !std::isfinite(min_delta_aicc)) return fail("min_delta_aicc must be >= 0");
+  if (!(explained_rms_ratio >= 0) || !std::isfinite(explained_rms_ratio)) return fail("explained_rms_ratio must be >= 0");
+  if (!(ambiguity_delta_aicc >= 0) || !std::isfinite(ambiguity_delta_aicc)) return fail("ambiguity_delta_aicc must be >= 0");
+  if (cv_blocks < 2 || cv_blocks > 20) return fail("cv_blocks must lie in 2..20");
+  if (cv_top < 0) return fail("cv_top must be >= 0");
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  std::string e;
+  if (!segmentation.IsValid(&e)) return fail("segmentation: " + e);
+  for (Effect x : effects)
+    if (x == Effect::kNone) return fail("effects: 'none' is always tried and must not be listed");
+  return true;
+}
+
+const CandidateFit* Diagnosis::chosen() const {
+  const std::string want = verdict.effects.empty() ? std::string("none") : [&] {
+    std::string s;
+    for (Effect e : verdict.effects) s += (s.empty() ? "" : "+") + std::string(to_string(e));
+    return s;
+  }();
+  for (const auto& c : candidates)
+    if (c.id == want) return &c;
+  return nullptr;
+}
+
+namespace {
+
+struct Composite {
+  std::vector<Effect> effects;
+  std::vector<ParameterSpec> specs;
+  std::vector<std::size_t> offset;  // first parameter of each effect
+};
+
+Composite make_composite(const std::vector<Effect>& effects, const EffectContext& ctx) {
+  Composite c;
+  c.effects = effects;
+  for (Effect e : effects) {
+    c.offset.push_back(c.specs.size());
+    auto s = parameters(e, ctx);
+    c.specs.insert(c.specs.end(), s.begin(), s.end());
+  }
+  return c;
+}
+
+std::string composite_id(const std::vector<Effect>& effects) {
+  if (effects.empty()) return "none";
+  std::string s;
+  for (Effect e : effects) s += (s.empty() ? "" : "+") + std::string(to_string(e));
+  return s;
+}
+
+// Evaluates the composite at z: effects[0] applied to SIM, effects[1] applied to that, ...
+double eval_composite(const Composite& c, const EffectContext& ctx, const double* p, double z, const BaseFn& sim,
+                      std::size_t level) {
+  if (level == 0) return sim(z);
+  const std::size_t j = level - 1;
+  const BaseFn inner = [&](double zz) { return eval_composite(c, ctx, p, zz, sim, level - 1); };
+  return apply(c.effects[j], ctx, p + c.offset[j], z, inner);
+}
+
+struct Problem {
+  const Grid* grid;
+  const NoiseModel* noise;
+  const EffectContext* ctx;
+  BaseFn sim;
+  std::vector<double> y_white;  // whitened REAL (per point, with the AR(1) transform)
+  double k_ar = 1.0;            // 1 / sqrt(1 - rho^2)
+};
+
+std::vector<double> model_on_grid(const Problem& pb, const Composite& c, const double* p) {
+  const auto& z = pb.grid->z_m;
+  std::vector<double> f(z.size());
+  const std::size_t L = c.effects.size();
+  for (std::size_t i = 0; i < z.size(); ++i) f[i] = eval_composite(c, *pb.ctx, p, z[i], pb.sim, L);
+  return f;
+}
+
+double white_point(const Problem& pb, std::size_t i, double fi, double fim1) {
+  const auto& s = pb.noise->sigma_N;
+  if (i == 0) return fi / s[0];
+  return (fi / s[i] - pb.noise->rho * fim1 / s[i - 1]) * pb.k_ar;
+}
+
+double aicc_of(double rss, std::size_t n, int k) {
+  const double nn = static_cast<double>(n);
+  const double r = std::max(rss, 1e-300);
+  double a = nn * std::log(r / nn) + 2.0 * k;
+  if (nn - k - 1 > 0) a += 2.0 * k * (k + 1) / (nn - k - 1);
+  return a;
+}
+
+struct RawFit {
+  std::vector<double> p;       // internal
+  calibration::FitResult fit;  // from fit_generic (empty parameters when k == 0)
+  bool ok = false;
+  std::string message;
+};
+
+// Fits the composite to the whitened points in `use` (indices), starting from `start`.
+RawFit fit_on(const Problem& pb, const Composite& c, const std::vector<std::size_t>& use, std::vector<double> start,
+              int max_iterations) {
+  RawFit out;
+  out.p = start;
+  if (c.specs.empty()) {
+    out.ok = true;
+    return out;
+  }
+  const std::size_t L = c.effects.size();
+  const auto& z = pb.grid->z_m;
+  calibration::DataSet data;
+  data.x.reserve(use.size());
+  for (std::size_t i : use) {
+    data.x.push_back(static_cast<double>(i));
+    data.y.push_back(pb.y_white[i]);
+  }
+  const EffectContext& ctx = *pb.ctx;
+  const BaseFn& sim = pb.sim;
+  calibration::ModelValue value = [&](double x, int, const double* p) {
+    const std::size_t i = static_cast<std::size_t>(x);
+    const double fi = eval_composite(c, ctx, p, z[i], sim, L);
+    const double fm = i > 0 ? eval_composite(c, ctx, p, z[i - 1], sim, L) : 0.0;
+    return white_point(pb, i, fi, fm);
+  };
+  std::vector<Parameter> params;
+  for (std::size_t j = 0; j < c.specs.size(); ++j) {
+    Parameter q;
+    q.name = c.specs[j].name;
+    q.value = std::clamp(start[j], c.specs[j].lo, c.specs[j].hi);
+    q.min = c.specs[j].lo;
+    q.max = c.specs[j].hi;
+    q.unit = "internal";
+    params.push_back(q);
+  }
+  calibration::FitOptions fo;
+  fo.max_iterations = max_iterations;
+  fo.function_tolerance = 1e-10;
+  fo.parameter_tolerance = 1e-10;
+  fo.gradient_tolerance = 1e-12;
+  try {
+    out.fit = calibration::fit_generic(composite_id(c.effects), params, data, value, {}, fo);
+    for (std::size_t j = 0; j < c.specs.size(); ++j) out.p[j] = out.fit.parameters[j].value;
+    out.ok = true;
+    out.message = out.fit.statistics.message;
+  } catch (const std::exception& e) {
+    out.ok = false;
+    out.message = e.what();
+  }
+  return out;
+}
+
+double rss_white_at(const Problem& pb, const std::vector<double>& f, const std::vector<std::size_t>* only) {
+  double rss = 0;
+  auto add = [&](std::size_t i) {
+    const double w = pb.y_white[i] - white_point(pb, i, f[i], i > 0 ? f[i - 1] : 0.0);
+    rss += w * w;
+  };
+  if (only) {
+    for (std::size_t i : *only) add(i);
+  } else {
+    for (std::size_t i = 0; i < f.size(); ++i) add(i);
+  }
+  return rss;
+}
+
+// Multi-start: the product of every parameter's start list (capped), best whitened RSS wins.
+std::vector<double> best_start(const Problem& pb, const Composite& c) {
+  std::vector<double> p(c.specs.size());
+  if (p.empty()) return p;
+  std::vector<std::size_t> idx(c.specs.size(), 0);
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> arg;
+  for (;;) {
+    for (std::size_t j = 0; j < p.size(); ++j) p[j] = c.specs[j].starts[idx[j]];
+    const auto f = model_on_grid(pb, c, p.data());
+    bool finite = true;
+    for (double v : f) finite = finite && std::isfinite(v);
+    if (finite) {
+      const double r = rss_white_at(pb, f, nullptr);
+      if (r < best) {
+        best = r;
+        arg = p;
+      }
+    }
+    std::size_t j = 0;
+    while (j < idx.size() && ++idx[j] == c.specs[j].starts.size()) idx[j++] = 0;
+    if (j == idx.size()) break;
+  }
+  if (arg.empty()) {
+    for (std::size_t j = 0; j < p.size(); ++j) p[j] = c.specs[j].starts[0];
+    return p;
+  }
+  return arg;
+}
+
+double rms(const std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
+// Magnitude parameters: if all of an effect's magnitude parameters sit at zero the effect is absent.
+std::vector<std::string> magnitude_names(Effect e) {
+  switch (e) {
+    case Effect::kCohesion: return {"q_c"};
+    case Effect::kOverburden: return {"g_v"};
+    case Effect::kWall: return {"kappa"};
+    case Effect::kInertia: return {"q_i", "F_t"};
+    case Effect::kCompliance: return {"C"};
+    default: return {};
+  }
+}
+
+const Parameter* find_param(const CandidateFit& c, const std::string& name) {
+  for (const auto& p : c.parameters)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream os;
+  os.precision(prec);
+  os << v;
+  return os.str();
+}
+
+void check_plausibility(CandidateFit& c, const EffectContext& ctx, const DiagnoseOptions& o, double speed) {
+  auto bad = [&](const std::string& why) {
+    c.plausible = false;
+    c.notes.push_back("implausible: " + why);
+  };
+  if (!c.converged) bad("the fit did not converge");
+  for (Effect e : c.effects) {
+    const auto mags = magnitude_names(e);
+    if (!mags.empty()) {
+      bool any = false;
+      for (const auto& m : mags) {
+        const Parameter* p = find_param(c, m);
+        if (p && std::fabs(p->value) > 1e-9 * std::max(1.0, std::fabs(p->max))) any = true;
+      }
+      if (!any) bad(std::string(to_string(e)) + ": fitted magnitude is zero (the effect is absent)");
+    }
+    switch (e) {
+      case Effect::kFloor: {
+        const Parameter* H = find_param(c, "H");
+        const Parameter* lam = find_param(c, "lambda");
+        if (H && H->value <= ctx.z_hi) bad("floor above the deepest point");
+        if (H && lam && lam->at_bound) c.notes.push_back("floor decay length at its bound");
+        if (H && !std::isnan(o.bed_depth_m)) {
+          const double tol = std::max(0.25 * o.bed_depth_m, 3.0 * (std::isfinite(H->stderr_) ? H->stderr_ : 0.0));
+          if (o.bed_depth_m > ctx.z_hi + 3.0 * ctx.width_m)
+            bad("the given bed depth (" + fmt(o.bed_depth_m * 1e3) + " mm) puts the floor too deep to be felt");
+          else if (std::fabs(H->value - o.bed_depth_m) > tol)
+            bad("fitted floor depth " + fmt(H->value * 1e3) + " mm disagrees with the given bed depth " +
+                fmt(o.bed_depth_m * 1e3) + " mm");
+          else
+            c.notes.push_back("floor depth agrees with the given bed depth");
+        }
+        break;
+      }
+      case Effect::kWall: {
+        if (!std::isnan(o.container_width_m)) {
+          const double big = std::max(ctx.foot->extent_x_m(), ctx.foot->extent_y_m());
+          const double gap = 0.5 * (o.container_width_m - big);
+          // Lateral reach of the Prandtl-type passive zone for phi ~ 32 deg: ~4.8 (B/2 + z) (docs/physics.md).
+          const double onset = std::max(0.0, gap / 4.8 - 0.5 * ctx.width_m);
+          if (gap <= 0) c.notes.push_back("container narrower than the foot: wall check skipped");
+          else if (onset > ctx.z_hi) bad("container too wide: the failure zone reaches the walls only at ~" +
+                                         fmt(onset * 1e3) + " mm, below the deepest point");
+          else c.notes.push_back("walls expected from ~" + fmt(onset * 1e3) + " mm for the given width");
+        }
+        break;
+      }
+      case Effect::kInertia: {
+        const Parameter* q = find_param(c, "q_i");
+        if (std::isnan(speed)) {
+          c.notes.push_back("speed unknown: drag coefficient not checked");
+        } else if (q) {
+          const double rv2 = o.bulk_density_kg_m3 * speed * speed;
+          const double cd = q->value / rv2;
+          c.notes.push_back("C_d = q_i / (rho v^2) = " + fmt(cd) + " at v = " + fmt(speed) + " m/s");
+          if (cd > 20.0) bad("needs a drag coefficient of " + fmt(cd) + " at the recorded speed (plausible: <= 20)");
+        }
+        break;
+      }
+      case Effect::kVariableArea: {
+        const Parameter* m = find_param(c, "m");
+        if (m && (m->value < 0.5 || m->value > 1.5))
+          bad("area exponent m = " + fmt(m->value) + " far from the geometric value 1");
+        break;
+      }
+      case Effect::kDatum: {
+        const Parameter* d = find_param(c, "delta_z");
+        if (d && std::fabs(d->value) > 0.25 * ctx.z_hi) bad("datum shift larger than a quarter of the depth range");
+        break;
+      }
+      case Effect::kCompliance: {
+        const Parameter* C = find_param(c, "C");
+        if (C && C->value * ctx.force_max_N > 0.3 * ctx.z_hi) bad("compliance would account for > 30 % of the depth");
+        break;
+      }
+      default: break;
+    }
+  }
+}
+
+CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& effects, const DiagnoseOptions& o,
+                                double speed) {
+  const Composite c = make_composite(effects, *pb.ctx);
+  CandidateFit out;
+  out.effects = effects;
+  out.id = composite_id(effects);
+  const std::size_t n = pb.grid->size();
+  std::vector<std::size_t> all(n);
+  std::iota(all.begin(), all.end(), 0);
+  std::vector<double> p = best_start(pb, c);
+  RawFit rf = fit_on(pb, c, all, p, o.max_iterations);
+  out.converged = rf.ok && (c.specs.empty() || rf.fit.statistics.converged ||
+                            rf.fit.statistics.message.find("olerance") != std::string::npos);
+  if (!rf.ok) out.notes.push_back("fit failed: " + rf.message);
+  p = rf.p;
+  out.fitted_N = model_on_grid(pb, c, p.data());
+  for (double& v : out.fitted_N)
+    if (!std::isfinite(v)) v = 0.0;
+  out.k = static_cast<int>(c.specs.size());
+  out.rss_white = rss_white_at(pb, out.fitted_N, nullptr);
+  out.aicc = aicc_of(out.rss_white, n, out.k);
+  std::vector<double> res(n), expl(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    res[i] = pb.grid->real_N[i] - out.fitted_N[i];
+    expl[i] = out.fitted_N[i] - pb.grid->sim_N[i];
+  }
+  out.rmse_N = rms(res);
+  out.explained_rms_N = rms(expl);
+  for (std::size_t j = 0; j < c.specs.size(); ++j) {
+    const ParameterSpec& s = c.specs[j];
+    Parameter q;
+    q.name = s.name;
+    q.unit = s.unit;
+    q.value = s.offset + s.scale * p[j];
+    q.min = s.offset + s.scale * s.lo;
+    q.max = s.offset + s.scale * s.hi;
+    if (rf.ok && j < rf.fit.parameters.size()) {
+      const Parameter& r = rf.fit.parameters[j];
+      q.stderr_ = std::fabs(s.scale) * r.stderr_;
+      q.ci95_low = s.offset + s.scale * r.ci95_low;
+      q.ci95_high = s.offset + s.scale * r.ci95_high;
+      q.at_bound = r.at_bound;
+    }
+    out.parameters.push_back(q);
+  }
+  check_plausibility(out, *pb.ctx, o, speed);
+  return out;
+}
+
+void blocked_cv(const Problem& pb, CandidateFit& cand, const DiagnoseOptions& o) {
+  const Composite c = make_composite(cand.effects, *pb.ctx);
+  const std::size_t n = pb.grid->size();
+  const int K = o.cv_blocks;
+  // Internal values of the full fit as the start of every fold.
+  std::vector<double> p0(c.specs.size());
+  for (std::size_t j = 0; j < c.specs.size(); ++j)
+    p0[j] = (cand.parameters[j].value - c.specs[j].offset) / c.specs[j].scale;
+  double sw = 0, sr = 0;
+  std::size_t cnt = 0;
+  for (int b = 0; b < K; ++b) {
+    const std::size_t a = n * static_cast<std::size_t>(b) / static_cast<std::size_t>(K);
+    const std::size_t e = n * static_cast<std::size_t>(b + 1) / static_cast<std::size_t>(K);
+    std::vector<std::size_t> train, test;
+    for (std::size_t i = 0; i < n; ++i) (i >= a && i < e ? test : train).push_back(i);
+    std::vector<double> p = p0;
+    if (!c.specs.empty()) {
+      RawFit rf = fit_on(pb, c, train, p0, o.max_iterations);
+      if (rf.ok) p = rf.p;
+    }
+    const auto f = model_on_grid(pb, c, p.data());
+    for (std::size_t i : test) {
+      const double w = pb.y_white[i] - white_point(pb, i, f[i], i > 0 ? f[i - 1] : 0.0);
+      const double r = pb.grid->real_N[i] - f[i];
+      if (std::isfinite(w)) sw += w * w;
+      if (std::isfinite(r)) sr += r * r;
+      ++cnt;
+    }
+  }
+  cand.cv_score = sw / static_cast<double>(std::max<std::size_t>(1, cnt));
+  cand.cv_rmse_N = std::sqrt(sr / static_cast<double>(std::max<std::size_t>(1, cnt)));
+}
+
+std::string pct(double v, int prec = 2) { return fmt(v, prec); }
+
+std::string mm(double m) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(std::fabs(m) < 0.01 ? 1 : 0);
+  os << m * 1e3;
+  return os.str();
+}
+
+std::string pm(const Parameter& p, double factor, const std::string& unit, int prec = 2) {
+  std::string s = fmt(p.value * factor, prec + 1);
+  if (std::isfinite(p.stderr_)) s += " ± " + fmt(p.stderr_ * std::fabs(factor), prec);
+  return s + (unit.empty() ? "" : " " + unit);
+}
+
+std::string explain_phrase(const CandidateFit& c, Effect e, double z_ref) {
+  auto P = [&](const char* n) -> const Parameter& {
+    static const Parameter empty;
+    const Parameter* p = find_param(c, n);
+    return p ? *p : empty;
+  };
+  switch (e) {
+    case Effect::kCohesion: return "cohesion, a cohesive bearing stress c·N_c = " + pm(P("q_c"), 1e-3, "kPa") + " acting on the cross-section";
+    case Effect::kOverburden: return "an overburden (buoyancy-like) term of " + pm(P("g_v"), 1e-3, "kN/m³") + " times the displaced volume";
+    case Effect::kFloor: return "rigid floor at " + pm(P("H"), 1e3, "mm") + " below the surface (decay length " + pm(P("lambda"), 1e3, "mm") + ")";
+    case Effect::kWall: return "side-wall confinement from " + pm(P("z_w"), 1e3, "mm") + " down (stiffening " + pm(P("kappa"), 0.1, "%/mm") + ")";
+    case Effect::kShape: return "particle shape / interlocking: resistance × " + pm(P("s"), 1.0, "") + " at all depths";
+    case Effect::kCompaction: return std::string(P("alpha").value >= 1 ? "a denser (compacted) bed" : "a looser bed") + ": resistance × " + pm(P("alpha"), 1.0, "") + " at " + mm(z_ref) + " mm, exponent n " + (P("delta").value >= 0 ? "+ " : "− ") + fmt(std::fabs(P("delta").value), 3) + (std::isfinite(P("delta").stderr_) ? " ± " + fmt(P("delta").stderr_, 2) : std::string());
+    case Effect::kInertia: return "inertial drag q_i = C_d·ρ·v² = " + pm(P("q_i"), 1e-3, "kPa") + " with a first-contact transient of " + pm(P("F_t"), 1.0, "N") + " decaying over " + pm(P("l_t"), 1e3, "mm");
+    case Effect::kVariableArea: return "the foot's changing cross-section A(Z) left out of a constant-area model (area exponent m = " + pm(P("m"), 1.0, "") + "; the paper's revised model, Tables 5–6)";
+    case Effect::kDatum: return "the depth datum misplaced by " + pm(P("delta_z"), 1e3, "mm");
+    case Effect::kCompliance: return "rig compliance of " + pm(P("C"), 1e6, "µm/N") + " (stiffness " + fmt(1.0 / std::max(P("C").value, 1e-30), 3) + " N/m)";
+    case Effect::kNone: return "none";
+  }
+  return "none";
+}
+
+std::string mismatch_sentence(const Diagnosis& d) {
+  if (d.intervals.empty()) return "";
+  const MismatchInterval* main = &d.intervals[0];
+  for (const auto& iv : d.intervals)
+    if (std::fabs(iv.mean_N) * static_cast<double>(iv.end - iv.begin) >
+        std::fabs(main->mean_N) * static_cast<double>(main->end - main->begin))
+      main = &iv;
+  const std::size_t n = d.grid.size();
+  std::string where;
+  if (main->begin == 0 && main->end == n) where = "over the whole depth range";
+  else if (main->end == n) where = "from " + mm(main->from_m) + " mm down";
+  else if (main->begin == 0) where = "down to " + mm(main->to_m) + " mm";
+  else where = "between " + mm(main->from_m) + " and " + mm(main->to_m) + " mm";
+  std::string s = "The recording resists " + pct(std::fabs(main->mean_pct)) + " ± " + pct(main->sd_pct, 1) + " % " +
+                  (main->mean_N >= 0 ? "more" : "less") + " than the simulation " + where;
+  const double g = main->growth_pct * (main->mean_N >= 0 ? 1.0 : -1.0);
+  if (main->growth_sd_pct > 0 && std::fabs(g) > 2.0 * main->growth_sd_pct)
+    s += g > 0 ? ", growing with depth" : ", strongest near the surface";
+  else
+    s += ", roughly uniform in relative terms";
+  if (d.intervals.size() > 1) s += " (" + std::to_string(d.intervals.size()) + " intervals located)";
+  return s + ".";
+}
+
+}  // namespace
+
+std::string separating_measurement(Effect a, Effect b) {
+  auto is = [&](Effect x, Effect y) { return (a == x && b == y) || (a == y && b == x); };
+  if (is(Effect::kCohesion, Effect::kInertia)) return "a test at a second intrusion speed (inertia scales with v², cohesion does not)";
+  if (is(Effect::kCohesion, Effect::kOverburden)) return "a second foot size (cohesion scales with the area A, overburden with the volume V)";
+  if (is(Effect::kCohesion, Effect::kShape) || is(Effect::kCohesion, Effect::kCompaction))
+    return "a test on the same sand dried or with a shear-box cohesion measurement";
+  if (is(Effect::kFloor, Effect::kWall)) return "a test in a deeper bed or a wider container (or the bed depth and container width as metadata)";
+  if (is(Effect::kFloor, Effect::kCompaction) || is(Effect::kFloor, Effect::kOverburden) || is(Effect::kFloor, Effect::kShape))
+    return "a test in a deeper bed (or the bed depth as metadata)";
+  if (is(Effect::kWall, Effect::kCompaction) || is(Effect::kWall, Effect::kOverburden) || is(Effect::kWall, Effect::kShape))
+    return "a test in a wider container (or the container width as metadata)";
+  if (is(Effect::kShape, Effect::kCompaction) || is(Effect::kOverburden, Effect::kCompaction))
+    return "the bed's bulk density or a cone-penetrometer profile (compaction changes both)";
+  if (is(Effect::kShape, Effect::kOverburden)) return "a second foot size or shape (overburden scales with V(z), shape with the force)";
+  if (is(Effect::kDatum, Effect::kCompliance)) return "a rig-stiffness calibration against a rigid plate (compliance scales with force, a datum error does not)";
+  if (a == Effect::kInertia || b == Effect::kInertia) return "a test at a second intrusion speed";
+  if (a == Effect::kVariableArea || b == Effect::kVariableArea) return "a flat foot of the same area (no cross-section change)";
+  if (a == Effect::kDatum || b == Effect::kDatum || a == Effect::kCompliance || b == Effect::kCompliance)
+    return "an independent surface-contact detection and a rig-stiffness calibration";
+  return "a second foot size and a second bed depth";
+}
+
+Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& foot, const DiagnoseOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string err;
+  if (!options.IsValid(&err)) throw InputError("diagnose options: " + err);
+  foot.validate();
+  Diagnosis d;
+  d.foot = foot.name();
+  d.grid = common_grid(sim, real, options.max_grid_points);
+  const std::size_t n = d.grid.size();
+  d.difference_N.resize(n);
+  for (std::size_t i = 0; i < n; ++i) d.difference_N[i] = d.grid.real_N[i] - d.grid.sim_N[i];
+  std::vector<double> known;
+  if (!d.grid.real_sd_N.empty() || !d.grid.sim_sd_N.empty()) {
+    known.assign(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = d.grid.real_sd_N.empty() ? 0.0 : d.grid.real_sd_N[i];
+      const double b = d.grid.sim_sd_N.empty() ? 0.0 : d.grid.sim_sd_N[i];
+      known[i] = std::hypot(a, b);
+    }
+  }
+  d.noise = estimate_noise(d.difference_N, known);
+  d.segments = segment_residual(d.difference_N, d.noise, options.segmentation);
+  d.intervals = locate_intervals(d.grid, d.difference_N, d.noise, d.segments);
+  d.speed_m_per_s = options.speed_m_per_s;
+  if (std::isnan(d.speed_m_per_s) && real.meta.speed_m_per_s > 0) {
+    d.speed_m_per_s = real.meta.speed_m_per_s;
+    d.warnings.push_back("speed taken from REAL's metadata: " + fmt(d.speed_m_per_s) + " m/s");
+  }
+
+  // SIM as a function of depth: no force above the surface, monotone cubic on the grid, linear beyond.
+  std::vector<double> zs = d.grid.z_m, fs = d.grid.sim_N;
+  if (zs.front() > 1e-9 && zs.front() > 0.5 * d.grid.step_m()) {
+    zs.insert(zs.begin(), 0.0);
+    fs.insert(fs.begin(), 0.0);
+  }
+  const MonotoneInterpolant sim_interp(zs, fs);
+  const EffectContext ctx = make_context(foot, d.grid.z_m, d.grid.sim_N);
+  Problem pb;
+  pb.grid = &d.grid;
+  pb.noise = &d.noise;
+  pb.ctx = &ctx;
+  pb.sim = [&sim_interp](double z) { return z <= 0 ? 0.0 : sim_interp(z); };
+  pb.k_ar = 1.0 / std::sqrt(1.0 - d.noise.rho * d.noise.rho);
+  pb.y_white.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    pb.y_white[i] = white_point(pb, i, d.grid.real_N[i], i > 0 ? d.grid.real_N[i - 1] : 0.0);
+
+  // Singles.
+  std::vector<Effect> effects = options.effects.empty() ? catalogue() : options.effects;
+  std::vector<CandidateFit> cands;
+  cands.push_back(evaluate_candidate(pb, {}, options, d.speed_m_per_s));
+  for (Effect e : effects)
+    if (applies_to(e, foot)) cands.push_back(evaluate_candidate(pb, {e}, options, d.speed_m_per_s));
+  const double aicc_none = cands[0].aicc;
+  auto sort_by_aicc = [](std::vector<CandidateFit>& v) {
+    std::stable_sort(v.begin(), v.end(), [](const CandidateFit& a, const CandidateFit& b) { return a.aicc < b.aicc; });
+  };
+  sort_by_aicc(cands);
+  // Blocked CV for none and the best few.
+  {
+    int done = 0;
+    for (auto& c : cands) {
+      if (c.effects.empty() || (done < options.cv_top && c.plausible)) {
+        blocked_cv(pb, c, options);
+        if (!c.effects.empty()) ++done;
+      }
+    }
+  }
+  const double rms_sigma = d.noise.rms_sigma_N();
+  // The best plausible single effect, near-ties (< ambiguity) ordered by out-of-sample error.
+  std::vector<const CandidateFit*> plaus;
+  for (const auto& c : cands)
+    if (!c.effects.empty() && c.plausible) plaus.push_back(&c);
+  const CandidateFit* best = plaus.empty() ? nullptr : plaus[0];
+  if (best) {
+    for (const CandidateFit* c : plaus) {
+      if (c->aicc - plaus[0]->aicc >= options.ambiguity_delta_aicc) break;
+      if (std::isfinite(c->cv_score) && std::isfinite(best->cv_score) && c->cv_score < best->cv_score) best = c;
+    }
+  }
+  bool accept = best && !d.intervals.empty() && best->aicc - aicc_none <= -options.min_delta_aicc &&
+                best->explained_rms_N >= options.explained_rms_ratio * rms_sigma;
+  Verdict& v = d.verdict;
+  const CandidateFit* chosen = nullptr;
+  if (accept) {
+    chosen = best;
+    v.effect = best->effects[0];
+    v.effects = best->effects;
+    v.delta_aicc_none = best->aicc - aicc_none;
+    for (const CandidateFit* c : plaus) {
+      if (c == best) continue;
+      const double dd = c->aicc - best->aicc;
+      if (std::fabs(dd) < options.ambiguity_delta_aicc) v.ambiguous_with.push_back(c->effects[0]);
+    }
+    v.delta_aicc_next = 0.0;
+    for (const CandidateFit* c : plaus)
+      if (c != best) {
+        v.delta_aicc_next = best->aicc - c->aicc;
+        break;
+      }
+    // Pairs when the best single effect still leaves a located mismatch.
+    if (options.try_pairs) {
+      std::vector<double> res(n);
+      for (std::size_t i = 0; i < n; ++i) res[i] = d.grid.real_N[i] - best->fitted_N[i];
+      const auto segs = segment_residual(res, d.noise, options.segmentation);
+      const auto after = locate_intervals(d.grid, res, d.noise, segs);
+      if (!after.empty()) {
+        std::vector<CandidateFit> pairs;
+        int tried = 0;
+        for (const CandidateFit* c : plaus) {
+          if (c == best || tried >= 3) continue;
+          ++tried;
+          std::vector<Effect> pe{best->effects[0], c->effects[0]};
+          // Depth-measurement effects act last (on REAL's recorded depth).
+          auto outer = [](Effect e) { return e == Effect::kDatum || e == Effect::kCompliance; };
+          if (outer(pe[0]) && !outer(pe[1])) std::swap(pe[0], pe[1]);
+          pairs.push_back(evaluate_candidate(pb, pe, options, d.speed_m_per_s));
+        }
+        const CandidateFit* bp = nullptr;
+        for (const auto& p : pairs)
+          if (p.plausible && p.aicc < best->aicc - options.min_delta_aicc && (!bp || p.aicc < bp->aicc)) bp = &p;
+        std::string best_id = best->id;
+        std::string pair_id = bp ? bp->id : "";
+        for (auto& p : pairs) cands.push_back(std::move(p));
+        sort_by_aicc(cands);
+        best = nullptr;
+        for (const auto& c : cands)
+          if (c.id == best_id) best = &c;
+        chosen = best;
+        if (!pair_id.empty()) {
+          for (const auto& c : cands)
+            if (c.id == pair_id) chosen = &c;
+          v.effects = chosen->effects;
+          v.effect = best->effects[0];
+        }
+      }
+    }
+    v.parameters = chosen->parameters;
+  } else {
+    for (const auto& c : cands)
+      if (c.effects.empty()) chosen = &c;
+  }
+  for (auto& c : cands) {
+    c.delta_aicc = c.aicc - cands.front().aicc;
+    c.delta_aicc_none = c.aicc - aicc_none;
+  }
+  d.candidates = std::move(cands);
+  // Re-find the chosen candidate in the final vector.
+  chosen = d.chosen();
+  d.rmse_before_N = rms(d.difference_N);
+  d.rmse_after_N = d.rmse_before_N;
+  if (chosen) {
+    d.rmse_after_N = chosen->rmse_N;
+    std::vector<double> res(n);
+    for (std::size_t i = 0; i < n; ++i) res[i] = d.grid.real_N[i] - chosen->fitted_N[i];
+    const auto segs = segment_residual(res, d.noise, options.segmentation);
+    d.intervals_after = locate_intervals(d.grid, res, d.noise, segs);
+  }
+  // Text.
+  std::ostringstream t;
+  const std::string where = mismatch_sentence(d);
+  if (v.effect == Effect::kNone) {
+    if (d.intervals.empty()) {
+      t << "No systematic mismatch beyond the noise: REAL - SIM stays within the estimated noise (SD "
+        << fmt(rms_sigma) << " N, lag-one autocorrelation " << fmt(d.noise.rho, 2) << ") at every depth. Verdict: none";
+    } else {
+      t << where << " No effect of the catalogue explains this beyond the noise";
+      const CandidateFit* top = plaus.empty() ? nullptr : plaus[0];
+      if (top)
+        t << " (best candidate " << top->id << ": ΔAICc = " << fmt(top->aicc - aicc_none, 3) << " against none, correction RMS "
+          << fmt(top->explained_rms_N) << " N vs noise " << fmt(rms_sigma) << " N)";
+      t << ". Verdict: none";
+    }
+    t << "; RMSE " << fmt(d.rmse_before_N) << " N.";
+  } else {
+    t << where << " Best explanation: " << explain_phrase(*chosen, v.effect, ctx.z_ref);
+    if (v.effects.size() > 1) t << ", together with " << explain_phrase(*chosen, v.effects[1], ctx.z_ref);
+    t << " (ΔAICc = " << fmt(v.delta_aicc_next, 3) << " against the next candidate, " << fmt(v.delta_aicc_none, 3)
+      << " against none); RMSE " << fmt(d.rmse_before_N) << " N → " << fmt(d.rmse_after_N) << " N.";
+    if (!v.ambiguous_with.empty()) {
+      t << " Ambiguous: ";
+      for (std::size_t i = 0; i < v.ambiguous_with.size(); ++i) t << (i ? ", " : "") << to_string(v.ambiguous_with[i]);
+      t << " explain" << (v.ambiguous_with.size() == 1 ? "s" : "") << " the data about equally well (ΔAICc < "
+        << fmt(options.ambiguity_delta_aicc) << "); " << separating_measurement(v.effect, v.ambiguous_with[0])
+        << " would separate them.";
+      v.separating_measurement = separating_measurement(v.effect, v.ambiguous_with[0]);
+    }
+    if (!d.intervals_after.empty())
+      t << " A mismatch remains located after the correction: the catalogue does not explain everything.";
+  }
+  v.text = t.str();
+  d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return d;
+}
+
+}  // namespace terrafit::diagnosis

@@ -1,0 +1,190 @@
+// The candidate effects: equations in effects.h, physics and references in docs/physics.md.
+#include "terrafit/diagnosis/effects.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "terrafit/error.h"
+
+namespace terrafit::diagnosis {
+
+std::string_view to_string(Effect e) {
+  switch (e) {
+    case Effect::kNone: return "none";
+    case Effect::kCohesion: return "cohesion";
+    case Effect::kOverburden: return "overburden";
+    case Effect::kFloor: return "floor";
+    case Effect::kWall: return "wall";
+    case Effect::kShape: return "shape";
+    case Effect::kCompaction: return "compaction";
+    case Effect::kInertia: return "inertia";
+    case Effect::kVariableArea: return "variable-area";
+    case Effect::kDatum: return "datum";
+    case Effect::kCompliance: return "compliance";
+  }
+  return "none";
+}
+
+const std::vector<Effect>& catalogue() {
+  static const std::vector<Effect> all{Effect::kCohesion,   Effect::kOverburden, Effect::kFloor,
+                                       Effect::kWall,       Effect::kShape,      Effect::kCompaction,
+                                       Effect::kInertia,    Effect::kVariableArea, Effect::kDatum,
+                                       Effect::kCompliance};
+  return all;
+}
+
+Effect effect_from_string(std::string_view name) {
+  if (name == "none") return Effect::kNone;
+  std::string names = "none";
+  for (Effect e : catalogue()) {
+    if (name == to_string(e)) return e;
+    names += ", " + std::string(to_string(e));
+  }
+  throw InputError("unknown effect '" + std::string(name) + "': expected one of " + names);
+}
+
+const EffectInfo& info(Effect e) {
+  static const EffectInfo table[] = {
+      {"none", "M = S", "no systematic difference beyond the noise"},
+      {"cohesion / capillary bonds", "M = S + q_c A(z), q_c = c N_c", "extra force proportional to the cross-section, strongest relative effect near the surface"},
+      {"overburden / buoyancy-like (Archimedes) term", "M = S + g_v V(z), g_v = rho g N", "extra force proportional to the displaced volume"},
+      {"rigid container floor", "M = S / (1 - exp(-(H - z) / lambda))", "stiffening that grows roughly exponentially as the foot nears the floor"},
+      {"side-wall confinement", "M = S (1 + kappa w ln(1 + exp((z - z_w) / w)))", "extra resistance growing once the failure zone reaches the walls at depth z_w"},
+      {"particle shape / interlocking / rolling resistance", "M = s S", "a depth-uniform scale-up of the resistance"},
+      {"denser packing (compaction)", "M = alpha S (z / z_ref)^delta", "higher K and a changed exponent n: the gap grows (or shrinks) with depth"},
+      {"inertial drag at speed", "M = S + q_i A(z) + F_t exp(-z / l_t), q_i = C_d rho v^2", "extra force proportional to rho v^2 A(z) with a transient at first contact"},
+      {"variable cross-section left out of a constant-area model", "M = S (A(z) / A_full)^m", "a constant-area model over-predicts a curved foot until it is fully immersed (Han et al. 2020, Tables 5-6)"},
+      {"depth datum (surface) misplaced", "M(z) = S(z - delta_z)", "the whole curve shifted in depth"},
+      {"rig compliance", "M(z) = F, F = S(z - C F)", "recorded depth includes a part proportional to the force"},
+  };
+  return table[static_cast<int>(e)];
+}
+
+bool applies_to(Effect e, const geometry::Foot& foot) {
+  if (e == Effect::kVariableArea) return foot.variable_area();
+  return true;
+}
+
+double EffectContext::area(double z) const { return z <= 0 ? 0.0 : foot->cross_section_m2(z); }
+double EffectContext::volume(double z) const { return z <= 0 ? 0.0 : foot->displaced_volume_m3(z); }
+
+EffectContext make_context(const geometry::Foot& foot, const std::vector<double>& z, const std::vector<double>& s) {
+  if (z.size() < 2 || s.size() != z.size()) throw InputError("effect context: expected a grid of at least 2 points");
+  EffectContext c;
+  c.foot = &foot;
+  c.z_lo = z.front();
+  c.z_hi = z.back();
+  c.dz = z[1] - z[0];
+  c.width_m = std::min(foot.extent_x_m(), foot.extent_y_m());
+  c.area_full_m2 = foot.full_area_m2();
+  c.volume_hi_m3 = std::max(1e-30, foot.displaced_volume_m3(c.z_hi));
+  double sum = 0, mx = 0;
+  for (double v : s) {
+    sum += std::fabs(v);
+    mx = std::max(mx, std::fabs(v));
+  }
+  c.force_ref_N = std::max(1e-12, sum / static_cast<double>(s.size()));
+  c.force_max_N = std::max(1e-12, mx);
+  const double lo = std::max(c.z_lo, 0.05 * c.z_hi);
+  c.z_ref = std::sqrt(std::max(lo, 1e-9) * c.z_hi);
+  return c;
+}
+
+std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
+  const double range = std::max(c.z_hi - c.z_lo, 1e-9);
+  const double B = std::max(c.width_m, 1e-9);
+  switch (e) {
+    case Effect::kNone: return {};
+    case Effect::kCohesion:
+      return {{"q_c", "Pa", "cohesive bearing stress c N_c", 0.0, c.force_ref_N / c.area_full_m2, 0.0, 100.0, {0.05, 0.3}}};
+    case Effect::kOverburden:
+      return {{"g_v", "N/m^3", "overburden weight factor rho g N per displaced volume", 0.0, c.force_ref_N / c.volume_hi_m3, 0.0, 200.0, {0.05, 0.3}}};
+    case Effect::kFloor:
+      return {{"H", "m", "floor depth below the free surface", c.z_hi, B, 0.002, 5.0, {0.03, 0.15, 0.5}},
+              {"lambda", "m", "decay length of the floor's influence", 0.0, B, 0.005, 3.0, {0.03, 0.1, 0.4}}};
+    case Effect::kWall:
+      return {{"z_w", "m", "depth at which the failure zone reaches the walls", c.z_lo, range, 0.0, 0.95, {0.1, 0.4, 0.7}},
+              {"kappa", "1/m", "relative stiffening per metre of depth beyond z_w", 0.0, 1.0 / range, 0.0, 50.0, {0.3, 1.0}}};
+    case Effect::kShape:
+      return {{"s", "-", "uniform resistance factor", 0.0, 1.0, 0.1, 10.0, {1.0}}};
+    case Effect::kCompaction:
+      return {{"alpha", "-", "resistance factor at z_ref", 0.0, 1.0, 0.1, 10.0, {1.0}},
+              {"delta", "-", "change of the exponent n", 0.0, 1.0, -1.5, 1.5, {-0.2, 0.0, 0.2}}};
+    case Effect::kInertia:
+      return {{"q_i", "Pa", "inertial drag stress C_d rho v^2", 0.0, c.force_ref_N / c.area_full_m2, 0.0, 100.0, {0.05, 0.3}},
+              {"F_t", "N", "first-contact transient amplitude", 0.0, c.force_ref_N, 0.0, 100.0, {0.1, 0.5}},
+              {"l_t", "m", "decay depth of the transient", 0.0, range,
+               std::min(0.2, std::max(2.0 * c.dz, 0.005 * range) / range), 0.3, {0.03, 0.1}}};
+    case Effect::kVariableArea:
+      return {{"m", "-", "exponent on A(z)/A_full (1 = exact variable cross-section)", 0.0, 1.0, 0.0, 2.0, {1.0, 0.5}}};
+    case Effect::kDatum:
+      return {{"delta_z", "m", "depth offset of REAL's datum (positive: REAL's zero lies above the true surface)", 0.0, range, -0.3, 0.3, {-0.03, 0.0, 0.03}}};
+    case Effect::kCompliance:
+      return {{"C", "m/N", "rig compliance 1/k_rig", 0.0, range / c.force_max_N, 0.0, 0.5, {0.01, 0.05, 0.15}}};
+  }
+  return {};
+}
+
+namespace {
+
+double softplus(double x) { return x > 30 ? x : std::log1p(std::exp(x)); }
+
+// F = S(z - C F): safeguarded Newton on g(F) = F - S(z - C F) inside [0, S(z)] (g is increasing when S is).
+double solve_compliance(double z, double C, const BaseFn& base) {
+  const double s0 = base(z);
+  if (!(C > 0) || !(s0 > 0)) return s0;
+  double lo = 0.0, hi = s0, f = s0 * 0.5;
+  const double h = 1e-7 * std::max(std::fabs(z), 1e-6);
+  for (int it = 0; it < 40; ++it) {
+    const double zz = z - C * f;
+    const double sv = base(zz);
+    const double g = f - sv;
+    if (g > 0) hi = f; else lo = f;
+    const double dS = (base(zz + h) - base(zz - h)) / (2 * h);
+    const double dg = 1.0 + C * dS;
+    double next = dg > 0 ? f - g / dg : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::fabs(next - f) <= 1e-13 * std::max(1.0, std::fabs(f))) return next;
+    f = next;
+  }
+  return f;
+}
+
+}  // namespace
+
+double apply(Effect e, const EffectContext& c, const double* p, double z, const BaseFn& base) {
+  const double range = std::max(c.z_hi - c.z_lo, 1e-9);
+  const double B = std::max(c.width_m, 1e-9);
+  switch (e) {
+    case Effect::kNone: return base(z);
+    case Effect::kCohesion: return base(z) + p[0] * (c.force_ref_N / c.area_full_m2) * c.area(z);
+    case Effect::kOverburden: return base(z) + p[0] * (c.force_ref_N / c.volume_hi_m3) * c.volume(z);
+    case Effect::kFloor: {
+      const double H = c.z_hi + p[0] * B, lambda = p[1] * B;
+      const double x = std::max((H - z) / lambda, 1e-6);
+      return base(z) / (-std::expm1(-x));
+    }
+    case Effect::kWall: {
+      const double zw = c.z_lo + p[0] * range, kappa = p[1] / range, w = 0.03 * range;
+      return base(z) * (1.0 + kappa * w * softplus((z - zw) / w));
+    }
+    case Effect::kShape: return p[0] * base(z);
+    case Effect::kCompaction: {
+      const double zz = std::max(z, std::max(c.z_lo, 0.02 * c.z_hi));
+      return p[0] * base(z) * std::pow(zz / c.z_ref, p[1]);
+    }
+    case Effect::kInertia: {
+      const double q = p[0] * (c.force_ref_N / c.area_full_m2), Ft = p[1] * c.force_ref_N, lt = p[2] * range;
+      return base(z) + q * c.area(z) + (z > 0 ? Ft * std::exp(-z / lt) : 0.0);
+    }
+    case Effect::kVariableArea: {
+      const double r = c.area(z) / c.area_full_m2;
+      return base(z) * (r > 0 ? std::pow(r, p[0]) : 0.0);
+    }
+    case Effect::kDatum: return base(z - p[0] * range);
+    case Effect::kCompliance: return solve_compliance(z, p[0] * range / c.force_max_N, base);
+  }
+  return base(z);
+}
+
+}  // namespace terrafit::diagnosis

@@ -1,0 +1,413 @@
+// Locate: common grid, noise model, PELT segmentation of REAL - SIM. Equations: docs/diagnosis.md.
+#include "terrafit/diagnosis/locate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "terrafit/error.h"
+
+namespace terrafit::diagnosis {
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(m), v.end());
+  double hi = v[m];
+  if (v.size() % 2 == 1) return hi;
+  const double lo = *std::max_element(v.begin(), v.begin() + static_cast<long>(m));
+  return 0.5 * (lo + hi);
+}
+
+double sgn(double v) { return (v > 0) - (v < 0); }
+
+}  // namespace
+
+// ---- MonotoneInterpolant (Steffen 1990) -------------------------------------------------------------------
+MonotoneInterpolant::MonotoneInterpolant(std::vector<double> x, std::vector<double> y)
+    : x_(std::move(x)), y_(std::move(y)) {
+  const std::size_t n = x_.size();
+  if (n < 2 || y_.size() != n) throw InputError("interpolation: need at least 2 points and equal lengths");
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(x_[i]) || !std::isfinite(y_[i]) || (i > 0 && !(x_[i] > x_[i - 1])))
+      throw InputError("interpolation: abscissae must be finite and strictly increasing (point " +
+                       std::to_string(i) + ")");
+  std::vector<double> h(n - 1), s(n - 1), yp(n, 0.0);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    h[i] = x_[i + 1] - x_[i];
+    s[i] = (y_[i + 1] - y_[i]) / h[i];
+  }
+  if (n == 2) {
+    yp[0] = yp[1] = s[0];
+  } else {
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+      const double p = (s[i - 1] * h[i] + s[i] * h[i - 1]) / (h[i - 1] + h[i]);
+      yp[i] = (sgn(s[i - 1]) + sgn(s[i])) * std::min({std::fabs(s[i - 1]), std::fabs(s[i]), 0.5 * std::fabs(p)});
+    }
+    auto end_slope = [](double s0, double s1, double h0, double h1) {
+      const double p = s0 * (1.0 + h0 / (h0 + h1)) - s1 * h0 / (h0 + h1);
+      if (p * s0 <= 0) return 0.0;
+      if (std::fabs(p) > 2.0 * std::fabs(s0)) return 2.0 * s0;
+      return p;
+    };
+    yp[0] = end_slope(s[0], s[1], h[0], h[1]);
+    yp[n - 1] = end_slope(s[n - 2], s[n - 3], h[n - 2], h[n - 3]);
+  }
+  b_.resize(n - 1);
+  c_.resize(n - 1);
+  d_.resize(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    b_[i] = yp[i];
+    c_[i] = (3.0 * s[i] - 2.0 * yp[i] - yp[i + 1]) / h[i];
+    d_[i] = (yp[i] + yp[i + 1] - 2.0 * s[i]) / (h[i] * h[i]);
+  }
+  const std::size_t k = std::max<std::size_t>(1, (n - 1) / 20);
+  slope_lo_ = (y_[k] - y_[0]) / (x_[k] - x_[0]);
+  slope_hi_ = (y_[n - 1] - y_[n - 1 - k]) / (x_[n - 1] - x_[n - 1 - k]);
+}
+
+double MonotoneInterpolant::operator()(double xq) const {
+  if (x_.empty()) return 0.0;
+  if (!(xq > x_.front())) return y_.front() + slope_lo_ * (xq - x_.front());
+  if (!(xq < x_.back())) return y_.back() + slope_hi_ * (xq - x_.back());
+  const std::size_t i =
+      static_cast<std::size_t>(std::upper_bound(x_.begin(), x_.end(), xq) - x_.begin()) - 1;
+  const double dx = xq - x_[i];
+  return y_[i] + dx * (b_[i] + dx * (c_[i] + dx * d_[i]));
+}
+
+// ---- Grid -------------------------------------------------------------------------------------------------
+Grid common_grid(const Curve& sim, const Curve& real, std::size_t max_points) {
+  auto check = [](const Curve& c, const std::string& what) {
+    if (!c.has_force()) throw InputError(what + ": expected a force column (force_N), found none");
+    if (c.size() < 5) throw InputError(what + ": expected at least 5 points, found " + std::to_string(c.size()));
+    c.validate(what);
+  };
+  check(sim, "SIM curve");
+  check(real, "REAL curve");
+  if (max_points < 20) throw InputError("diagnosis grid: expected at least 20 grid points");
+  const double lo = std::max(sim.depth_m.front(), real.depth_m.front());
+  const double hi = std::min(sim.depth_m.back(), real.depth_m.back());
+  const double span = std::max(sim.depth_m.back() - sim.depth_m.front(), real.depth_m.back() - real.depth_m.front());
+  if (!(hi - lo > 0.05 * span))
+    throw InputError("SIM and REAL: expected overlapping depth ranges, found SIM " +
+                     std::to_string(sim.depth_m.front() * 1e3) + "-" + std::to_string(sim.depth_m.back() * 1e3) +
+                     " mm and REAL " + std::to_string(real.depth_m.front() * 1e3) + "-" +
+                     std::to_string(real.depth_m.back() * 1e3) + " mm");
+  const std::size_t n = std::clamp<std::size_t>(std::max(sim.size(), real.size()), 20, max_points);
+  Grid g;
+  g.z_m.resize(n);
+  for (std::size_t i = 0; i < n; ++i) g.z_m[i] = lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1);
+  MonotoneInterpolant fs(sim.depth_m, sim.force_N), fr(real.depth_m, real.force_N);
+  g.sim_N.resize(n);
+  g.real_N.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    g.sim_N[i] = fs(g.z_m[i]);
+    g.real_N[i] = fr(g.z_m[i]);
+  }
+  auto sd_on_grid = [&](const Curve& c) {
+    std::vector<double> out;
+    if (!c.has_sd()) return out;
+    const double k = 1.0 / std::sqrt(std::max(1, c.n_replicates));
+    out.resize(n);
+    for (std::size_t i = 0; i < n; ++i) out[i] = k * std::max(0.0, interpolate_linear(c.depth_m, c.sd_N, g.z_m[i]));
+    return out;
+  };
+  g.sim_sd_N = sd_on_grid(sim);
+  g.real_sd_N = sd_on_grid(real);
+  return g;
+}
+
+// ---- Noise ------------------------------------------------------------------------------------------------
+double second_difference_sigma(const std::vector<double>& y, std::size_t lag) {
+  if (lag == 0 || y.size() < 2 * lag + 3) return 0.0;
+  std::vector<double> d;
+  d.reserve(y.size() - 2 * lag);
+  for (std::size_t i = 0; i + 2 * lag < y.size(); ++i) d.push_back(y[i + 2 * lag] - 2.0 * y[i + lag] + y[i]);
+  const double med = median_of(d);
+  for (double& v : d) v = std::fabs(v - med);
+  return 1.4826 * median_of(d) / std::sqrt(6.0);
+}
+
+double NoiseModel::rms_sigma_N() const {
+  if (sigma_N.empty()) return 0.0;
+  double s = 0.0;
+  for (double v : sigma_N) s += v * v;
+  return std::sqrt(s / static_cast<double>(sigma_N.size()));
+}
+
+NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double>& known_sd) {
+  const std::size_t n = d.size();
+  if (n < 20) throw InputError("noise estimate: expected at least 20 points, found " + std::to_string(n));
+  NoiseModel nm;
+  const bool have_known = known_sd.size() == n &&
+                          std::any_of(known_sd.begin(), known_sd.end(), [](double v) { return v > 0; });
+  // 1. Shape of the SD over depth.
+  std::vector<double> profile(n, 1.0);
+  if (have_known) {
+    profile = known_sd;
+  } else {
+    std::vector<double> dd(n, 0.0);
+    for (std::size_t i = 1; i + 1 < n; ++i) dd[i] = std::fabs(d[i + 1] - 2.0 * d[i] + d[i - 1]);
+    dd[0] = dd[1];
+    dd[n - 1] = dd[n - 2];
+    const std::size_t w = std::max<std::size_t>(10, n / 12);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t a = i > w ? i - w : 0, b = std::min(n, i + w + 1);
+      profile[i] = median_of(std::vector<double>(dd.begin() + static_cast<long>(a), dd.begin() + static_cast<long>(b)));
+    }
+  }
+  // Smooth the profile and keep it away from zero (a zero SD would make any residual infinitely significant).
+  {
+    std::vector<double> sm(n);
+    const std::size_t w = std::max<std::size_t>(3, n / 40);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t a = i > w ? i - w : 0, b = std::min(n, i + w + 1);
+      double s = 0.0;
+      for (std::size_t j = a; j < b; ++j) s += profile[j];
+      sm[i] = s / static_cast<double>(b - a);
+    }
+    const double floor = 0.1 * median_of(sm);
+    const double fallback = std::max(1e-12, floor);
+    for (std::size_t i = 0; i < n; ++i) profile[i] = std::max(sm[i], fallback);
+  }
+  std::vector<double> u(n);
+  for (std::size_t i = 0; i < n; ++i) u[i] = d[i] / profile[i];
+  // 2. Variogram of second differences at several lags.
+  std::vector<double> lags, v;
+  const std::size_t max_lag = std::max<std::size_t>(2, n / 8);
+  for (std::size_t h = 1; h <= max_lag; h = std::max(h + 1, static_cast<std::size_t>(std::lround(h * 1.35)))) {
+    std::vector<double> sq;
+    for (std::size_t i = 0; i + 2 * h < n; ++i) {
+      const double e = u[i + 2 * h] - 2.0 * u[i + h] + u[i];
+      sq.push_back(e * e);
+    }
+    if (sq.size() < 10) break;
+    lags.push_back(static_cast<double>(h));
+    v.push_back(median_of(sq) / 0.454936);  // median of chi^2_1
+  }
+  double best_cost = std::numeric_limits<double>::infinity(), best_s2 = 0.0, best_rho = 0.0;
+  for (int r = 0; r <= 199; ++r) {
+    const double rho = 0.995 * r / 199.0;
+    // Weighted LSQ on relative errors for (s2, c) >= 0: model g_h s2 + h^4 c.
+    double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
+    std::vector<double> g(lags.size()), q(lags.size());
+    for (std::size_t k = 0; k < lags.size(); ++k) {
+      const double rh = std::pow(rho, lags[k]);
+      g[k] = 6.0 - 8.0 * rh + 2.0 * rh * rh;
+      q[k] = std::pow(lags[k], 4);
+      const double w = 1.0 / std::max(v[k] * v[k], 1e-300);
+      a11 += w * g[k] * g[k];
+      a12 += w * g[k] * q[k];
+      a22 += w * q[k] * q[k];
+      b1 += w * g[k] * v[k];
+      b2 += w * q[k] * v[k];
+    }
+    double s2 = 0, c = 0;
+    const double det = a11 * a22 - a12 * a12;
+    if (det > 0) {
+      s2 = (b1 * a22 - b2 * a12) / det;
+      c = (a11 * b2 - a12 * b1) / det;
+    }
+    if (!(s2 > 0) || !(c >= 0)) {  // boundary: c = 0
+      c = 0;
+      s2 = a11 > 0 ? b1 / a11 : 0;
+    }
+    if (!(s2 > 0)) continue;
+    double cost = 0;
+    for (std::size_t k = 0; k < lags.size(); ++k) {
+      const double e = (v[k] - g[k] * s2 - q[k] * c) / v[k];
+      cost += e * e;
+    }
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_s2 = s2;
+      best_rho = rho;
+    }
+  }
+  double s_u = std::sqrt(std::max(best_s2, 0.0));
+  if (have_known) s_u = std::max(s_u, 1.0);  // the replicate SD is a floor of the noise, never shrunk
+  if (!(s_u > 0)) {
+    // Exactly smooth difference (noise-free analytic curves): fall back to a tiny relative noise so that the
+    // statistics stay defined; docs/diagnosis.md explains why this is then conservative.
+    double m = 0;
+    for (double x : d) m = std::max(m, std::fabs(x));
+    s_u = std::max(1e-9, 1e-6 * m) / profile[0];
+  }
+  nm.rho = best_rho;
+  nm.sigma_N.resize(n);
+  for (std::size_t i = 0; i < n; ++i) nm.sigma_N[i] = s_u * profile[i];
+  const double white = second_difference_sigma(u, 1);
+  nm.white_sigma_ratio = s_u > 0 ? white / s_u : 1.0;
+  nm.method = have_known ? "replicate SD profile + second-difference variogram" : "second-difference variogram";
+  return nm;
+}
+
+std::vector<double> whiten(const std::vector<double>& r, const NoiseModel& noise) {
+  const std::size_t n = r.size();
+  std::vector<double> w(n);
+  if (n == 0) return w;
+  const double rho = noise.rho, k = 1.0 / std::sqrt(1.0 - rho * rho);
+  double prev = r[0] / noise.sigma_N[0];
+  w[0] = prev;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double e = r[i] / noise.sigma_N[i];
+    w[i] = (e - rho * prev) * k;
+    prev = e;
+  }
+  return w;
+}
+
+// ---- Segmentation -----------------------------------------------------------------------------------------
+bool SegmentOptions::IsValid(std::string* error) const {
+  if (!(penalty_factor > 0) || !std::isfinite(penalty_factor)) {
+    if (error) *error = "penalty_factor must be positive";
+    return false;
+  }
+  if (!(alpha > 0 && alpha < 1)) {
+    if (error) *error = "alpha must lie in (0, 1)";
+    return false;
+  }
+  return true;
+}
+
+std::vector<Segment> segment_residual(const std::vector<double>& d, const NoiseModel& noise,
+                                      const SegmentOptions& options) {
+  std::string err;
+  if (!options.IsValid(&err)) throw InputError("segmentation options: " + err);
+  const std::size_t n = d.size();
+  if (noise.sigma_N.size() != n) throw InputError("segmentation: noise model and residual differ in length");
+  const double tau = noise.tau();
+  std::vector<double> u(n);
+  for (std::size_t i = 0; i < n; ++i) u[i] = d[i] / noise.sigma_N[i];
+  // Prefix sums for O(1) linear-regression cost of any segment.
+  std::vector<double> S1(n + 1, 0), Sx(n + 1, 0), Sxx(n + 1, 0), Sy(n + 1, 0), Sxy(n + 1, 0), Syy(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = static_cast<double>(i) / static_cast<double>(n);
+    S1[i + 1] = S1[i] + 1;
+    Sx[i + 1] = Sx[i] + x;
+    Sxx[i + 1] = Sxx[i] + x * x;
+    Sy[i + 1] = Sy[i] + u[i];
+    Sxy[i + 1] = Sxy[i] + x * u[i];
+    Syy[i + 1] = Syy[i] + u[i] * u[i];
+  }
+  // Returns {residual SS of the line, SS explained by the line (fitted^2 summed)}.
+  auto fit = [&](std::size_t a, std::size_t b) {
+    const double m = S1[b] - S1[a], sx = Sx[b] - Sx[a], sxx = Sxx[b] - Sxx[a], sy = Sy[b] - Sy[a],
+                 sxy = Sxy[b] - Sxy[a], syy = Syy[b] - Syy[a];
+    const double vx = sxx - sx * sx / m;
+    double explained = sy * sy / m;
+    if (vx > 1e-18 * m) {
+      const double cxy = sxy - sx * sy / m;
+      explained += cxy * cxy / vx;
+    }
+    return std::pair<double, double>{std::max(0.0, syy - explained), std::min(syy, explained)};
+  };
+  std::size_t min_len = options.min_length;
+  if (min_len == 0) min_len = std::max<std::size_t>(5, static_cast<std::size_t>(std::ceil(2.0 * tau)));
+  min_len = std::max<std::size_t>(3, std::min(min_len, n / 4));
+  const double n_eff = std::max(5.0, static_cast<double>(n) / tau);
+  const double beta = options.penalty_factor * std::log(n_eff);
+  // PELT.
+  std::vector<double> F(n + 1, std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> last(n + 1, 0);
+  F[0] = -beta;
+  std::vector<std::size_t> candidates{0};
+  for (std::size_t t = min_len; t <= n; ++t) {
+    double best = std::numeric_limits<double>::infinity();
+    std::size_t arg = 0;
+    for (std::size_t s : candidates) {
+      if (t - s < min_len || !std::isfinite(F[s])) continue;
+      const double c = F[s] + fit(s, t).first / tau + beta;
+      if (c < best) {
+        best = c;
+        arg = s;
+      }
+    }
+    F[t] = best;
+    last[t] = arg;
+    std::vector<std::size_t> keep;
+    for (std::size_t s : candidates) {
+      if (t - s < min_len || !std::isfinite(F[s]) || F[s] + fit(s, t).first / tau <= F[t]) keep.push_back(s);
+    }
+    keep.push_back(t);
+    candidates.swap(keep);
+  }
+  std::vector<std::size_t> cuts;
+  for (std::size_t t = n; t > 0; t = last[t]) cuts.push_back(t);
+  cuts.push_back(0);
+  std::reverse(cuts.begin(), cuts.end());
+  std::vector<Segment> segs;
+  const std::size_t k = cuts.size() - 1;
+  for (std::size_t j = 0; j < k; ++j) {
+    Segment s;
+    s.begin = cuts[j];
+    s.end = cuts[j + 1];
+    double sum = 0;
+    for (std::size_t i = s.begin; i < s.end; ++i) sum += d[i];
+    s.mean_N = sum / static_cast<double>(s.end - s.begin);
+    s.chi2 = fit(s.begin, s.end).second / tau;
+    s.p_value = std::exp(-0.5 * s.chi2);  // chi^2 survival with 2 dof
+    s.significant = s.p_value < options.alpha / static_cast<double>(k);
+    segs.push_back(s);
+  }
+  return segs;
+}
+
+std::vector<MismatchInterval> locate_intervals(const Grid& grid, const std::vector<double>& d,
+                                               const NoiseModel& noise, const std::vector<Segment>& segments) {
+  std::vector<MismatchInterval> out;
+  const double tau = noise.tau();
+  auto stats = [&](std::size_t a, std::size_t b, double* mean_d, double* se_d, double* mean_s) {
+    double sd = 0, ss = 0, sv = 0;
+    for (std::size_t i = a; i < b; ++i) {
+      sd += d[i];
+      ss += grid.sim_N[i];
+      sv += noise.sigma_N[i] * noise.sigma_N[i];
+    }
+    const double m = static_cast<double>(b - a);
+    *mean_d = sd / m;
+    *mean_s = ss / m;
+    *se_d = std::sqrt(sv / m) * std::sqrt(std::min(tau, m) / m);
+  };
+  std::size_t j = 0;
+  while (j < segments.size()) {
+    if (!segments[j].significant) {
+      ++j;
+      continue;
+    }
+    const double sign = segments[j].mean_N >= 0 ? 1.0 : -1.0;
+    std::size_t k = j;
+    while (k + 1 < segments.size() && segments[k + 1].significant &&
+           (segments[k + 1].mean_N >= 0 ? 1.0 : -1.0) == sign)
+      ++k;
+    MismatchInterval iv;
+    iv.begin = segments[j].begin;
+    iv.end = segments[k].end;
+    iv.from_m = grid.z_m[iv.begin];
+    iv.to_m = grid.z_m[iv.end - 1];
+    double ms = 0;
+    stats(iv.begin, iv.end, &iv.mean_N, &iv.sd_mean_N, &ms);
+    const double denom = std::fabs(ms) > 0 ? std::fabs(ms) : 1.0;
+    iv.mean_pct = 100.0 * iv.mean_N / denom;
+    iv.sd_pct = 100.0 * iv.sd_mean_N / denom;
+    for (std::size_t i = iv.begin; i < iv.end; ++i) iv.max_abs_N = std::max(iv.max_abs_N, std::fabs(d[i]));
+    if (iv.end - iv.begin >= 10) {
+      const std::size_t mid = (iv.begin + iv.end) / 2;
+      double d1, e1, s1, d2, e2, s2;
+      stats(iv.begin, mid, &d1, &e1, &s1);
+      stats(mid, iv.end, &d2, &e2, &s2);
+      if (std::fabs(s1) > 0 && std::fabs(s2) > 0) {
+        iv.growth_pct = 100.0 * (d2 / std::fabs(s2) - d1 / std::fabs(s1));
+        iv.growth_sd_pct = 100.0 * std::hypot(e1 / std::fabs(s1), e2 / std::fabs(s2));
+      }
+    }
+    out.push_back(iv);
+    j = k + 1;
+  }
+  return out;
+}
+
+}  // namespace terrafit::diagnosis
