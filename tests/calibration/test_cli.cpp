@@ -1,0 +1,116 @@
+// `terrafit fit` and `terrafit tables` run as a user runs them: exit codes 0 / 1 / 2, report text, JSON output.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "terrafit/calibration/fit.h"
+#include "terrafit/io/csv.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code;
+  std::string out, err;
+};
+
+Run run(const std::string& args) {
+  const fs::path dir = fs::temp_directory_path() / ("terrafit_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string o = (dir / "out.txt").string(), e = (dir / "err.txt").string();
+  const std::string cmd = std::string(TERRAFIT_CLI) + " " + args + " > " + o + " 2> " + e;
+  const int status = std::system(cmd.c_str());
+  Run r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, terrafit::io::read_file(o), terrafit::io::read_file(e)};
+  return r;
+}
+
+std::string data(const std::string& name) { return std::string(TERRAFIT_SOURCE_DIR) + "/test_data/han2020/" + name; }
+
+fs::path tmp(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("terrafit_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+}  // namespace
+
+TEST(CalibrationCli, FitPrintsReportAndWritesReadableJson) {
+  const fs::path json = tmp("fit.json");
+  fs::remove(json);
+  const Run r = run("fit " + data("circular_quartz-sand-2.csv") + " --foot circular --model pressure-sinkage --json " +
+                    json.string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("[[Fit Statistics]]"), std::string::npos);
+  EXPECT_NE(r.out.find("[[Variables]]"), std::string::npos);
+  EXPECT_NE(r.out.find("MPa m^-n"), std::string::npos);
+  const auto f = terrafit::calibration::FitResult::from_json(nlohmann::json::parse(terrafit::io::read_file(json.string())));
+  EXPECT_TRUE(f.usable());
+  EXPECT_NEAR(f.value("K") * 1e-6, 0.24921, 0.01);
+}
+
+TEST(CalibrationCli, RevisedAutoZtAndRobustLossRun) {
+  const Run r = run("fit " + data("semicylindrical_quartz-sand-1.csv") +
+                    " --foot semicylindrical --model revised --zt auto --loss huber --brief");
+  EXPECT_EQ(r.code, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("Z_t = "), std::string::npos);
+}
+
+TEST(CalibrationCli, BadInputExitsTwoWithoutOutputFile) {
+  const fs::path json = tmp("bad.json");
+  fs::remove(json);
+  Run r = run("fit " + data("circular_quartz-sand-2.csv") + " --foot octagonal --json " + json.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(json));
+  EXPECT_NE(r.err.find("octagonal"), std::string::npos);
+  r = run("fit /nonexistent.csv --foot circular");
+  EXPECT_EQ(r.code, 2);
+  r = run("fit " + data("circular_quartz-sand-2.csv") + " --foot circular --model revised --zt -1");
+  EXPECT_EQ(r.code, 2);
+  r = run("fit " + data("circular_quartz-sand-2.csv") + " --model bekker");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--plate-column"), std::string::npos);
+  r = run("fit " + data("circular_quartz-sand-2.csv") + " --foot circular --loss l1");
+  EXPECT_EQ(r.code, 2);
+}
+
+TEST(CalibrationCli, UnusableFitExitsOne) {
+  // A decreasing "force" drives K to its lower bound 0: flagged, exit 1, report still printed.
+  const fs::path csv = tmp("decreasing.csv");
+  {
+    std::ofstream o(csv);
+    o << "depth_mm,force_N\n";
+    for (int i = 1; i <= 30; ++i) o << i << "," << (-5.0 * i + 0.3 * (i % 3)) << "\n";
+  }
+  const Run r = run("fit " + csv.string() + " --foot circular --model pressure-sinkage");
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("at boundary"), std::string::npos);
+}
+
+TEST(CalibrationCli, HelpShowsExamples) {
+  const Run r = run("fit --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("Examples:"), std::string::npos);
+  EXPECT_NE(r.out.find("--zt"), std::string::npos);
+}
+
+TEST(CalibrationCli, TablesPrintsAnaloguesBesidePaper) {
+  const Run r = run("tables " + std::string(TERRAFIT_SOURCE_DIR) + "/test_data");
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const char* s : {"Table 4 analogue", "Table 5 analogue", "Table 6 analogue", "0.10536", "0.8409"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  EXPECT_EQ(run("tables /nonexistent-folder").code, 2);
+}
+
+TEST(CalibrationCli, BekkerOnPavlovPlatesWhenAvailable) {
+  const std::string path = std::string(TERRAFIT_SHARED_DIR) + "/data/pavlov-2022/pavlov_cmu_plate_sinkage_small_box.csv";
+  if (!fs::exists(path)) GTEST_SKIP() << path << " absent";
+  const Run r = run("fit " + path + " --model bekker --plate-column plate_diameter_m");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("k_c"), std::string::npos);
+  EXPECT_NE(r.out.find("k_phi"), std::string::npos);
+}
