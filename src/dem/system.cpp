@@ -14,6 +14,7 @@ namespace terrafit::dem {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+constexpr std::size_t kParallelMin = 2000;  // spheres
 
 inline Mat3 rotation(double w, double x, double y, double z) {
   return Quat(w, x, y, z).toRotationMatrix();
@@ -93,7 +94,7 @@ void System::set_body_omega(std::size_t b, const Vec3& w) {
 
 void System::update_sphere_positions() {
   const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(n_bodies());
-#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 4000)
+#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 20000)
   for (std::ptrdiff_t b = 0; b < nb; ++b) {
     const uint32_t f = bfirst_[b], c = bcount_[b];
     if (c == 1 && sox_[f] == 0.0 && soy_[f] == 0.0 && soz_[f] == 0.0) {
@@ -111,7 +112,7 @@ void System::update_sphere_positions() {
 void System::half_kick() {
   const double h = 0.5 * opt_.dt;
   const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(n_bodies());
-#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 4000)
+#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 20000)
   for (std::ptrdiff_t b = 0; b < nb; ++b) {
     const double im = h / mass_[b];
     bvx_[b] += im * bfx_[b]; bvy_[b] += im * bfy_[b]; bvz_[b] += im * bfz_[b];
@@ -131,7 +132,7 @@ void System::half_kick() {
 void System::drift() {
   const double dt = opt_.dt;
   const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(n_bodies());
-#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 4000)
+#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 20000)
   for (std::ptrdiff_t b = 0; b < nb; ++b) {
     bx_[b] += dt * bvx_[b]; by_[b] += dt * bvy_[b]; bz_[b] += dt * bvz_[b];
     if (bcount_[b] == 1 && ixx_[b] == iyy_[b] && iyy_[b] == izz_[b]) {
@@ -240,7 +241,7 @@ void System::rebuild_neighbours() {
   };
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ns);
   std::vector<uint32_t> count(ns, 0);
-#pragma omp parallel for schedule(static) num_threads(opt_.threads)
+#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (ns >= kParallelMin)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     uint32_t c = 0;
     visit(static_cast<std::size_t>(i), [&](uint32_t) { ++c; });
@@ -249,7 +250,7 @@ void System::rebuild_neighbours() {
   for (std::size_t i = 0; i < ns; ++i) nl_start_[i + 1] = nl_start_[i] + count[i];
   nl_j_.resize(nl_start_[ns]);
   nl_hist_.assign(3 * static_cast<std::size_t>(nl_start_[ns]), 0.0);
-#pragma omp parallel for schedule(static) num_threads(opt_.threads)
+#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (ns >= kParallelMin)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     uint32_t k = nl_start_[i];
     visit(static_cast<std::size_t>(i), [&](uint32_t j) { nl_j_[k++] = j; });
@@ -292,7 +293,8 @@ std::vector<std::pair<std::size_t, std::size_t>> System::brute_force_pairs() con
 
 void System::compute_forces() {
   const std::size_t nb = n_bodies(), ns = n_spheres();
-  const int nt = opt_.threads;
+  // Small systems run serially: thread start-up and barriers would cost more than they save.
+  const int nt = ns >= kParallelMin ? opt_.threads : 1;
   if (thread_acc_.size() != static_cast<std::size_t>(nt)) thread_acc_.assign(nt, {});
   const ContactModels& models = opt_.models;
   const double dt = opt_.dt;

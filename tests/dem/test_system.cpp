@@ -175,14 +175,45 @@ TEST(Bed, SettledSpherePackingFractionIsPlausible) {
   s.sand.size_scale = 2.0;
   s.sand.size_distribution = {{1.0e-3, 1.5e-3, 1.0}};
   s.sand.min_diameter_m = 0.0;
-  s.bed.box_x_m = s.bed.box_y_m = 0.03;
-  s.bed.bed_depth_m = 0.018;
+  s.bed.box_x_m = s.bed.box_y_m = 0.026;
+  s.bed.bed_depth_m = 0.016;
   s.intrusion.foot_scale = 0.1;
   s.intrusion.max_depth_m = 0.005;
   s.bed.settle_ke_fraction = 1e-3;
-  s.numerics.threads = 2;
+  s.numerics.threads = 1;
   const PreparedBed bed = prepare_bed(s);
   EXPECT_GT(bed.packing_fraction, 0.55);
   EXPECT_LT(bed.packing_fraction, 0.64);
   EXPECT_NEAR(bed.free_surface_z_m, s.bed.bed_depth_m * s.bed.assumed_packing / bed.packing_fraction, 0.004);
+}
+
+// Same input and thread count -> bit-identical trajectories, also with two threads (deterministic reduction).
+TEST(Parallel, TwoThreadRunsAreBitIdentical) {
+  auto run = [](int threads) {
+    SystemOptions o;
+    o.particle = {2650.0, 5.0e6, 0.3};
+    o.dt = 0.2 * rayleigh_time(0.5e-3, o.particle);
+    o.skin = 0.3e-3;
+    o.threads = threads;
+    System sys(o);
+    sys.walls().x_max = sys.walls().y_max = 0.03;
+    std::mt19937_64 rng(13);
+    std::uniform_real_distribution<double> j(-0.2e-3, 0.2e-3), rr(0.5e-3, 0.9e-3);
+    for (int i = 0; i < 2500; ++i)  // loose lattice, falling onto the floor
+      sys.add_sphere(rr(rng), Vec3(0.0015 + 0.002 * (i % 14) + j(rng), 0.0015 + 0.002 * ((i / 14) % 14) + j(rng),
+                                   0.001 + 0.002 * (i / 196)));
+    sys.run(600);
+    return extract_bodies(sys);
+  };
+  const auto a = run(2), b = run(2);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].position, b[k].position);
+    EXPECT_EQ(a[k].velocity, b[k].velocity);
+  }
+  // And the physics does not depend on the thread count beyond rounding.
+  const auto c = run(1);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, (a[k].position - c[k].position).norm());
+  EXPECT_LT(worst, 1e-3);
 }

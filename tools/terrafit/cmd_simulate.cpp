@@ -1,0 +1,149 @@
+// `terrafit simulate`: DEM intrusion of a foot into a sand bed (docs/dem.md). Writes a force-depth CSV that
+// `terrafit fit` reads, the full scenario as JSON beside it, optional VTK particle snapshots, and a bed file.
+//   terrafit simulate --foot NAME --sand quartz-sand-N [--shape irregular|spheres] [--compacted] [--speed M_PER_S]
+//                     [--out curve.csv] [--vtk DIR] [--bed FILE] [--seed N] [--threads N]
+//   terrafit simulate --scenario FILE.json [same flags override the file]
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "command.h"
+#include "terrafit/dem/scenario.h"
+#include "terrafit/error.h"
+#include "terrafit/io/csv.h"
+
+namespace terrafit::cli {
+namespace {
+
+struct SimulateCliOptions {
+  std::string scenario, foot, sand = "quartz-sand-3", shape, out, json, vtk, bed;
+  bool compacted = false, loose = false, progress = false, no_progress = false, print_scenario = false;
+  double speed = 0.0, max_depth = 0.0, size_scale = 0.0, foot_scale = 0.0;
+  long long seed = -1;
+  int threads = -1;
+};
+
+std::string default_out(const dem::Scenario& s) {
+  return "dem_" + s.intrusion.foot + "_" + s.sand.name + (s.shape == dem::ShapeMix::kSpheres ? "_spheres" : "") +
+         (s.bed.compacted ? "_compacted" : "") + ".csv";
+}
+
+std::string sidecar(const std::string& csv) {
+  std::filesystem::path p(csv);
+  p.replace_extension(".scenario.json");
+  return p.string();
+}
+
+int run_simulate(const SimulateCliOptions& o, CLI::App& sub) {
+  dem::Scenario s;
+  if (!o.scenario.empty()) {
+    s = dem::load_scenario(o.scenario);
+    if (sub.count("--foot")) throw InputError("simulate: give --foot or --scenario, not both");
+  } else {
+    if (o.foot.empty()) throw InputError("simulate: --foot NAME or --scenario FILE.json is required");
+    s = dem::Scenario::preset(o.foot, o.sand);
+  }
+  if (!o.scenario.empty() && sub.count("--sand")) throw InputError("simulate: give --sand or --scenario, not both");
+  if (!o.shape.empty()) s.shape = dem::shape_mix_from_string(o.shape);
+  if (o.compacted) s.bed.compacted = true;
+  if (o.loose) s.bed.compacted = false;
+  if (sub.count("--speed")) s.intrusion.speed_m_per_s = o.speed;
+  if (sub.count("--max-depth")) s.intrusion.max_depth_m = o.max_depth;
+  if (sub.count("--size-scale")) s.sand.size_scale = o.size_scale;
+  if (sub.count("--foot-scale")) s.intrusion.foot_scale = o.foot_scale;
+  if (o.seed >= 0) s.bed.seed = static_cast<uint64_t>(o.seed);
+  if (o.threads >= 0) s.numerics.threads = o.threads;
+  if (!o.vtk.empty()) s.output.vtk_dir = o.vtk;
+  // --bed FILE: reuse the prepared bed if the file exists, otherwise prepare one and save it there.
+  if (!o.bed.empty()) {
+    if (std::filesystem::exists(o.bed)) {
+      s.bed_file = o.bed;
+    } else {
+      s.bed_file.clear();
+      s.output.save_bed = o.bed;
+    }
+  }
+  std::string why;
+  if (!s.IsValid(&why)) throw InputError("simulate: " + why);
+  if (o.print_scenario) {
+    std::cout << dem::scenario_to_json_text(s);
+    return kExitOk;
+  }
+  const std::string out = o.out.empty() ? default_out(s) : o.out;
+  const std::string json = o.json.empty() ? sidecar(out) : o.json;
+  const bool show = !o.no_progress && (o.progress || s.output.progress || isatty(STDERR_FILENO));
+  dem::ProgressFn progress;
+  int last_pct = -1;
+  if (show) {
+    progress = [&last_pct](double f, const std::string& phase) {
+      const int pct = static_cast<int>(std::floor(100.0 * std::clamp(f, 0.0, 1.0)));
+      if (pct == last_pct) return;
+      last_pct = pct;
+      const int width = 40, filled = pct * width / 100;
+      std::fprintf(stderr, "\r[%s%s] %3d%% %-8s", std::string(filled, '#').c_str(),
+                   std::string(width - filled, '.').c_str(), pct, phase.c_str());
+      std::fflush(stderr);
+    };
+  }
+  const dem::IntrusionResult r = dem::run_intrusion_detailed(s, progress);
+  if (show) std::fprintf(stderr, "\n");
+  io::write_curve_csv(out, r.curve);
+  io::write_file_atomic(json, r.scenario_json);
+  std::cout << std::setprecision(4);
+  std::cout << "DEM: " << s.intrusion.foot << " foot (scale " << s.intrusion.foot_scale << ") into " << s.sand.name
+            << " (" << dem::to_string(s.shape) << ", " << (s.bed.compacted ? "compacted" : "loose") << ", seed "
+            << s.bed.seed << ")\n";
+  std::cout << "  " << r.n_bodies << " particles (" << r.n_spheres << " spheres), dt " << r.dt_s * 1e6
+            << " us (" << r.dt_s / r.rayleigh_time_s << " Rayleigh), " << r.steps << " steps, "
+            << std::setprecision(3) << r.wall_seconds << " s\n";
+  std::cout << std::setprecision(4) << "  free surface " << r.free_surface_z_m * 1e3 << " mm above the floor, packing "
+            << r.packing_fraction << "\n";
+  std::cout << "  speed " << s.intrusion.speed_m_per_s * 1e3 << " mm/s, max inertial number " << r.max_inertial_number
+            << (r.quasi_static ? " (quasi-static, limit " : " (ABOVE the quasi-static limit ")
+            << s.intrusion.inertial_number_limit << ")\n";
+  if (!r.curve.force_N.empty())
+    std::cout << "  force at " << r.curve.depth_m.back() * 1e3 << " mm: " << r.curve.force_N.back() << " N\n";
+  std::cout << "curve:    " << out << "\nscenario: " << json << "\n";
+  if (!s.output.save_bed.empty()) std::cout << "bed:      " << s.output.save_bed << " (saved)\n";
+  if (!s.bed_file.empty()) std::cout << "bed:      " << s.bed_file << " (reused)\n";
+  if (!s.output.vtk_dir.empty()) std::cout << "vtk:      " << s.output.vtk_dir << "/particles.pvd\n";
+  if (!r.quasi_static)
+    std::cerr << "terrafit: warning: the run exceeded the quasi-static inertial-number limit; lower --speed\n";
+  return kExitOk;
+}
+
+const bool registered = register_command(
+    "simulate", "DEM intrusion of a foot into a simulated sand bed; writes a force-depth CSV for `fit`",
+    [](CLI::App& sub) {
+      auto o = std::make_shared<SimulateCliOptions>();
+      sub.add_option("--scenario", o->scenario, "scenario JSON (docs/dem.md lists the keys)");
+      sub.add_option("--foot", o->foot, "hemispherical | semicylindrical | rectangular | circular");
+      sub.add_option("--sand", o->sand, "quartz-sand-1 | quartz-sand-2 | quartz-sand-3")->capture_default_str();
+      sub.add_option("--shape", o->shape, "particle shapes: irregular (sphere/strip/polygon mix) | spheres");
+      sub.add_flag("--compacted", o->compacted, "compact the bed with a plate before the intrusion");
+      sub.add_flag("--loose", o->loose, "no compaction (overrides the scenario file)");
+      sub.add_option("--speed", o->speed, "intrusion speed [m/s] (default 0.05; the paper: 0.002)");
+      sub.add_option("--max-depth", o->max_depth, "final depth below the free surface [m]");
+      sub.add_option("--size-scale", o->size_scale, "coarse-graining factor on particle diameters (>= 1)");
+      sub.add_option("--foot-scale", o->foot_scale, "linear scale of the paper's foot (default 0.25)");
+      sub.add_option("--out,-o", o->out, "curve CSV to write (default dem_<foot>_<sand>.csv)");
+      sub.add_option("--json", o->json, "scenario JSON to write (default beside the curve: .scenario.json)");
+      sub.add_option("--vtk", o->vtk, "folder for VTK particle snapshots (ParaView: open particles.pvd)");
+      sub.add_option("--bed", o->bed, "prepared bed file: reused if it exists, else prepared and saved there");
+      sub.add_option("--seed", o->seed, "random seed of the bed");
+      sub.add_option("--threads", o->threads, "OpenMP threads (0 = all)");
+      sub.add_flag("--progress", o->progress, "progress bar on stderr even when it is not a terminal");
+      sub.add_flag("--no-progress", o->no_progress, "no progress bar");
+      sub.add_flag("--print-scenario", o->print_scenario, "print the scenario JSON and exit");
+      CLI::App* app = &sub;
+      return Runner([o, app] { return run_simulate(*o, *app); });
+    });
+
+}  // namespace
+}  // namespace terrafit::cli
