@@ -1,1 +1,12 @@
 terrafit_add_test(predict SOURCES test_predictor.cpp test_from_fit.cpp LIBS terrafit::predict TIMEOUT 120)
+
+# Packaging: install into a temporary prefix, build docs/examples/planner against it and run it.
+# Needs the whole project built (ctest after `cmake --build`), as `cmake --install` does.
+if(TERRAFIT_INSTALL)
+  add_test(NAME predict.InstalledPackageBuildsAndRunsPlannerExample
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${PROJECT_BINARY_DIR}/planner-consumer-test -DGENERATOR=${CMAKE_GENERATOR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
+  set_tests_properties(predict.InstalledPackageBuildsAndRunsPlannerExample PROPERTIES
+    TIMEOUT 300 LABELS "predict;install" RUN_SERIAL TRUE)
+endif()
