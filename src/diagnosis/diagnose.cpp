@@ -1,4 +1,4 @@
-// The diagnosis pipeline: locate, explain (fit every candidate with calibration::fit_generic on prewhitened
+// The diagnosis pipeline: locate, explain (fit every candidate with calibration::fit_generic with weights 1/sigma^2
 // residuals), rank (AICc, blocked CV), check plausibility, decide. Method: docs/diagnosis.md.
 #include <algorithm>
 #include <chrono>
@@ -88,8 +88,7 @@ struct Problem {
   const NoiseModel* noise;
   const EffectContext* ctx;
   BaseFn sim;
-  std::vector<double> y_white;  // whitened REAL (per point, with the AR(1) transform)
-  double k_ar = 1.0;            // 1 / sqrt(1 - rho^2)
+  double n_eff = 1.0;           // effective number of independent points, n / tau
 };
 
 std::vector<double> model_on_grid(const Problem& pb, const Composite& c, const double* p) {
@@ -100,17 +99,19 @@ std::vector<double> model_on_grid(const Problem& pb, const Composite& c, const d
   return f;
 }
 
-double white_point(const Problem& pb, std::size_t i, double fi, double fim1) {
-  const auto& s = pb.noise->sigma_N;
-  if (i == 0) return fi / s[0];
-  return (fi / s[i] - pb.noise->rho * fim1 / s[i - 1]) * pb.k_ar;
+// Standardised residual (REAL - model) / sigma at grid point i.
+double std_resid(const Problem& pb, std::size_t i, double fi) {
+  return (pb.grid->real_N[i] - fi) / pb.noise->sigma_N[i];
 }
 
-double aicc_of(double rss, std::size_t n, int k) {
+// AICc with the effective sample size of AR(1) noise (Bretherton et al. 1999): the log-likelihood of n
+// correlated points carries the information of n_eff = n / tau independent ones.
+double aicc_of(double rss, std::size_t n, double n_eff, int k) {
   const double nn = static_cast<double>(n);
   const double r = std::max(rss, 1e-300);
-  double a = nn * std::log(r / nn) + 2.0 * k;
-  if (nn - k - 1 > 0) a += 2.0 * k * (k + 1) / (nn - k - 1);
+  double a = n_eff * std::log(r / nn) + 2.0 * k;
+  if (n_eff - k - 1 > 0) a += 2.0 * k * (k + 1) / (n_eff - k - 1);
+  else a += 2.0 * k * (k + 1);
   return a;
 }
 
@@ -121,7 +122,7 @@ struct RawFit {
   std::string message;
 };
 
-// Fits the composite to the whitened points in `use` (indices), starting from `start`.
+// Fits the composite to the points in `use` (indices), starting from `start`.
 RawFit fit_on(const Problem& pb, const Composite& c, const std::vector<std::size_t>& use, std::vector<double> start,
               int max_iterations) {
   RawFit out;
@@ -136,15 +137,13 @@ RawFit fit_on(const Problem& pb, const Composite& c, const std::vector<std::size
   data.x.reserve(use.size());
   for (std::size_t i : use) {
     data.x.push_back(static_cast<double>(i));
-    data.y.push_back(pb.y_white[i]);
+    data.y.push_back(pb.grid->real_N[i]);
+    data.sigma.push_back(pb.noise->sigma_N[i]);
   }
   const EffectContext& ctx = *pb.ctx;
   const BaseFn& sim = pb.sim;
   calibration::ModelValue value = [&](double x, int, const double* p) {
-    const std::size_t i = static_cast<std::size_t>(x);
-    const double fi = eval_composite(c, ctx, p, z[i], sim, L);
-    const double fm = i > 0 ? eval_composite(c, ctx, p, z[i - 1], sim, L) : 0.0;
-    return white_point(pb, i, fi, fm);
+    return eval_composite(c, ctx, p, z[static_cast<std::size_t>(x)], sim, L);
   };
   std::vector<Parameter> params;
   for (std::size_t j = 0; j < c.specs.size(); ++j) {
@@ -173,10 +172,10 @@ RawFit fit_on(const Problem& pb, const Composite& c, const std::vector<std::size
   return out;
 }
 
-double rss_white_at(const Problem& pb, const std::vector<double>& f, const std::vector<std::size_t>* only) {
+double rss_std_at(const Problem& pb, const std::vector<double>& f, const std::vector<std::size_t>* only) {
   double rss = 0;
   auto add = [&](std::size_t i) {
-    const double w = pb.y_white[i] - white_point(pb, i, f[i], i > 0 ? f[i - 1] : 0.0);
+    const double w = std_resid(pb, i, f[i]);
     rss += w * w;
   };
   if (only) {
@@ -187,7 +186,7 @@ double rss_white_at(const Problem& pb, const std::vector<double>& f, const std::
   return rss;
 }
 
-// Multi-start: the product of every parameter's start list (capped), best whitened RSS wins.
+// Multi-start: the product of every parameter's start list (capped), best weighted RSS wins.
 std::vector<double> best_start(const Problem& pb, const Composite& c) {
   std::vector<double> p(c.specs.size());
   if (p.empty()) return p;
@@ -200,7 +199,7 @@ std::vector<double> best_start(const Problem& pb, const Composite& c) {
     bool finite = true;
     for (double v : f) finite = finite && std::isfinite(v);
     if (finite) {
-      const double r = rss_white_at(pb, f, nullptr);
+      const double r = rss_std_at(pb, f, nullptr);
       if (r < best) {
         best = r;
         arg = p;
@@ -308,6 +307,16 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
         }
         break;
       }
+      case Effect::kShape: {
+        const Parameter* s = find_param(c, "s");
+        if (s && (s->value < 0.5 || s->value > 2.5)) bad("shape factor " + fmt(s->value) + " outside 0.5-2.5");
+        break;
+      }
+      case Effect::kCompaction: {
+        const Parameter* a = find_param(c, "alpha");
+        if (a && (a->value < 0.4 || a->value > 2.5)) bad("packing factor " + fmt(a->value) + " outside 0.4-2.5");
+        break;
+      }
       case Effect::kVariableArea: {
         const Parameter* m = find_param(c, "m");
         if (m && (m->value < 0.5 || m->value > 1.5))
@@ -348,12 +357,12 @@ CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& ef
   for (double& v : out.fitted_N)
     if (!std::isfinite(v)) v = 0.0;
   out.k = static_cast<int>(c.specs.size());
-  out.rss_white = rss_white_at(pb, out.fitted_N, nullptr);
-  out.aicc = aicc_of(out.rss_white, n, out.k);
+  out.rss_std = rss_std_at(pb, out.fitted_N, nullptr);
+  out.aicc = aicc_of(out.rss_std, n, pb.n_eff, out.k);
   std::vector<double> res(n), expl(n);
   for (std::size_t i = 0; i < n; ++i) {
     res[i] = pb.grid->real_N[i] - out.fitted_N[i];
-    expl[i] = out.fitted_N[i] - pb.grid->sim_N[i];
+    expl[i] = out.fitted_N[i] - pb.grid->sim_smooth_N[i];
   }
   out.rmse_N = rms(res);
   out.explained_rms_N = rms(expl);
@@ -367,9 +376,11 @@ CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& ef
     q.max = s.offset + s.scale * s.hi;
     if (rf.ok && j < rf.fit.parameters.size()) {
       const Parameter& r = rf.fit.parameters[j];
-      q.stderr_ = std::fabs(s.scale) * r.stderr_;
-      q.ci95_low = s.offset + s.scale * r.ci95_low;
-      q.ci95_high = s.offset + s.scale * r.ci95_high;
+      // The WLS covariance treats the points as independent: inflate by sqrt(tau) for AR(1) noise.
+      const double inflate = std::sqrt(pb.noise->tau());
+      q.stderr_ = std::fabs(s.scale) * r.stderr_ * inflate;
+      q.ci95_low = q.value - 1.96 * q.stderr_;
+      q.ci95_high = q.value + 1.96 * q.stderr_;
       q.at_bound = r.at_bound;
     }
     out.parameters.push_back(q);
@@ -400,7 +411,7 @@ void blocked_cv(const Problem& pb, CandidateFit& cand, const DiagnoseOptions& o)
     }
     const auto f = model_on_grid(pb, c, p.data());
     for (std::size_t i : test) {
-      const double w = pb.y_white[i] - white_point(pb, i, f[i], i > 0 ? f[i - 1] : 0.0);
+      const double w = std_resid(pb, i, f[i]);
       const double r = pb.grid->real_N[i] - f[i];
       if (std::isfinite(w)) sw += w * w;
       if (std::isfinite(r)) sr += r * r;
@@ -506,8 +517,11 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   d.foot = foot.name();
   d.grid = common_grid(sim, real, options.max_grid_points);
   const std::size_t n = d.grid.size();
+  // SIM's own noise is smoothed away first: corrections that shift SIM in depth (datum, compliance) would
+  // otherwise gain spurious fit by interpolating (averaging) SIM's point noise.
+  d.grid.sim_smooth_N = smooth_local_quadratic(d.grid.sim_N, std::max<std::size_t>(3, n / 60));
   d.difference_N.resize(n);
-  for (std::size_t i = 0; i < n; ++i) d.difference_N[i] = d.grid.real_N[i] - d.grid.sim_N[i];
+  for (std::size_t i = 0; i < n; ++i) d.difference_N[i] = d.grid.real_N[i] - d.grid.sim_smooth_N[i];
   std::vector<double> known;
   if (!d.grid.real_sd_N.empty() || !d.grid.sim_sd_N.empty()) {
     known.assign(n, 0.0);
@@ -517,9 +531,8 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
       known[i] = std::hypot(a, b);
     }
   }
+  // First noise estimate from the high-passed difference; refined below from the best candidate's residual.
   d.noise = estimate_noise(d.difference_N, known);
-  d.segments = segment_residual(d.difference_N, d.noise, options.segmentation);
-  d.intervals = locate_intervals(d.grid, d.difference_N, d.noise, d.segments);
   d.speed_m_per_s = options.speed_m_per_s;
   if (std::isnan(d.speed_m_per_s) && real.meta.speed_m_per_s > 0) {
     d.speed_m_per_s = real.meta.speed_m_per_s;
@@ -527,22 +540,19 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   }
 
   // SIM as a function of depth: no force above the surface, monotone cubic on the grid, linear beyond.
-  std::vector<double> zs = d.grid.z_m, fs = d.grid.sim_N;
+  std::vector<double> zs = d.grid.z_m, fs = d.grid.sim_smooth_N;
   if (zs.front() > 1e-9 && zs.front() > 0.5 * d.grid.step_m()) {
     zs.insert(zs.begin(), 0.0);
     fs.insert(fs.begin(), 0.0);
   }
   const MonotoneInterpolant sim_interp(zs, fs);
-  const EffectContext ctx = make_context(foot, d.grid.z_m, d.grid.sim_N);
+  const EffectContext ctx = make_context(foot, d.grid.z_m, d.grid.sim_smooth_N);
   Problem pb;
   pb.grid = &d.grid;
   pb.noise = &d.noise;
   pb.ctx = &ctx;
   pb.sim = [&sim_interp](double z) { return z <= 0 ? 0.0 : sim_interp(z); };
-  pb.k_ar = 1.0 / std::sqrt(1.0 - d.noise.rho * d.noise.rho);
-  pb.y_white.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    pb.y_white[i] = white_point(pb, i, d.grid.real_N[i], i > 0 ? d.grid.real_N[i - 1] : 0.0);
+  pb.n_eff = std::max(3.0, static_cast<double>(n) / d.noise.tau());
 
   // Singles.
   std::vector<Effect> effects = options.effects.empty() ? catalogue() : options.effects;
@@ -550,6 +560,34 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   cands.push_back(evaluate_candidate(pb, {}, options, d.speed_m_per_s));
   for (Effect e : effects)
     if (applies_to(e, foot)) cands.push_back(evaluate_candidate(pb, {e}, options, d.speed_m_per_s));
+  // Noise refinement (feasible GLS in spirit): the residual of the best single candidate by the first AICc
+  // contains the whole noise, including fluctuations correlated over longer depths than the high-pass keeps;
+  // its variogram gives the level and correlation used for every decision. When `none` is best the
+  // difference itself is used (any signal in it then only makes the test more conservative).
+  {
+    const CandidateFit* b0 = &cands[0];
+    for (const auto& c : cands)
+      if (c.plausible && c.aicc < b0->aicc) b0 = &c;
+    std::vector<double> res(n);
+    for (std::size_t i = 0; i < n; ++i) res[i] = d.grid.real_N[i] - b0->fitted_N[i];
+    const double tau_old = d.noise.tau();
+    NoiseModel refined = estimate_noise(res, known, /*high_pass=*/false);
+    refined.method += " of the residual of '" + b0->id + "'";
+    d.noise = refined;
+    pb.n_eff = std::max(3.0, static_cast<double>(n) / d.noise.tau());
+    const double inflate = std::sqrt(d.noise.tau() / tau_old);
+    for (auto& c : cands) {
+      c.rss_std = rss_std_at(pb, c.fitted_N, nullptr);
+      c.aicc = aicc_of(c.rss_std, n, pb.n_eff, c.k);
+      for (auto& q : c.parameters) {
+        q.stderr_ *= inflate;
+        q.ci95_low = q.value - 1.96 * q.stderr_;
+        q.ci95_high = q.value + 1.96 * q.stderr_;
+      }
+    }
+  }
+  d.segments = segment_residual(d.difference_N, d.noise, options.segmentation);
+  d.intervals = locate_intervals(d.grid, d.difference_N, d.noise, d.segments);
   const double aicc_none = cands[0].aicc;
   auto sort_by_aicc = [](std::vector<CandidateFit>& v) {
     std::stable_sort(v.begin(), v.end(), [](const CandidateFit& a, const CandidateFit& b) { return a.aicc < b.aicc; });
@@ -616,8 +654,14 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
           pairs.push_back(evaluate_candidate(pb, pe, options, d.speed_m_per_s));
         }
         const CandidateFit* bp = nullptr;
-        for (const auto& p : pairs)
-          if (p.plausible && p.aicc < best->aicc - options.min_delta_aicc && (!bp || p.aicc < bp->aicc)) bp = &p;
+        // A pair must beat the single effect by the same evidence and visibility rules as a single beats none.
+        for (const auto& p : pairs) {
+          std::vector<double> gain(n);
+          for (std::size_t i = 0; i < n; ++i) gain[i] = p.fitted_N[i] - best->fitted_N[i];
+          if (p.plausible && p.aicc < best->aicc - options.min_delta_aicc &&
+              rms(gain) >= options.explained_rms_ratio * rms_sigma && (!bp || p.aicc < bp->aicc))
+            bp = &p;
+        }
         std::string best_id = best->id;
         std::string pair_id = bp ? bp->id : "";
         for (auto& p : pairs) cands.push_back(std::move(p));

@@ -120,6 +120,46 @@ Grid common_grid(const Curve& sim, const Curve& real, std::size_t max_points) {
   return g;
 }
 
+std::vector<double> smooth_local_quadratic(const std::vector<double>& y, std::size_t h) {
+  const std::size_t n = y.size();
+  if (h == 0 || n < 5) return y;
+  std::vector<double> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t a = i > h ? i - h : 0, b = std::min(n - 1, i + h);
+    // Keep the window 2h+1 wide at the ends (one-sided), within the series.
+    if (b - a < 2 * h) {
+      if (a == 0) b = std::min(n - 1, 2 * h);
+      else a = b >= 2 * h ? b - 2 * h : 0;
+    }
+    const double span = static_cast<double>(std::max(i - a, b - i)) + 1.0;
+    double S[5] = {0, 0, 0, 0, 0}, T[3] = {0, 0, 0};
+    for (std::size_t j = a; j <= b; ++j) {
+      const double x = (static_cast<double>(j) - static_cast<double>(i)) / span;
+      const double t = 1.0 - std::pow(std::fabs(x), 3);
+      const double w = t * t * t;
+      double xp = 1.0;
+      for (int k = 0; k < 5; ++k) {
+        S[k] += w * xp;
+        if (k < 3) T[k] += w * xp * y[j];
+        xp *= x;
+      }
+    }
+    // Solve the 3x3 normal equations for the local quadratic; its value at x = 0 is the smooth.
+    const double M[3][3] = {{S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
+    const double det = M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
+                       M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+                       M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+    if (!(std::fabs(det) > 1e-300)) {
+      out[i] = y[i];
+      continue;
+    }
+    const double d0 = T[0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (T[1] * M[2][2] - M[1][2] * T[2]) +
+                      M[0][2] * (T[1] * M[2][1] - M[1][1] * T[2]);
+    out[i] = d0 / det;
+  }
+  return out;
+}
+
 // ---- Noise ------------------------------------------------------------------------------------------------
 double second_difference_sigma(const std::vector<double>& y, std::size_t lag) {
   if (lag == 0 || y.size() < 2 * lag + 3) return 0.0;
@@ -138,7 +178,7 @@ double NoiseModel::rms_sigma_N() const {
   return std::sqrt(s / static_cast<double>(sigma_N.size()));
 }
 
-NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double>& known_sd) {
+NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double>& known_sd, bool high_pass) {
   const std::size_t n = d.size();
   if (n < 20) throw InputError("noise estimate: expected at least 20 points, found " + std::to_string(n));
   NoiseModel nm;
@@ -175,89 +215,89 @@ NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double
   }
   std::vector<double> u(n);
   for (std::size_t i = 0; i < n; ++i) u[i] = d[i] / profile[i];
-  // 2. Variogram of second differences at several lags.
+  // 2. High-pass: remove the smooth part (physical effects vary over >= ~10 % of the depth range), keep the
+  //    fluctuation. Then fit white + AR(1) to the first-difference variogram of the fluctuation:
+  //    gamma(h) = 1/2 E[(r_{i+h} - r_i)^2] = s_w^2 + s_c^2 (1 - rho^h),  h >= 1.
+  // Without the high-pass (the input is already a model's residual) lags reach n / 6 and correlation
+  // lengths up to n / 8 are resolved.
+  const std::size_t hs = high_pass ? std::max<std::size_t>(10, n / 10) : std::max<std::size_t>(10, n / 4);
+  std::vector<double> r = u;
+  if (high_pass) {
+    const std::vector<double> smooth = smooth_local_quadratic(u, hs);
+    for (std::size_t i = 0; i < n; ++i) r[i] = u[i] - smooth[i];
+  }
   std::vector<double> lags, v;
-  const std::size_t max_lag = std::max<std::size_t>(2, n / 8);
-  for (std::size_t h = 1; h <= max_lag; h = std::max(h + 1, static_cast<std::size_t>(std::lround(h * 1.35)))) {
+  const std::size_t max_lag = high_pass ? std::max<std::size_t>(3, hs / 2) : std::max<std::size_t>(3, n / 6);
+  for (std::size_t h = 1; h <= max_lag; h = std::max(h + 1, static_cast<std::size_t>(std::lround(h * 1.3)))) {
     std::vector<double> sq;
-    for (std::size_t i = 0; i + 2 * h < n; ++i) {
-      const double e = u[i + 2 * h] - 2.0 * u[i + h] + u[i];
-      sq.push_back(e * e);
+    for (std::size_t i = 0; i + h < n; ++i) {
+      const double e = r[i + h] - r[i];
+      sq.push_back(0.5 * e * e);
     }
     if (sq.size() < 10) break;
     lags.push_back(static_cast<double>(h));
-    v.push_back(median_of(sq) / 0.454936);  // median of chi^2_1
+    v.push_back(median_of(sq) / 0.454936);  // median of chi^2_1 -> mean
   }
-  double best_cost = std::numeric_limits<double>::infinity(), best_s2 = 0.0, best_rho = 0.0;
-  for (int r = 0; r <= 199; ++r) {
-    const double rho = 0.995 * r / 199.0;
-    // Weighted LSQ on relative errors for (s2, c) >= 0: model g_h s2 + h^4 c.
+  // rho limited so that the correlation length stays below half the high-pass scale (longer correlations
+  // cannot be told from signal).
+  const double rho_max = std::exp(-1.0 / (0.5 * static_cast<double>(hs)));
+  double best_cost = std::numeric_limits<double>::infinity(), best_w = 0.0, best_c = 0.0, best_rho = 0.0;
+  for (int k = 0; k <= 200; ++k) {
+    const double rho = rho_max * k / 200.0;
     double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
-    std::vector<double> g(lags.size()), q(lags.size());
-    for (std::size_t k = 0; k < lags.size(); ++k) {
-      const double rh = std::pow(rho, lags[k]);
-      g[k] = 6.0 - 8.0 * rh + 2.0 * rh * rh;
-      q[k] = std::pow(lags[k], 4);
-      const double w = 1.0 / std::max(v[k] * v[k], 1e-300);
-      a11 += w * g[k] * g[k];
-      a12 += w * g[k] * q[k];
-      a22 += w * q[k] * q[k];
-      b1 += w * g[k] * v[k];
-      b2 += w * q[k] * v[k];
+    std::vector<double> g(lags.size());
+    for (std::size_t j = 0; j < lags.size(); ++j) {
+      g[j] = 1.0 - std::pow(rho, lags[j]);
+      const double w = 1.0 / std::max(v[j] * v[j], 1e-300);
+      a11 += w;
+      a12 += w * g[j];
+      a22 += w * g[j] * g[j];
+      b1 += w * v[j];
+      b2 += w * g[j] * v[j];
     }
-    double s2 = 0, c = 0;
+    double sw = 0, sc = 0;
     const double det = a11 * a22 - a12 * a12;
-    if (det > 0) {
-      s2 = (b1 * a22 - b2 * a12) / det;
-      c = (a11 * b2 - a12 * b1) / det;
+    if (det > 1e-300 * a11 * a22) {
+      sw = (b1 * a22 - b2 * a12) / det;
+      sc = (a11 * b2 - a12 * b1) / det;
     }
-    if (!(s2 > 0) || !(c >= 0)) {  // boundary: c = 0
-      c = 0;
-      s2 = a11 > 0 ? b1 / a11 : 0;
+    if (!(sw >= 0) || !(sc >= 0) || !std::isfinite(sw) || !std::isfinite(sc)) {
+      // Boundary solutions: white only, or correlated only.
+      const double w_only = b1 / a11;
+      const double c_only = a22 > 0 ? b2 / a22 : 0.0;
+      double cw = 0, cc = 0;
+      for (std::size_t j = 0; j < lags.size(); ++j) {
+        cw += std::pow((v[j] - w_only) / v[j], 2);
+        cc += std::pow((v[j] - c_only * g[j]) / v[j], 2);
+      }
+      if (cw <= cc) { sw = w_only; sc = 0; } else { sw = 0; sc = c_only; }
     }
-    if (!(s2 > 0)) continue;
     double cost = 0;
-    for (std::size_t k = 0; k < lags.size(); ++k) {
-      const double e = (v[k] - g[k] * s2 - q[k] * c) / v[k];
-      cost += e * e;
-    }
+    for (std::size_t j = 0; j < lags.size(); ++j) cost += std::pow((v[j] - sw - sc * g[j]) / v[j], 2);
     if (cost < best_cost) {
       best_cost = cost;
-      best_s2 = s2;
+      best_w = sw;
+      best_c = sc;
       best_rho = rho;
     }
   }
-  double s_u = std::sqrt(std::max(best_s2, 0.0));
+  const double total = best_w + best_c;
+  double s_u = std::sqrt(std::max(total, 0.0));
   if (have_known) s_u = std::max(s_u, 1.0);  // the replicate SD is a floor of the noise, never shrunk
   if (!(s_u > 0)) {
     // Exactly smooth difference (noise-free analytic curves): fall back to a tiny relative noise so that the
-    // statistics stay defined; docs/diagnosis.md explains why this is then conservative.
+    // statistics stay defined.
     double m = 0;
     for (double x : d) m = std::max(m, std::fabs(x));
     s_u = std::max(1e-9, 1e-6 * m) / profile[0];
   }
   nm.rho = best_rho;
+  nm.white_fraction = total > 0 ? best_w / total : 1.0;
   nm.sigma_N.resize(n);
   for (std::size_t i = 0; i < n; ++i) nm.sigma_N[i] = s_u * profile[i];
-  const double white = second_difference_sigma(u, 1);
-  nm.white_sigma_ratio = s_u > 0 ? white / s_u : 1.0;
-  nm.method = have_known ? "replicate SD profile + second-difference variogram" : "second-difference variogram";
+  nm.method = have_known ? "replicate SD profile + white/AR(1) variogram of the high-passed difference"
+                         : "white/AR(1) variogram of the high-passed difference";
   return nm;
-}
-
-std::vector<double> whiten(const std::vector<double>& r, const NoiseModel& noise) {
-  const std::size_t n = r.size();
-  std::vector<double> w(n);
-  if (n == 0) return w;
-  const double rho = noise.rho, k = 1.0 / std::sqrt(1.0 - rho * rho);
-  double prev = r[0] / noise.sigma_N[0];
-  w[0] = prev;
-  for (std::size_t i = 1; i < n; ++i) {
-    const double e = r[i] / noise.sigma_N[i];
-    w[i] = (e - rho * prev) * k;
-    prev = e;
-  }
-  return w;
 }
 
 // ---- Segmentation -----------------------------------------------------------------------------------------
@@ -362,9 +402,10 @@ std::vector<MismatchInterval> locate_intervals(const Grid& grid, const std::vect
   const double tau = noise.tau();
   auto stats = [&](std::size_t a, std::size_t b, double* mean_d, double* se_d, double* mean_s) {
     double sd = 0, ss = 0, sv = 0;
+    const std::vector<double>& ref = grid.sim_smooth_N.size() == grid.size() ? grid.sim_smooth_N : grid.sim_N;
     for (std::size_t i = a; i < b; ++i) {
       sd += d[i];
-      ss += grid.sim_N[i];
+      ss += ref[i];
       sv += noise.sigma_N[i] * noise.sigma_N[i];
     }
     const double m = static_cast<double>(b - a);

@@ -1,8 +1,9 @@
 // Mismatch diagnosis: where does a recording (REAL) differ from a simulation (SIM) of the same foot, which
 // physical effect left out of SIM explains it, and how much better does the corrected model fit?
 //   1. Locate  (locate.h): common grid, noise model, penalised segmentation of REAL - SIM.
-//   2. Explain: every candidate effect of the catalogue (effects.h) fitted to REAL as a correction of SIM
-//      with the calibration engine (calibration::fit_generic), on prewhitened residuals (AR(1) noise);
+//   2. Explain: every candidate effect of the catalogue (effects.h) fitted to REAL as a correction of the
+//      smoothed SIM with the calibration engine (calibration::fit_generic, weights 1/sigma^2), compared by
+//      AICc with the effective sample size n / tau of AR(1) noise;
 //      ranked by AICc and by blocked out-of-sample error over depth blocks; plausibility and metadata checks.
 //   3. Say it: a verdict sentence, ambiguity (dAICc < 2) with the measurement that would separate them, or
 //      `none` when nothing beats the noise.
@@ -37,7 +38,7 @@ struct DiagnoseOptions {
   // support for the worse model) ...
   double min_delta_aicc = 10.0;        // [-]
   // ... and the correction it makes must be visible above the noise: RMS(corrected - SIM) >=
-  // explained_rms_ratio * RMS(sigma), sigma the marginal (not whitened) noise SD.
+  // explained_rms_ratio * RMS(sigma), sigma the marginal noise SD.
   double explained_rms_ratio = 1.0;    // [-]
   double ambiguity_delta_aicc = 2.0;   // candidates closer than this to the best are reported as ambiguous
   int cv_blocks = 5;                   // contiguous depth blocks for the out-of-sample error [-]
@@ -55,13 +56,13 @@ struct CandidateFit {
   std::string id;                              // "cohesion", "floor+shape", "none"
   std::vector<calibration::Parameter> parameters;  // physical units, CIs from the GLS covariance
   int k = 0;                                   // varying parameters
-  double rss_white = 0.0;                      // sum of squared whitened residuals [-]
-  double aicc = 0.0;                           // n ln(rss/n) + 2k + 2k(k+1)/(n-k-1) on whitened residuals
+  double rss_std = 0.0;                        // sum of squared standardised residuals ((REAL - M) / sigma)^2 [-]
+  double aicc = 0.0;                           // n_eff ln(rss/n) + 2k + 2k(k+1)/(n_eff-k-1), n_eff = n / tau
   double delta_aicc = 0.0;                     // aicc - aicc(best) (0 for the best)
   double delta_aicc_none = 0.0;                // aicc - aicc(none) (negative = better than none)
   double rmse_N = 0.0;                         // RMS(REAL - corrected) [N]
   double explained_rms_N = 0.0;                // RMS(corrected - SIM) [N]
-  double cv_score = std::numeric_limits<double>::quiet_NaN();   // mean whitened^2 error on held-out blocks
+  double cv_score = std::numeric_limits<double>::quiet_NaN();   // mean standardised^2 error on held-out blocks
   double cv_rmse_N = std::numeric_limits<double>::quiet_NaN();  // RMS held-out error [N]
   bool converged = false;
   bool plausible = true;

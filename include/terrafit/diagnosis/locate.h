@@ -36,6 +36,9 @@ struct Grid {
   std::vector<double> z_m;        // uniform, strictly increasing [m]
   std::vector<double> real_N;     // REAL force [N]
   std::vector<double> sim_N;      // SIM force [N]
+  // SIM smoothed by smooth_local_quadratic (filled by diagnose(); empty from common_grid) [N]. When present
+  // it is the reference for the mismatch in %.
+  std::vector<double> sim_smooth_N;
   // SD of each mean curve at the grid points [N] (replicate SD / sqrt(n_replicates)); empty when the curve
   // carries no SD column.
   std::vector<double> real_sd_N, sim_sd_N;
@@ -48,30 +51,37 @@ struct Grid {
 // column, fewer than 5 points, or the curves share less than 5 % of their depth range.
 Grid common_grid(const Curve& sim, const Curve& real, std::size_t max_points = 500);
 
-// Noise of the difference D = REAL - SIM on the grid, modelled as sigma_i * u_i with u a stationary AR(1)
-// process of unit variance and lag-one correlation rho:
-//   * profile: replicate SDs when the curves carry them, else a local robust scale of the second
-//     differences (MAD / sqrt(6), Gasser et al. 1986) in a moving window;
-//   * level and rho: least-squares fit of the lagged second-difference variogram of D / profile,
-//     E[(u_{i+2h} - 2u_{i+h} + u_i)^2] = s^2 (6 - 8 rho^h + 2 rho^{2h}) + c h^4 (the h^4 term absorbs a smooth
-//     signal's curvature), robust (median) estimates at each lag.
+// Local quadratic regression (Savitzky-Golay-like, tricube weights) over +/- half_width points of a uniformly
+// sampled series; near the ends the window is one-sided. half_width = 0 returns y unchanged.
+std::vector<double> smooth_local_quadratic(const std::vector<double>& y, std::size_t half_width);
+
+// Noise of the difference D = REAL - SIM on the grid: sigma_i * u_i, u of unit variance made of a white part
+// (share white_fraction of the variance) and an AR(1) part with lag-one correlation rho (force-chain
+// fluctuations of a granular bed are correlated over a few grain diameters).
+//   * profile over depth: replicate SDs when the curves carry them, else a local robust scale of the
+//     second differences in a moving window;
+//   * level, white share and rho: the smooth part of D / profile (local quadratic over +/- n/10 points:
+//     physical effects vary over >= ~10 % of the range) is removed, and the first-difference variogram of the
+//     rest, gamma(h) = s_w^2 + s_c^2 (1 - rho^h), is fitted by least squares on relative errors, with robust
+//     (median) estimates at each lag. Correlation lengths above half the high-pass scale are not resolvable
+//     and rho is capped there.
 struct NoiseModel {
   std::vector<double> sigma_N;     // marginal SD of the noise at each grid point [N]
-  double rho = 0.0;                // lag-one autocorrelation per grid step [-], 0 <= rho < 1
-  double white_sigma_ratio = 1.0;  // (MAD of lag-1 second differences / sqrt 6) / marginal sigma [-]
-  std::string method;              // "replicate SD + variogram" or "variogram"
-  // Variance inflation of a mean over many points: (1 + rho) / (1 - rho) [-].
-  double tau() const { return (1.0 + rho) / (1.0 - rho); }
+  double rho = 0.0;                // lag-one autocorrelation of the correlated part per grid step [-]
+  double white_fraction = 1.0;     // share of the variance that is white [-]
+  std::string method;              // how it was estimated
+  // Variance inflation of a mean over many points: w + (1 - w)(1 + rho)/(1 - rho) [-].
+  double tau() const { return white_fraction + (1.0 - white_fraction) * (1.0 + rho) / (1.0 - rho); }
   double rms_sigma_N() const;      // sqrt(mean sigma^2) [N]
 };
 // `known_sd_N` (may be empty): SD of D from replicates at each point [N].
-NoiseModel estimate_noise(const std::vector<double>& difference_N, const std::vector<double>& known_sd_N = {});
+// `high_pass` = false when `difference_N` is already the residual of a fitted low-dimensional model: then the
+// smooth part is not removed and correlation lengths up to n / 8 points are resolved.
+NoiseModel estimate_noise(const std::vector<double>& difference_N, const std::vector<double>& known_sd_N = {},
+                          bool high_pass = true);
 
 // Robust SD of white noise from second differences at `lag`: 1.4826 MAD(y_{i+2h} - 2 y_{i+h} + y_i) / sqrt(6).
 double second_difference_sigma(const std::vector<double>& y, std::size_t lag = 1);
-
-// Prewhitening for AR(1) noise: w_0 = e_0, w_i = (e_i - rho e_{i-1}) / sqrt(1 - rho^2), e = r / sigma.
-std::vector<double> whiten(const std::vector<double>& residual_N, const NoiseModel& noise);
 
 // One segment of the residual: [begin, end) grid indices with a fitted straight line u = level + slope (i - mid).
 struct Segment {
