@@ -14,18 +14,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct CliRun {
   int code;
   std::string out, err;
 };
 
-Run run(const std::string& args) {
+CliRun run(const std::string& args) {
   const fs::path dir = fs::temp_directory_path() / ("terrafit_cli_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string o = (dir / "out.txt").string(), e = (dir / "err.txt").string();
   const std::string cmd = std::string(TERRAFIT_CLI) + " " + args + " > " + o + " 2> " + e;
   const int status = std::system(cmd.c_str());
-  Run r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, terrafit::io::read_file(o), terrafit::io::read_file(e)};
+  CliRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, terrafit::io::read_file(o), terrafit::io::read_file(e)};
   return r;
 }
 
@@ -42,7 +42,7 @@ fs::path tmp(const std::string& name) {
 TEST(CalibrationCli, FitPrintsReportAndWritesReadableJson) {
   const fs::path json = tmp("fit.json");
   fs::remove(json);
-  const Run r = run("fit " + data("circular_quartz-sand-2.csv") + " --foot circular --model pressure-sinkage --json " +
+  const CliRun r = run("fit " + data("circular_quartz-sand-2.csv") + " --foot circular --model pressure-sinkage --json " +
                     json.string());
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("[[Fit Statistics]]"), std::string::npos);
@@ -54,7 +54,7 @@ TEST(CalibrationCli, FitPrintsReportAndWritesReadableJson) {
 }
 
 TEST(CalibrationCli, RevisedAutoZtAndRobustLossRun) {
-  const Run r = run("fit " + data("semicylindrical_quartz-sand-1.csv") +
+  const CliRun r = run("fit " + data("semicylindrical_quartz-sand-1.csv") +
                     " --foot semicylindrical --model revised --zt auto --loss huber --brief");
   EXPECT_EQ(r.code, 0) << r.err << r.out;
   EXPECT_NE(r.out.find("Z_t = "), std::string::npos);
@@ -63,7 +63,7 @@ TEST(CalibrationCli, RevisedAutoZtAndRobustLossRun) {
 TEST(CalibrationCli, BadInputExitsTwoWithoutOutputFile) {
   const fs::path json = tmp("bad.json");
   fs::remove(json);
-  Run r = run("fit " + data("circular_quartz-sand-2.csv") + " --foot octagonal --json " + json.string());
+  CliRun r = run("fit " + data("circular_quartz-sand-2.csv") + " --foot octagonal --json " + json.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_FALSE(fs::exists(json));
   EXPECT_NE(r.err.find("octagonal"), std::string::npos);
@@ -86,20 +86,20 @@ TEST(CalibrationCli, UnusableFitExitsOne) {
     o << "depth_mm,force_N\n";
     for (int i = 1; i <= 30; ++i) o << i << "," << (-5.0 * i + 0.3 * (i % 3)) << "\n";
   }
-  const Run r = run("fit " + csv.string() + " --foot circular --model pressure-sinkage");
+  const CliRun r = run("fit " + csv.string() + " --foot circular --model pressure-sinkage");
   EXPECT_EQ(r.code, 1) << r.out << r.err;
   EXPECT_NE(r.out.find("at boundary"), std::string::npos);
 }
 
 TEST(CalibrationCli, HelpShowsExamples) {
-  const Run r = run("fit --help");
+  const CliRun r = run("fit --help");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("Examples:"), std::string::npos);
   EXPECT_NE(r.out.find("--zt"), std::string::npos);
 }
 
 TEST(CalibrationCli, TablesPrintsAnaloguesBesidePaper) {
-  const Run r = run("tables " + std::string(TERRAFIT_SOURCE_DIR) + "/test_data");
+  const CliRun r = run("tables " + std::string(TERRAFIT_SOURCE_DIR) + "/test_data");
   EXPECT_EQ(r.code, 0) << r.err;
   for (const char* s : {"Table 4 analogue", "Table 5 analogue", "Table 6 analogue", "0.10536", "0.8409"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
@@ -109,7 +109,7 @@ TEST(CalibrationCli, TablesPrintsAnaloguesBesidePaper) {
 TEST(CalibrationCli, BekkerOnPavlovPlatesWhenAvailable) {
   const std::string path = std::string(TERRAFIT_SHARED_DIR) + "/data/pavlov-2022/pavlov_cmu_plate_sinkage_small_box.csv";
   if (!fs::exists(path)) GTEST_SKIP() << path << " absent";
-  const Run r = run("fit " + path + " --model bekker --plate-column plate_diameter_m");
+  const CliRun r = run("fit " + path + " --model bekker --plate-column plate_diameter_m");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("k_c"), std::string::npos);
   EXPECT_NE(r.out.find("k_phi"), std::string::npos);
