@@ -1,0 +1,140 @@
+// `terrafit predict` and `terrafit terrain` run as a user runs them: exit codes, JSON output, no partial output.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "terrafit/io/csv.h"
+#include "terrafit/predict.h"
+#include "terrafit/predict/terrain.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+
+fs::path tmp(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("terrafit_predict_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+CliRun run(const std::string& args) {
+  const std::string o = tmp("out.txt").string(), e = tmp("err.txt").string();
+  const std::string cmd = std::string(TERRAFIT_CLI) + " " + args + " > " + o + " 2> " + e;
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, terrafit::io::read_file(o), terrafit::io::read_file(e)};
+}
+
+json read_json(const fs::path& p) { return json::parse(terrafit::io::read_file(p.string())); }
+
+const terrafit::predict::Predictor& bundled(const char* sand, const char* foot) {
+  static const terrafit::predict::TerrainLibrary lib = terrafit::predict::TerrainLibrary::load_bundled();
+  return lib.find(sand, foot).predictor;
+}
+
+}  // namespace
+
+TEST(PredictCli, TerrainLoadAnswersFromTheBundledLibrary) {
+  const fs::path out = tmp("p.json");
+  fs::remove(out);
+  const CliRun r = run("predict --terrain quartz-sand-2 --foot hemispherical --load 20 --json " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("sinkage"), std::string::npos);
+  const json j = read_json(out);
+  const auto z = bundled("quartz-sand-2", "hemispherical").depth_for_load(20.0);
+  EXPECT_EQ(j.at("load_N").get<double>(), 20.0);
+  EXPECT_NEAR(j.at("depth_m").get<double>(), z.value, 1e-15);
+  EXPECT_NEAR(j.at("depth_interval_m")[0].get<double>(), z.low, 1e-15);
+  EXPECT_NEAR(j.at("depth_interval_m")[1].get<double>(), z.high, 1e-15);
+  EXPECT_FALSE(j.at("extrapolated").get<bool>());
+  EXPECT_EQ(j.at("medium"), "quartz-sand-2");
+}
+
+TEST(PredictCli, DepthQueryGivesLoadIntervalAndFlagsExtrapolation) {
+  const fs::path out = tmp("d.json");
+  const CliRun r = run("predict --terrain quartz-sand-1 --foot circular --depth 0.1 --json " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("extrapolation"), std::string::npos);
+  const json j = read_json(out);
+  EXPECT_TRUE(j.at("extrapolated").get<bool>());
+  EXPECT_NEAR(j.at("load_N").get<double>(), bundled("quartz-sand-1", "circular").load_N(0.1), 1e-9);
+  EXPECT_LT(j.at("load_interval_N")[0].get<double>(), j.at("load_N").get<double>());
+}
+
+TEST(PredictCli, LoadRangeTableHasOneRowPerStep) {
+  const fs::path out = tmp("t.json");
+  const CliRun r = run("predict --terrain quartz-sand-3 --foot rectangular --load-range 10:50:10 --json " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = read_json(out);
+  ASSERT_EQ(j.at("predictions").size(), 5u);
+  EXPECT_EQ(j.at("predictions")[4].at("load_N").get<double>(), 50.0);
+  for (const auto& row : j.at("predictions")) EXPECT_TRUE(row.contains("depth_interval_m"));
+}
+
+TEST(PredictCli, StanceAndCapacityMatchTheLibrary) {
+  const fs::path out = tmp("s.json");
+  const CliRun r = run("predict --terrain quartz-sand-2 --foot semicylindrical --robot-mass 10 --feet 4 "
+                       "--sinkage-limit 0.02 --json " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = read_json(out);
+  const auto& p = bundled("quartz-sand-2", "semicylindrical");
+  const double f = 10 * 9.80665 / 4;
+  EXPECT_NEAR(j.at("stance").at("load_per_foot_N").get<double>(), f, 1e-12);
+  EXPECT_NEAR(j.at("stance").at("depth_m").get<double>(), p.depth_m(f), 1e-15);
+  EXPECT_NEAR(j.at("capacity").at("max_robot_weight_N").get<double>(), 4 * p.load_N(0.02), 1e-9);
+}
+
+TEST(PredictCli, BadInputExitsTwoWithoutWritingOutput) {
+  const fs::path out = tmp("never.json");
+  fs::remove(out);
+  const fs::path bad = tmp("bad.json");
+  terrafit::io::write_file_atomic(bad.string(), "{\"model\": ");
+  const std::vector<std::string> cases = {
+       "--terrain quartz-sand-9 --foot hemispherical --load 20", "--terrain quartz-sand-2 --foot hemispherical --load -1",
+        "--terrain quartz-sand-2 --foot blob --load 1", "--terrain quartz-sand-2 --load 1",
+        "--terrain quartz-sand-2 --foot circular", "--terrain quartz-sand-2 --foot circular --load-range 5:1:1",
+        "--terrain quartz-sand-2 --foot circular --load-range a:b", "--fit " + bad.string() + " --load 1",
+        "--fit /nonexistent.json --load 1", "--terrain quartz-sand-2 --foot circular --robot-mass 5 --feet 0",
+        "--terrain quartz-sand-2 --foot circular --load 1 --confidence 2"};
+  for (const std::string& args : cases) {
+    const CliRun r = run("predict " + args + " --json " + out.string());
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out << r.err;
+    EXPECT_FALSE(r.err.empty()) << args;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
+}
+
+TEST(TerrainCli, BuildWritesALoadableLibraryAndRejectsAnEmptyFolder) {
+  const fs::path dir = tmp("curves");
+  fs::create_directories(dir);
+  fs::copy_file(std::string(TERRAFIT_SOURCE_DIR) + "/test_data/han2020/circular_quartz-sand-1.csv",
+                dir / "circular_quartz-sand-1.csv", fs::copy_options::overwrite_existing);
+  const fs::path lib = tmp("lib.json");
+  const CliRun r = run("terrain build " + dir.string() + " --out " + lib.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto loaded = terrafit::predict::TerrainLibrary::load(lib.string());
+  ASSERT_EQ(loaded.entries().size(), 1u);
+  // Same data, same fit: agrees with the bundled library's entry.
+  EXPECT_NEAR(loaded.find("quartz-sand-1", "circular").predictor.load_N(0.03),
+              bundled("quartz-sand-1", "circular").load_N(0.03), 1e-9);
+  const fs::path empty = tmp("empty");
+  fs::create_directories(empty);
+  const fs::path never = tmp("never_lib.json");
+  fs::remove(never);
+  EXPECT_EQ(run("terrain build " + empty.string() + " --out " + never.string()).code, 2);
+  EXPECT_FALSE(fs::exists(never));
+  const CliRun list = run("terrain list");
+  EXPECT_EQ(list.code, 0) << list.err;
+  EXPECT_NE(list.out.find("quartz-sand-3"), std::string::npos);
+}
