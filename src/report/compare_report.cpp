@@ -127,7 +127,7 @@ Report build_curve_comparison_report(const Recording& ra, const Recording& rb, c
   t.header = {"Depth band", "points", "RMSE [N]", "max |A-B| [N]", "at depth [mm]", "bias [N]", "NRMSE [-]",
               "R^2 [-]"};
   auto row = [&](const std::string& label, const ErrorMetrics& m) {
-    t.rows.push_back({html::text_cell(label), num_cell(m.n, 6), num_cell(m.rmse), num_cell(m.max_abs_error),
+    t.rows.push_back({html::text_cell(label), detail::int_cell(m.n), num_cell(m.rmse), num_cell(m.max_abs_error),
                       num_cell(m.x_at_max_error * 1e3), num_cell(m.bias), num_cell(m.nrmse, 3), num_cell(m.r2)});
   };
   row("all (" + html::format_number(c.overlap_low_m * 1e3, 3) + "-" + html::format_number(c.overlap_high_m * 1e3, 3) +

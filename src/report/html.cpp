@@ -48,7 +48,8 @@ caption { text-align: left; font-weight: bold; padding: 4px 0; }
 th, td { border: 1px solid #d0d0d0; padding: 3px 8px; }
 th { background: #eef1f5; text-align: center; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
-td.txt { text-align: left; }
+td.txt { text-align: left; white-space: nowrap; }
+td.wrap { white-space: normal; min-width: 220px; }
 td.good { background: #e3f4e6; }
 td.bad { background: #fbe3e1; }
 td.neutral { background: #f3f3f3; }
@@ -92,7 +93,7 @@ Section& Section::table(const Table& t) {
   for (const auto& row : t.rows) {
     b += "<tr>";
     for (const Cell& c : row) {
-      std::string cls = c.numeric ? "num" : "txt";
+      std::string cls = c.numeric ? "num" : (c.text.size() > 40 ? "txt wrap" : "txt");
       if (c.mark != Mark::kNone) cls += std::string(" ") + mark_class(c.mark);
       b += "<td class=\"" + cls + "\"";
       if (!c.title.empty()) b += " title=\"" + escape(c.title) + "\"";

@@ -37,10 +37,20 @@ inline nlohmann::json bands_json(const std::vector<DepthBandMetrics>& bands) {
   return a;
 }
 
+// A number with up to 3 significant digits and no trailing zeros ("10", "2.5", "0.125").
+inline std::string short_number(double v) {
+  std::string s = html::format_number(v, 3);
+  if (s.find('.') != std::string::npos && s.find('e') == std::string::npos) {
+    while (s.back() == '0') s.pop_back();
+    if (s.back() == '.') s.pop_back();
+  }
+  return s;
+}
+
 // "0-10 mm", "> 35 mm"
 inline std::string band_label(double lo_m, double hi_m) {
-  if (!std::isfinite(hi_m)) return "> " + html::format_number(lo_m * 1e3, 3) + " mm";
-  return html::format_number(lo_m * 1e3, 3) + "-" + html::format_number(hi_m * 1e3, 3) + " mm";
+  if (!std::isfinite(hi_m)) return "> " + short_number(lo_m * 1e3) + " mm";
+  return short_number(lo_m * 1e3) + "-" + short_number(hi_m * 1e3) + " mm";
 }
 
 inline std::vector<double> scaled(const std::vector<double>& v, double k) {
@@ -48,6 +58,8 @@ inline std::vector<double> scaled(const std::vector<double>& v, double k) {
   for (std::size_t i = 0; i < v.size(); ++i) o[i] = v[i] * k;
   return o;
 }
+
+inline html::Cell int_cell(long v) { return html::Cell{std::to_string(v)}; }
 
 inline html::Cell num_cell(double v, int digits = 4, html::Mark m = html::Mark::kNone) {
   return html::Cell{html::format_number(v, digits), m, true, std::isfinite(v) ? html::format_number(v, 10) : ""};

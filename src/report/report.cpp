@@ -630,7 +630,7 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     for (const Item& it : items) {
       if (!it.curved()) continue;
       svg::Plot p;
-      p.title = it.long_label();
+      p.title = it.label() + ", " + medium_title(it.medium);
       p.x = {"Depth Z", "mm"};
       p.y = {"Force F", "N"};
       p.x.include_zero = true;
@@ -677,7 +677,7 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
         p.series.push_back(svg::Series::line(fit_name(k), scaled(z, 1e3), y, svg::palette_color(5), true));
       }
       p.intervals.push_back({zt * 1e3, std::numeric_limits<double>::infinity(), "constant A(Z)", "#888888", 0.10});
-      p.lines.push_back({false, zt * 1e3, "Z_t = " + fmt(zt * 1e3, 3) + " mm", "#555555"});
+      p.lines.push_back({false, zt * 1e3, "Z_t = " + detail::short_number(zt * 1e3) + " mm", "#555555"});
       p.legend = svg::LegendPosition::kTopLeft;
       fig.panels.push_back(p);
       fj.push_back(entry);
@@ -780,7 +780,7 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       r.push_back(row ? num_cell(row->n, 5, nmark) : html::text_cell("-"));
       r.push_back(num_cell(f.statistics.r2, 4));
       r.push_back(row ? num_cell(row->r2, 5) : html::text_cell("-"));
-      r.push_back(num_cell(f.statistics.n_points, 6));
+      r.push_back(detail::int_cell(f.statistics.n_points));
       r.push_back(html::text_cell(f.usable() ? "yes" : "no", f.usable() ? Mark::kNone : Mark::kBad));
       t.rows.push_back(r);
       e["K"] = param_json(f, "K");
@@ -930,14 +930,14 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       if (it.rv) {
         std::vector<double> pred;
         for (double z : it.c.depth_m) pred.push_back(calibration::evaluate(*it.rv, z));
-        add_row(it, "revised model (fit)", pred);
+        add_row(it, "revised fit", pred);
       }
       if (it.ps) {
         std::vector<double> pred;
         for (double z : it.c.depth_m) pred.push_back(fit_force(*it.ps, *it.foot, z));
-        add_row(it, "K A(Z) Z^n (Table 4 fit)", pred);
+        add_row(it, "Table 4 fit x A(Z)", pred);
       }
-      if (auto pf = paper_force(it, it.c.depth_m)) add_row(it, "paper's model (Tables 4-6)", *pf);
+      if (auto pf = paper_force(it, it.c.depth_m)) add_row(it, "paper (Tables 4-6)", *pf);
       for (const auto& [k, m] : supplied_matches) {
         if (m != &it) continue;
         try {
@@ -949,8 +949,9 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       }
     }
     t.note = "NRMSE = RMSE / peak test force (green: <= " + fmt(100 * opt.close_follow_nrmse, 3) +
-             " %). R^2 = 1 - SS_res / SS_tot of the test mean. 'K A(Z) Z^n (Table 4 fit)' = the pressure-sinkage fit "
-             "times the exact area. 'paper's model' = Table 6 with the published Table 4 and 5 numbers.";
+             " %). R^2 = 1 - SS_res / SS_tot of the test mean. 'revised fit' = the Table 6 analogue fit; 'Table 4 fit x "
+             "A(Z)' = the pressure-sinkage fit times the exact area, K A(Z) Z^n; 'paper (Tables 4-6)' = Table 6 with the "
+             "published Table 4 and 5 numbers.";
     page.add_section("model-vs-test", "Model against test").table(t);
     J["model_vs_test"] = tj;
   }

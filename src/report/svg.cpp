@@ -88,7 +88,7 @@ ResolvedAxis resolve(const Axis& axis, Range data) {
   }
   // A range that starts at 0 in substance (mean - SD dipping a little below zero near Z = 0) starts at 0: a
   // tick at -50 N under a force-depth curve says nothing and wastes a row of the plot.
-  if (axis.include_zero && !has_min && data.lo < 0.0 && data.hi > 0.0 && -data.lo < 0.03 * (data.hi - data.lo))
+  if (axis.include_zero && !has_min && data.lo < 0.0 && data.hi > 0.0 && -data.lo < 0.05 * (data.hi - data.lo))
     data.lo = 0.0;
   const Ticks t = nice_ticks(data.lo, data.hi, axis.target_ticks);
   ResolvedAxis out;

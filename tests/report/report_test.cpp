@@ -185,7 +185,7 @@ TEST(Report, SuppliedFitIsComparedWithItsCurve) {
   const rep::Report r = rep::build_comparison_report(in);
   double own = -1, supplied = -1;
   for (const auto& row : r.json["model_vs_test"]) {
-    if (row["model"] == "revised model (fit)") own = row["metrics"]["rmse"].get<double>();
+    if (row["model"] == "revised fit") own = row["metrics"]["rmse"].get<double>();
     if (row["model"].get<std::string>().find("supplied") == 0) supplied = row["metrics"]["rmse"].get<double>();
   }
   ASSERT_GT(own, 0);

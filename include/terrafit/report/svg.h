@@ -93,7 +93,7 @@ struct Axis {
   std::string unit;            // e.g. "mm"; rendered as "Depth [mm]" (omitted when empty)
   double min = kAuto;          // kAuto = from the data, rounded out to a nice tick
   double max = kAuto;
-  // Extend the automatic range to include 0; a lower end less than 3 % of the range below 0 is snapped to 0.
+  // Extend the automatic range to include 0; a lower end less than 5 % of the range below 0 is snapped to 0.
   bool include_zero = false;
   int target_ticks = 6;
   bool grid = true;            // light grid lines at the ticks
