@@ -24,19 +24,35 @@ struct PowerFunctor {
   const double* lz;
   const double* y;
   Eigen::Index n;
+  // TinySolver evaluates a trial point without Jacobian and, if it accepts it, the same point again with the
+  // Jacobian: the exponentials of the trial are cached so that each iteration costs one pass of exp.
+  double* e_trial;  // n values of work space
+  mutable double x_trial[2] = {kNaN, kNaN};
   int NumResiduals() const { return static_cast<int>(n); }
+  // Scalar loops: glibc's exp is faster than Eigen's SSE2 packet exp on a baseline x86-64 build.
   bool operator()(const double* x, double* residuals, double* jacobian) const {
-    Eigen::Map<const Eigen::ArrayXd> L(lz, n), Y(y, n);
-    Eigen::Map<Eigen::ArrayXd> R(residuals, n);
+    double acc = 0.0;
     if (jacobian) {
-      Eigen::Map<Eigen::ArrayXd> J0(jacobian, n), J1(jacobian + n, n);
-      J0 = (x[0] + x[1] * L).exp();
-      R = J0 - Y;
-      J1 = J0 * L;
-      return J0.allFinite();
+      double* j0 = jacobian;
+      double* j1 = jacobian + n;
+      const bool cached = x[0] == x_trial[0] && x[1] == x_trial[1];
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double e = cached ? e_trial[i] : std::exp(x[0] + x[1] * lz[i]);
+        j0[i] = e;
+        j1[i] = e * lz[i];
+        residuals[i] = e - y[i];
+        acc += e;
+      }
+      return std::isfinite(acc);
     }
-    R = (x[0] + x[1] * L).exp() - Y;
-    return R.allFinite();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      e_trial[i] = std::exp(x[0] + x[1] * lz[i]);
+      residuals[i] = e_trial[i] - y[i];
+      acc += e_trial[i];
+    }
+    x_trial[0] = x[0];
+    x_trial[1] = x[1];
+    return std::isfinite(acc);
   }
 };
 
@@ -56,41 +72,41 @@ PowerLawFit fit_power_law_fast(const double* z, const double* y, std::size_t cou
   work.log_z.resize(count);
   work.y.resize(count);
   std::size_t m = 0;
-  double ss = 0.0;
+  // One pass: ln z, and the start value from the log-log regression over the points with y > 0, weighted by
+  // y^2 so that it approximates least squares on the linear scale (d ln y = dy / y); LM then only polishes it.
+  double ss = 0.0, sw = 0, swx = 0, swy = 0, swxx = 0, swxy = 0;
+  int positive = 0;
   for (std::size_t i = 0; i < count; ++i) {
     if (!(z[i] > 0)) continue;
-    work.log_z[m] = z[i];
-    work.y[m] = y[i];
-    ss += y[i] * y[i];
+    const double l = std::log(z[i]), v = y[i];
+    work.log_z[m] = l;
+    work.y[m] = v;
+    ss += v * v;
     ++m;
+    if (v > 0) {
+      const double w = v * v, ly = std::log(v);
+      sw += w;
+      swx += w * l;
+      swy += w * ly;
+      swxx += w * l * l;
+      swxy += w * l * ly;
+      ++positive;
+    }
   }
   PowerLawFit out;
-  if (m < 3 || !(ss > 0)) return out;
+  if (m < 3 || !(ss > 0) || !std::isfinite(ss)) return out;
   const Eigen::Index n = static_cast<Eigen::Index>(m);
-  Eigen::Map<Eigen::ArrayXd> L(work.log_z.data(), n), Y(work.y.data(), n);
-  L = L.log();
   const double s = std::sqrt(ss / static_cast<double>(m));
-  Y /= s;
-  // Start: log-log regression over the points with y > 0.
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  int k = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (!(Y[i] > 0)) continue;
-    const double ly = std::log(Y[i]);
-    sx += L[i];
-    sy += ly;
-    sxx += L[i] * L[i];
-    sxy += L[i] * ly;
-    ++k;
+  Eigen::Map<Eigen::ArrayXd>(work.y.data(), n) *= 1.0 / s;
+  Eigen::Vector2d x(-std::log(s), 1.0);
+  const double det = sw * swxx - swx * swx;
+  if (det > 0 && positive >= 2) {
+    x[1] = (sw * swxy - swx * swy) / det;
+    x[0] = (swy - x[1] * swx) / sw - std::log(s);
   }
-  Eigen::Vector2d x(0.0, 1.0);
-  const double det = k * sxx - sx * sx;
-  if (k >= 2 && det > 0) {
-    x[1] = (k * sxy - sx * sy) / det;
-    x[0] = (sy - x[1] * sx) / k;
-  }
-  PowerFunctor f{work.log_z.data(), work.y.data(), n};
-  ceres::TinySolver<PowerFunctor> solver;
+  work.scratch.resize(m);
+  PowerFunctor f{work.log_z.data(), work.y.data(), n, work.scratch.data()};
+  thread_local ceres::TinySolver<PowerFunctor> solver;  // keeps its buffers between fits
   solver.options.max_num_iterations = 100;
   solver.options.function_tolerance = 1e-13 * static_cast<double>(m);
   solver.options.parameter_tolerance = 1e-11;

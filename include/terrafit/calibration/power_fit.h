@@ -22,7 +22,7 @@ struct PowerLawFit {
 
 // Reusable work space, so that repeated fits do not allocate (one per thread).
 struct PowerLawWorkspace {
-  std::vector<double> log_z, y;
+  std::vector<double> log_z, y, scratch;
 };
 
 PowerLawFit fit_power_law_fast(const double* z, const double* y, std::size_t n, PowerLawWorkspace& work);
