@@ -255,6 +255,24 @@ int generate_concealed_suite(const ConcealOptions& o) {
                    {"noise", {{"rel_corr", base.noise.rel_corr}, {"corr_length_m", base.noise.corr_length_m},
                               {"rel_white", base.noise.rel_white}, {"abs_N", base.noise.abs_N}}}});
   }
+  // The paper's case: SIM = the constant-area Bernstein-Goriatchkin model F = K A_full Z^n with Table 4's K, n
+  // (a model curve, no noise), to be diagnosed against the bundled curved-foot curves test_data/han2020/.
+  fs::create_directories(out / "paper");
+  for (FootShape shape : {FootShape::kHemispherical, FootShape::kSemicylindrical}) {
+    const auto row = models::han2020::table4(shape, 2);
+    const geometry::Foot foot = geometry::Foot::paper(shape);
+    Curve c;
+    for (int i = 1; i <= 240; ++i) {
+      const double z = 0.00025 * i;
+      c.depth_m.push_back(z);
+      c.force_N.push_back(models::constant_area_force(z, row->K_Pa(), row->n, foot.full_area_m2()));
+    }
+    c.meta.foot = foot.name();
+    c.meta.medium = "quartz-sand-2";
+    c.meta.speed_m_per_s = 0.002;
+    c.meta.source = "constant-area Bernstein-Goriatchkin model F = K A_full Z^n, Han et al. 2020 Table 4 (K, n)";
+    io::write_curve_csv((out / "paper" / (foot.name() + "_quartz-sand-2_constant-area_sim.csv")).string(), c);
+  }
   std::sort(key.begin(), key.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
     return a["case"].get<std::string>() < b["case"].get<std::string>();
   });
@@ -270,7 +288,10 @@ int generate_concealed_suite(const ConcealOptions& o) {
          << "  SIM lacks, or none (null pairs: same physics, another noise realisation). Metadata: `# foot`,\n"
          << "  `# foot_scale`, `# speed_m_per_s` (what a lab would know). Some REAL files carry 3 replicates.\n"
          << "- `answer_key.json`: the truth per case. The diagnosis never reads it; only `terrafit diagnose-bench`\n"
-         << "  does, to score.\n";
+         << "  does, to score.\n"
+         << "- `paper/<foot>_quartz-sand-2_constant-area_sim.csv`: the paper's case. SIM is the constant-area\n"
+         << "  model F = K A_full Z^n (Table 4); REAL is `test_data/han2020/<foot>_quartz-sand-2.csv`. Expected\n"
+         << "  verdict: variable-area (the paper's revised model, Tables 5-6).\n";
   io::write_file_atomic((out / "README.md").string(), readme.str());
   return static_cast<int>(specs.size());
 }

@@ -325,7 +325,7 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
       }
       case Effect::kDatum: {
         const Parameter* d = find_param(c, "delta_z");
-        if (d && std::fabs(d->value) > 0.25 * ctx.z_hi) bad("datum shift larger than a quarter of the depth range");
+        if (d && std::fabs(d->value) > 0.15 * ctx.z_hi) bad("datum shift larger than 15 % of the depth range");
         break;
       }
       case Effect::kCompliance: {
@@ -445,7 +445,7 @@ std::string explain_phrase(const CandidateFit& c, Effect e, double z_ref) {
     return p ? *p : empty;
   };
   switch (e) {
-    case Effect::kCohesion: return "cohesion, a cohesive bearing stress c·N_c = " + pm(P("q_c"), 1e-3, "kPa") + " acting on the cross-section";
+    case Effect::kCohesion: return "cohesion, a cohesive bearing stress c·N_c = " + pm(P("q_c"), 1e-3, "kPa") + " acting on the cross-section (depth factor 1 + " + fmt(P("beta_c").value, 2) + " z/B)";
     case Effect::kOverburden: return "an overburden (buoyancy-like) term of " + pm(P("g_v"), 1e-3, "kN/m³") + " times the displaced volume";
     case Effect::kFloor: return "rigid floor at " + pm(P("H"), 1e3, "mm") + " below the surface (decay length " + pm(P("lambda"), 1e3, "mm") + ")";
     case Effect::kWall: return "side-wall confinement from " + pm(P("z_w"), 1e3, "mm") + " down (stiffening " + pm(P("kappa"), 0.1, "%/mm") + ")";
@@ -624,10 +624,15 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     v.effect = best->effects[0];
     v.effects = best->effects;
     v.delta_aicc_none = best->aicc - aicc_none;
+    // Ambiguous: about equal evidence (|dAICc| < 2), or not strongly separated (< min_delta_aicc) while the
+    // two corrected curves differ by less than the noise (this data cannot tell them apart).
     for (const CandidateFit* c : plaus) {
       if (c == best) continue;
-      const double dd = c->aicc - best->aicc;
-      if (std::fabs(dd) < options.ambiguity_delta_aicc) v.ambiguous_with.push_back(c->effects[0]);
+      const double dd = std::fabs(c->aicc - best->aicc);
+      std::vector<double> diff(n);
+      for (std::size_t i = 0; i < n; ++i) diff[i] = c->fitted_N[i] - best->fitted_N[i];
+      if (dd < options.ambiguity_delta_aicc || (dd < options.min_delta_aicc && rms(diff) < rms_sigma))
+        v.ambiguous_with.push_back(c->effects[0]);
     }
     v.delta_aicc_next = 0.0;
     for (const CandidateFit* c : plaus)
@@ -723,9 +728,10 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     if (!v.ambiguous_with.empty()) {
       t << " Ambiguous: ";
       for (std::size_t i = 0; i < v.ambiguous_with.size(); ++i) t << (i ? ", " : "") << to_string(v.ambiguous_with[i]);
-      t << " explain" << (v.ambiguous_with.size() == 1 ? "s" : "") << " the data about equally well (ΔAICc < "
-        << fmt(options.ambiguity_delta_aicc) << "); " << separating_measurement(v.effect, v.ambiguous_with[0])
-        << " would separate them.";
+      t << " explain" << (v.ambiguous_with.size() == 1 ? "s" : "")
+        << " the data about equally well (within ΔAICc " << fmt(options.min_delta_aicc)
+        << ", corrected curves closer than the noise, or ΔAICc < " << fmt(options.ambiguity_delta_aicc) << "); "
+        << separating_measurement(v.effect, v.ambiguous_with[0]) << " would separate them.";
       v.separating_measurement = separating_measurement(v.effect, v.ambiguous_with[0]);
     }
     if (!d.intervals_after.empty())

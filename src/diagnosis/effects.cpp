@@ -46,7 +46,7 @@ Effect effect_from_string(std::string_view name) {
 const EffectInfo& info(Effect e) {
   static const EffectInfo table[] = {
       {"none", "M = S", "no systematic difference beyond the noise"},
-      {"cohesion / capillary bonds", "M = S + q_c A(z), q_c = c N_c", "extra force proportional to the cross-section, strongest relative effect near the surface"},
+      {"cohesion / capillary bonds", "M = S + q_c A(z) (1 + beta_c z / B), q_c = c N_c", "extra force proportional to the cross-section, strongest relative effect near the surface"},
       {"overburden / buoyancy-like (Archimedes) term", "M = S + g_v V(z), g_v = rho g N", "extra force proportional to the displaced volume"},
       {"rigid container floor", "M = S / (1 - exp(-(H - z) / lambda))", "stiffening that grows roughly exponentially as the foot nears the floor"},
       {"side-wall confinement", "M = S (1 + kappa w ln(1 + exp((z - z_w) / w)))", "extra resistance growing once the failure zone reaches the walls at depth z_w"},
@@ -96,7 +96,8 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
   switch (e) {
     case Effect::kNone: return {};
     case Effect::kCohesion:
-      return {{"q_c", "Pa", "cohesive bearing stress c N_c", 0.0, c.force_ref_N / c.area_full_m2, 0.0, 100.0, {0.05, 0.3}}};
+      return {{"q_c", "Pa", "cohesive bearing stress c N_c at the surface", 0.0, c.force_ref_N / c.area_full_m2, 0.0, 100.0, {0.05, 0.3}},
+              {"beta_c", "-", "depth factor d_c = 1 + beta_c z / B (Brinch Hansen: 0.4)", 0.0, 1.0, 0.0, 2.0, {0.0, 0.4}}};
     case Effect::kOverburden:
       return {{"g_v", "N/m^3", "overburden weight factor rho g N per displaced volume", 0.0, c.force_ref_N / c.volume_hi_m3, 0.0, 200.0, {0.05, 0.3}}};
     case Effect::kFloor:
@@ -157,7 +158,8 @@ double apply(Effect e, const EffectContext& c, const double* p, double z, const 
   const double B = std::max(c.width_m, 1e-9);
   switch (e) {
     case Effect::kNone: return base(z);
-    case Effect::kCohesion: return base(z) + p[0] * (c.force_ref_N / c.area_full_m2) * c.area(z);
+    case Effect::kCohesion:
+      return base(z) + p[0] * (c.force_ref_N / c.area_full_m2) * c.area(z) * (1.0 + p[1] * z / B);
     case Effect::kOverburden: return base(z) + p[0] * (c.force_ref_N / c.volume_hi_m3) * c.volume(z);
     case Effect::kFloor: {
       const double H = c.z_hi + p[0] * B, lambda = p[1] * B;

@@ -241,6 +241,9 @@ NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double
   // rho limited so that the correlation length stays below half the high-pass scale (longer correlations
   // cannot be told from signal).
   const double rho_max = std::exp(-1.0 / (0.5 * static_cast<double>(hs)));
+  double sample_var = 0.0;
+  for (double x : r) sample_var += x * x;
+  sample_var /= static_cast<double>(n);
   double best_cost = std::numeric_limits<double>::infinity(), best_w = 0.0, best_c = 0.0, best_rho = 0.0;
   for (int k = 0; k <= 200; ++k) {
     const double rho = rho_max * k / 200.0;
@@ -271,6 +274,20 @@ NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double
         cc += std::pow((v[j] - c_only * g[j]) / v[j], 2);
       }
       if (cw <= cc) { sw = w_only; sc = 0; } else { sw = 0; sc = c_only; }
+    }
+    if (!high_pass) {
+      // A model residual has mean ~0: its sample variance fixes the plateau s_w^2 + s_c^2 = mean(u^2);
+      // only the split and rho are fitted (extrapolating an unfinished variogram would overstate sigma).
+      double num = 0, den = 0;
+      for (std::size_t j = 0; j < lags.size(); ++j) {
+        const double w = 1.0 / std::max(v[j] * v[j], 1e-300);
+        // v = s2 (f + (1 - f) g) -> v - s2 g = s2 f (1 - g)
+        num += w * (v[j] - sample_var * g[j]) * sample_var * (1.0 - g[j]);
+        den += w * std::pow(sample_var * (1.0 - g[j]), 2);
+      }
+      const double f = den > 0 ? std::clamp(num / den, 0.0, 1.0) : 1.0;
+      sw = sample_var * f;
+      sc = sample_var * (1.0 - f);
     }
     double cost = 0;
     for (std::size_t j = 0; j < lags.size(); ++j) cost += std::pow((v[j] - sw - sc * g[j]) / v[j], 2);

@@ -1,0 +1,304 @@
+// Mismatch diagnosis: building blocks against closed forms, and whole diagnoses against known truths
+// (the paper's constant-area vs variable-area case, null pairs, planted effects, the concealed suite).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <random>
+
+#include "terrafit/calibration/fit.h"
+#include "terrafit/diagnosis/concealed.h"
+#include "terrafit/diagnosis/diagnosis.h"
+#include "terrafit/error.h"
+#include "terrafit/io/csv.h"
+#include "terrafit/models/han2020.h"
+
+namespace fs = std::filesystem;
+using namespace terrafit;
+using namespace terrafit::diagnosis;
+
+namespace {
+
+std::vector<double> ar1_plus_white(std::size_t n, double ell, double white_fraction, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0, 1);
+  const double rho = std::exp(-1.0 / ell);
+  std::vector<double> d(n);
+  double u = g(rng);
+  for (std::size_t i = 0; i < n; ++i) {
+    u = rho * u + std::sqrt(1 - rho * rho) * g(rng);
+    d[i] = std::sqrt(1 - white_fraction) * u + std::sqrt(white_fraction) * g(rng);
+  }
+  return d;
+}
+
+AnalyticScenario circular_scenario(std::uint64_t seed) {
+  AnalyticScenario s;
+  s.foot = geometry::Foot::paper(geometry::FootShape::kCircular);
+  s.K_Pa = 0.24921e6;  // Table 4, circular, sand 2
+  s.n = 1.09116;
+  s.noise.rel_corr = 0.02;
+  s.noise.corr_length_m = 1e-3;
+  s.noise.rel_white = 0.01;
+  s.seed = seed;
+  return s;
+}
+
+std::string concealed_dir() { return std::string(TERRAFIT_SOURCE_DIR) + "/test_data/concealed"; }
+
+}  // namespace
+
+// ---- Locate ----------------------------------------------------------------------------------------------
+TEST(DiagnosisInterpolant, ReproducesAStraightLineExactly) {
+  const MonotoneInterpolant f({0.0, 1.0, 2.5, 4.0}, {1.0, 3.0, 6.0, 9.0});
+  for (double x : {0.0, 0.3, 1.7, 3.99, 4.0}) EXPECT_NEAR(f(x), 1.0 + 2.0 * x, 1e-12);
+  EXPECT_NEAR(f(5.0), 11.0, 1e-12);   // linear extension beyond the table
+  EXPECT_NEAR(f(-1.0), -1.0, 1e-12);
+}
+
+TEST(DiagnosisInterpolant, NeverOvershootsMonotoneData) {
+  // A step-like table: a natural cubic spline overshoots here, Steffen's method must not.
+  const std::vector<double> x{0, 1, 2, 3, 4, 5, 6}, y{0, 0, 0, 1, 1, 1, 1};
+  const MonotoneInterpolant f(x, y);
+  double prev = -1;
+  for (int i = 0; i <= 600; ++i) {
+    const double v = f(i * 0.01);
+    EXPECT_GE(v, -1e-12);
+    EXPECT_LE(v, 1.0 + 1e-12);
+    EXPECT_GE(v, prev - 1e-12);
+    prev = v;
+  }
+}
+
+TEST(DiagnosisInterpolant, RejectsNonIncreasingAbscissae) {
+  EXPECT_THROW(MonotoneInterpolant({0.0, 1.0, 1.0}, {0.0, 1.0, 2.0}), InputError);
+}
+
+TEST(DiagnosisNoise, SecondDifferenceSigmaOfWhiteNoiseIsItsSd) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0, 0.7);
+  std::vector<double> y(20000);
+  for (std::size_t i = 0; i < y.size(); ++i) y[i] = 1e-3 * static_cast<double>(i * i) + g(rng);  // + a parabola
+  EXPECT_NEAR(second_difference_sigma(y), 0.7, 0.03);
+}
+
+TEST(DiagnosisNoise, RecoversCorrelationOfAr1PlusWhiteNoise) {
+  // Correlation length 10 points, 20 % white: tau = 0.2 + 0.8 (1 + rho)/(1 - rho) = 16.2.
+  const double rho = std::exp(-0.1), tau = 0.2 + 0.8 * (1 + rho) / (1 - rho);
+  double mean_tau = 0, mean_sd = 0;
+  for (std::uint64_t s = 1; s <= 10; ++s) {
+    const NoiseModel nm = estimate_noise(ar1_plus_white(2000, 10.0, 0.2, s), {}, /*high_pass=*/false);
+    mean_tau += nm.tau() / 10;
+    mean_sd += nm.rms_sigma_N() / 10;
+  }
+  EXPECT_NEAR(mean_sd, 1.0, 0.1);
+  EXPECT_NEAR(mean_tau, tau, 0.3 * tau);
+}
+
+TEST(DiagnosisSegmentation, PureNoiseLocatesNothing) {
+  int alarms = 0;
+  for (std::uint64_t s = 1; s <= 20; ++s) {
+    const auto d = ar1_plus_white(500, 5.0, 0.3, 100 + s);
+    const NoiseModel nm = estimate_noise(d, {}, false);
+    for (const auto& seg : segment_residual(d, nm)) alarms += seg.significant ? 1 : 0;
+  }
+  EXPECT_LE(alarms, 1);  // family-wise alpha = 1 % per series
+}
+
+TEST(DiagnosisSegmentation, StepInTheSecondHalfIsLocatedThere) {
+  auto d = ar1_plus_white(500, 3.0, 0.5, 7);
+  for (std::size_t i = 300; i < 500; ++i) d[i] += 3.0;
+  NoiseModel nm;
+  nm.sigma_N.assign(500, 1.0);
+  nm.rho = std::exp(-1.0 / 3.0);
+  nm.white_fraction = 0.5;
+  Grid g;
+  for (std::size_t i = 0; i < 500; ++i) {
+    g.z_m.push_back(1e-4 * static_cast<double>(i));
+    g.real_N.push_back(30.0 + d[i]);
+    g.sim_N.push_back(30.0);
+  }
+  const auto segs = segment_residual(d, nm);
+  const auto iv = locate_intervals(g, d, nm, segs);
+  ASSERT_EQ(iv.size(), 1u);
+  EXPECT_NEAR(static_cast<double>(iv[0].begin), 300.0, 25.0);
+  EXPECT_EQ(iv[0].end, 500u);
+  EXPECT_NEAR(iv[0].mean_N, 3.0, 0.5);
+  EXPECT_NEAR(iv[0].mean_pct, 10.0, 2.0);
+}
+
+// ---- Effects ---------------------------------------------------------------------------------------------
+TEST(DiagnosisEffects, CorrectionsFollowTheirEquations) {
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kHemispherical);
+  std::vector<double> z, s;
+  for (int i = 1; i <= 100; ++i) {
+    z.push_back(5e-4 * i);
+    s.push_back(1e3 * z.back());
+  }
+  const EffectContext ctx = make_context(foot, z, s);
+  const BaseFn base = [](double zz) { return zz <= 0 ? 0.0 : 1e3 * zz; };
+  const double zq = 0.02;
+  // cohesion: + q_c A(z), q_c = p * F_ref / A_full
+  const double pc = 0.5;
+  EXPECT_NEAR(apply(Effect::kCohesion, ctx, &pc, zq, base),
+              20.0 + 0.5 * ctx.force_ref_N / ctx.area_full_m2 * foot.cross_section_m2(zq), 1e-9);
+  // floor: S / (1 - exp(-(H - z)/lambda)), H = z_hi + p0 B, lambda = p1 B
+  const double pf[2] = {0.1, 0.05};
+  const double H = ctx.z_hi + 0.1 * ctx.width_m, lam = 0.05 * ctx.width_m;
+  EXPECT_NEAR(apply(Effect::kFloor, ctx, pf, zq, base), 20.0 / (1.0 - std::exp(-(H - zq) / lam)), 1e-9);
+  // datum: S(z - delta), delta = p * range
+  const double pd = 0.1;
+  EXPECT_NEAR(apply(Effect::kDatum, ctx, &pd, zq, base), 1e3 * (zq - 0.1 * (ctx.z_hi - ctx.z_lo)), 1e-9);
+  // variable-area with m = 1: S A(z) / A_full
+  const double pm = 1.0;
+  EXPECT_NEAR(apply(Effect::kVariableArea, ctx, &pm, zq, base), 20.0 * foot.cross_section_m2(zq) / foot.full_area_m2(), 1e-9);
+  // compliance: F solves F = S(z - C F); for linear S = k z: F = k z / (1 + k C)
+  const double pk = 0.2;
+  const double C = 0.2 * (ctx.z_hi - ctx.z_lo) / ctx.force_max_N;
+  EXPECT_NEAR(apply(Effect::kCompliance, ctx, &pk, zq, base), 1e3 * zq / (1.0 + 1e3 * C), 1e-9);
+}
+
+TEST(DiagnosisEffects, NamesRoundTripAndUnknownNamesAreRejected) {
+  for (Effect e : catalogue()) EXPECT_EQ(effect_from_string(to_string(e)), e);
+  EXPECT_EQ(effect_from_string("none"), Effect::kNone);
+  EXPECT_THROW(effect_from_string("magic"), InputError);
+  EXPECT_FALSE(applies_to(Effect::kVariableArea, geometry::Foot::paper(geometry::FootShape::kCircular)));
+}
+
+// ---- Whole diagnoses -------------------------------------------------------------------------------------
+TEST(Diagnosis, PaperCaseConstantAreaModelAgainstHemisphereIsVariableArea) {
+  const std::string real_path = std::string(TERRAFIT_SOURCE_DIR) + "/test_data/han2020/hemispherical_quartz-sand-2.csv";
+  const Recording real = io::read_curve_csv(real_path);
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kHemispherical);
+  const auto row = models::han2020::table4(geometry::FootShape::kHemispherical, 2);
+  Curve sim;
+  for (int i = 1; i <= 240; ++i) {
+    const double z = 0.00025 * i;
+    sim.depth_m.push_back(z);
+    sim.force_N.push_back(models::constant_area_force(z, row->K_Pa(), row->n, foot.full_area_m2()));
+  }
+  const Diagnosis d = diagnose(sim, real.combined, foot);
+  EXPECT_EQ(d.verdict.effect, Effect::kVariableArea) << d.verdict.text;
+  ASSERT_FALSE(d.verdict.parameters.empty());
+  EXPECT_NEAR(d.verdict.parameters[0].value, 1.0, 0.05);  // the exact cross-section, not a fudge
+  EXPECT_LT(d.rmse_after_N, 0.2 * d.rmse_before_N);
+  ASSERT_FALSE(d.intervals.empty());
+  EXPECT_LT(d.intervals[0].mean_N, 0.0);  // constant-area over-predicts
+  EXPECT_LE(d.intervals[0].to_m, foot.thickness_m + 0.002);  // ... only while the cap is not fully immersed
+  // Independent check: the paper's revised model fitted to REAL closes the gap to the same level.
+  const calibration::FitResult rev = calibration::fit_revised(real.combined, foot);
+  EXPECT_LT(rev.statistics.rmse, 0.2 * d.rmse_before_N);
+}
+
+TEST(Diagnosis, NullPairsGiveNone) {
+  for (std::uint64_t seed : {11u, 12u, 13u}) {
+    AnalyticScenario s = circular_scenario(seed);
+    const Curve sim = simulate_analytic(s, 0);
+    s.seed = seed + 1000;
+    const Curve real = simulate_analytic(s, 0);
+    const Diagnosis d = diagnose(sim, real, s.foot);
+    EXPECT_EQ(d.verdict.effect, Effect::kNone) << d.verdict.text;
+    EXPECT_DOUBLE_EQ(d.rmse_after_N, d.rmse_before_N);
+  }
+}
+
+TEST(Diagnosis, PlantedCohesionIsNamedAndSized) {
+  AnalyticScenario s = circular_scenario(21);
+  const Curve sim = simulate_analytic(s, 0);
+  s.seed = 22;
+  s.cohesion_q_Pa = 2000.0;  // c N_c [Pa]; the simulator adds the depth factor 1 + 0.4 z / B
+  const Curve real = simulate_analytic(s, 0);
+  const Diagnosis d = diagnose(sim, real, s.foot);
+  EXPECT_EQ(d.verdict.effect, Effect::kCohesion) << d.verdict.text;
+  ASSERT_FALSE(d.verdict.parameters.empty());
+  const double B = std::min(s.foot.extent_x_m(), s.foot.extent_y_m());
+  const double mean_factor = 1.0 + 0.4 * 0.025 / B;  // the depth factor at mid-depth
+  EXPECT_NEAR(d.verdict.parameters[0].value, 2000.0 * mean_factor, 0.15 * 2000.0);
+  EXPECT_LT(d.rmse_after_N, 0.5 * d.rmse_before_N);
+}
+
+TEST(Diagnosis, FloorDepthAgreesWithGivenBedDepthOrIsRejected) {
+  AnalyticScenario s = circular_scenario(31);
+  const Curve sim = simulate_analytic(s, 0);
+  s.seed = 32;
+  s.floor_depth_m = 0.07;
+  const Curve real = simulate_analytic(s, 0);
+  DiagnoseOptions o;
+  o.bed_depth_m = 0.07;
+  const Diagnosis d = diagnose(sim, real, s.foot, o);
+  EXPECT_EQ(d.verdict.effect, Effect::kFloor) << d.verdict.text;
+  // A bed far deeper than the foot can feel makes the floor implausible.
+  o.bed_depth_m = 1.0;
+  const Diagnosis d2 = diagnose(sim, real, s.foot, o);
+  EXPECT_NE(d2.verdict.effect, Effect::kFloor) << d2.verdict.text;
+}
+
+TEST(Diagnosis, JsonCarriesTheDocumentedFields) {
+  AnalyticScenario s = circular_scenario(41);
+  const Curve sim = simulate_analytic(s, 0);
+  s.seed = 42;
+  s.shape_factor = 1.25;
+  const Curve real = simulate_analytic(s, 0);
+  const Diagnosis d = diagnose(sim, real, s.foot);
+  const nlohmann::json j = to_json(d);
+  ASSERT_TRUE(j.contains("verdict"));
+  EXPECT_EQ(j["verdict"]["effect"], "shape");
+  EXPECT_TRUE(j["verdict"]["parameters"].contains("s"));
+  EXPECT_NEAR(j["verdict"]["parameters"]["s"]["value"].get<double>(), 1.25, 0.03);
+  EXPECT_TRUE(j["verdict"]["ambiguous_with"].is_array());
+  EXPECT_TRUE(j["mismatch"]["intervals"].is_array());
+  EXPECT_FALSE(j["mismatch"]["intervals"].empty());
+  EXPECT_LT(j["rmse_after"].get<double>(), j["rmse_before"].get<double>());
+  EXPECT_GE(j["candidates"].size(), 10u);
+  const std::string html = render_html(d, "test");
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("shape"), std::string::npos);
+}
+
+TEST(Diagnosis, BadInputIsAnInputError) {
+  AnalyticScenario s = circular_scenario(51);
+  const Curve sim = simulate_analytic(s, 0);
+  Curve no_force = sim;
+  no_force.force_N.clear();
+  EXPECT_THROW(diagnose(sim, no_force, s.foot), InputError);
+  Curve far = sim;
+  for (double& z : far.depth_m) z += 1.0;  // no shared depth range
+  EXPECT_THROW(diagnose(sim, far, s.foot), InputError);
+  DiagnoseOptions o;
+  o.cv_blocks = 1;
+  EXPECT_THROW(diagnose(sim, sim, s.foot, o), InputError);
+}
+
+// ---- Concealed suite -------------------------------------------------------------------------------------
+TEST(DiagnosisConcealed, CheckedInSuiteMatchesItsGenerator) {
+  const fs::path tmp = fs::temp_directory_path() / ("terrafit_conceal_" + std::to_string(::getpid()));
+  ConcealOptions o;
+  o.out_dir = tmp.string();
+  const int n = generate_concealed_suite(o);
+  EXPECT_GE(n, 50);
+  EXPECT_EQ(io::read_file((tmp / "answer_key.json").string()), io::read_file(concealed_dir() + "/answer_key.json"));
+  EXPECT_EQ(io::read_file((tmp / "pairs" / "case_07_real.csv").string()),
+            io::read_file(concealed_dir() + "/pairs/case_07_real.csv"));
+  fs::remove_all(tmp);
+}
+
+TEST(DiagnosisConcealed, CiSubsetIsDiagnosedWithoutFalseAlarms) {
+  // One pair of each of several effects and three null pairs of the checked-in suite (the full bench is
+  // `terrafit diagnose-bench test_data/concealed`; its numbers are in docs/diagnosis.md).
+  const nlohmann::json key = nlohmann::json::parse(io::read_file(concealed_dir() + "/answer_key.json"));
+  std::vector<std::string> pick;
+  std::map<std::string, int> seen;
+  for (const auto& c : key["cases"]) {
+    const std::string e = c["effect"];
+    const int limit = e == "none" ? 3 : 1;
+    if (c["magnitude"] == "small" || (seen[e] >= limit)) continue;
+    ++seen[e];
+    pick.push_back(c["case"]);
+  }
+  ASSERT_GE(pick.size(), 10u);
+  const BenchResult r = run_bench(concealed_dir(), {}, pick);
+  EXPECT_EQ(r.false_alarm_rate, 0.0) << r.table();
+  EXPECT_GE(r.top1, 0.8) << r.table();
+  EXPECT_GE(r.rmse_reduction, 0.5) << r.table();
+}

@@ -1,0 +1,25 @@
+// `terrafit conceal`: regenerate the concealed diagnosis suite (pairs + separate answer key), deterministic.
+#include <iostream>
+#include <memory>
+
+#include "command.h"
+#include "terrafit/diagnosis/concealed.h"
+
+namespace terrafit::cli {
+namespace {
+
+const bool registered = register_command(
+    "conceal", "Generate the concealed mismatch-diagnosis suite (SIM/REAL pairs and a separate answer key)",
+    [](CLI::App& sub) {
+      auto o = std::make_shared<diagnosis::ConcealOptions>();
+      sub.add_option("--out", o->out_dir, "output folder")->capture_default_str();
+      sub.add_option("--seed", o->seed, "random seed")->capture_default_str();
+      return Runner([o] {
+        const int n = diagnosis::generate_concealed_suite(*o);
+        std::cout << "wrote " << n << " pairs and answer_key.json to " << o->out_dir << "\n";
+        return kExitOk;
+      });
+    });
+
+}  // namespace
+}  // namespace terrafit::cli

@@ -1,0 +1,61 @@
+// `terrafit diagnose`: locate where a recording differs from a simulation, name the physical effect left out,
+// fit it and show the improvement (docs/diagnosis.md). Exit 0 with a verdict (including `none`), 2 on bad input.
+#include <iostream>
+#include <memory>
+
+#include "command.h"
+#include "terrafit/diagnosis/diagnosis.h"
+#include "terrafit/error.h"
+#include "terrafit/io/csv.h"
+
+namespace terrafit::cli {
+namespace {
+
+struct DiagnoseCli {
+  std::string sim, real, foot, json, report;
+  double foot_scale = 1.0;
+  double speed = -1, bed_depth = -1, container_width = -1;  // < 0 = not given
+  bool quiet = false;
+};
+
+int run(const DiagnoseCli& o) {
+  diagnosis::DiagnoseOptions opt;
+  if (o.speed >= 0) opt.speed_m_per_s = o.speed;
+  if (o.bed_depth >= 0) opt.bed_depth_m = o.bed_depth;
+  if (o.container_width >= 0) opt.container_width_m = o.container_width;
+  std::string err;
+  if (!opt.IsValid(&err)) throw InputError("diagnose: " + err);
+  if (!(o.foot_scale > 0)) throw InputError("--foot-scale: expected a positive number");
+  const Recording sim = io::read_curve_csv(o.sim);
+  const Recording real = io::read_curve_csv(o.real);
+  const geometry::Foot foot = geometry::Foot::paper(o.foot, o.foot_scale);
+  const diagnosis::Diagnosis d = diagnosis::diagnose(sim.combined, real.combined, foot, opt);
+  // Render everything first, then write: no partial output when something fails.
+  std::string json_text, html_text;
+  if (!o.json.empty()) json_text = diagnosis::to_json(d).dump(2) + "\n";
+  if (!o.report.empty()) html_text = diagnosis::render_html(d, "Mismatch diagnosis: " + o.real + " vs " + o.sim);
+  if (!o.json.empty()) io::write_file_atomic(o.json, json_text);
+  if (!o.report.empty()) io::write_file_atomic(o.report, html_text);
+  if (!o.quiet) std::cout << diagnosis::summary_text(d);
+  return kExitOk;
+}
+
+const bool registered = register_command(
+    "diagnose", "Locate and explain the mismatch between a simulated and a recorded force-depth curve",
+    [](CLI::App& sub) {
+      auto o = std::make_shared<DiagnoseCli>();
+      sub.add_option("--sim", o->sim, "simulated curve CSV (SIM)")->required();
+      sub.add_option("--real", o->real, "recorded curve CSV (REAL)")->required();
+      sub.add_option("--foot", o->foot, "foot: hemispherical, semicylindrical, rectangular, circular")->required();
+      sub.add_option("--foot-scale", o->foot_scale, "linear scale of the paper's foot (0.25 = the DEM feet)")->capture_default_str();
+      sub.add_option("--speed", o->speed, "REAL's intrusion speed [m/s] (plausibility of inertia)");
+      sub.add_option("--bed-depth", o->bed_depth, "REAL's bed depth, surface to floor [m] (plausibility of floor)");
+      sub.add_option("--container-width", o->container_width, "REAL's container inner width [m] (plausibility of wall)");
+      sub.add_option("--json", o->json, "write the diagnosis as JSON here");
+      sub.add_option("--report", o->report, "write the HTML report here");
+      sub.add_flag("--quiet", o->quiet, "print nothing on success");
+      return Runner([o] { return run(*o); });
+    });
+
+}  // namespace
+}  // namespace terrafit::cli

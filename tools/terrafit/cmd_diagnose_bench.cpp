@@ -1,0 +1,35 @@
+// `terrafit diagnose-bench DIR`: run the diagnosis on every pair of a concealed suite and score it against the
+// answer key: confusion matrix, top-1 accuracy, false-alarm rate on null pairs, RMSE reduction, timing.
+#include <iostream>
+#include <memory>
+
+#include "command.h"
+#include "terrafit/diagnosis/concealed.h"
+#include "terrafit/io/csv.h"
+
+namespace terrafit::cli {
+namespace {
+
+struct BenchCli {
+  std::string dir = "test_data/concealed";
+  std::string json;
+  std::vector<std::string> only;
+};
+
+const bool registered = register_command(
+    "diagnose-bench", "Score the mismatch diagnosis on a concealed suite (confusion matrix, top-1, false alarms)",
+    [](CLI::App& sub) {
+      auto o = std::make_shared<BenchCli>();
+      sub.add_option("dir", o->dir, "suite folder (pairs/ and answer_key.json)")->capture_default_str();
+      sub.add_option("--json", o->json, "write the scores as JSON here");
+      sub.add_option("--case", o->only, "run only these case ids");
+      return Runner([o] {
+        const diagnosis::BenchResult r = diagnosis::run_bench(o->dir, {}, o->only);
+        if (!o->json.empty()) io::write_file_atomic(o->json, r.to_json().dump(2) + "\n");
+        std::cout << r.table();
+        return kExitOk;
+      });
+    });
+
+}  // namespace
+}  // namespace terrafit::cli
