@@ -51,12 +51,12 @@ namespace {
 // Central-difference step for parameter value v: cbrt(machine epsilon) relative, with an absolute floor.
 double fd_step(double v) { return 6.055454e-6 * std::max(std::fabs(v), 1e-6); }
 
-void model_gradient(const ModelValue& value, const ModelGradient& gradient, double x, int g,
-                    std::vector<double>& p, const std::vector<char>& vary, double* out) {
-  const std::size_t k = p.size();
+void model_gradient(const ModelValue& value, const ModelGradient& gradient, double x, int g, double* p,
+                    const std::vector<char>& vary, double* out) {
+  const std::size_t k = vary.size();
   if (gradient) {
     std::fill(out, out + k, 0.0);
-    gradient(x, g, p.data(), out);
+    gradient(x, g, p, out);
     return;
   }
   for (std::size_t j = 0; j < k; ++j) {
@@ -64,9 +64,9 @@ void model_gradient(const ModelValue& value, const ModelGradient& gradient, doub
     if (!vary[j]) continue;
     const double v = p[j], h = fd_step(v);
     p[j] = v + h;
-    const double fp = value(x, g, p.data());
+    const double fp = value(x, g, p);
     p[j] = v - h;
-    const double fm = value(x, g, p.data());
+    const double fm = value(x, g, p);
     p[j] = v;
     out[j] = (fp - fm) / (2.0 * h);
   }
@@ -82,13 +82,23 @@ class PointCost final : public ceres::CostFunction {
   }
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
     const std::size_t k = vary_->size();
-    std::vector<double> p(k), grad(k);
+    // No heap allocation per evaluation for up to 16 parameters.
+    double pbuf[16], gbuf[16];
+    std::vector<double> pv, gv;
+    double* p = pbuf;
+    double* grad = gbuf;
+    if (k > 16) {
+      pv.resize(k);
+      gv.resize(k);
+      p = pv.data();
+      grad = gv.data();
+    }
     for (std::size_t j = 0; j < k; ++j) p[j] = params[j][0];
-    const double f = (*value_)(x_, group_, p.data());
+    const double f = (*value_)(x_, group_, p);
     if (!std::isfinite(f)) return false;
     residuals[0] = (y_ - f) * inv_sigma_;
     if (jacobians) {
-      model_gradient(*value_, *gradient_, x_, group_, p, *vary_, grad.data());
+      model_gradient(*value_, *gradient_, x_, group_, p, *vary_, grad);
       for (std::size_t j = 0; j < k; ++j) {
         if (!jacobians[j]) continue;
         if (!std::isfinite(grad[j])) return false;
@@ -272,7 +282,7 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
   for (std::size_t i = 0; i < n; ++i) {
     const int g = data.group.empty() ? 0 : data.group[i];
     const double sig = data.sigma.empty() ? 1.0 : data.sigma[i];
-    model_gradient(value, gradient, data.x[i], g, p, vary, grad.data());
+    model_gradient(value, gradient, data.x[i], g, p.data(), vary, grad.data());
     double w = 1.0;
     const double r = fit.residuals[i] / sig;
     if (options.loss != LossKind::kNone) {
@@ -322,7 +332,7 @@ Band confidence_band(const FitResult& fit, const std::vector<double>& xq, const 
     const double y = value(x, group, p.data());
     double half = kNaN;
     if (cov_ok) {
-      model_gradient(value, gradient, x, group, p, vary, grad.data());
+      model_gradient(value, gradient, x, group, p.data(), vary, grad.data());
       Eigen::VectorXd g(static_cast<Eigen::Index>(idx.size()));
       for (std::size_t a = 0; a < idx.size(); ++a) g[static_cast<Eigen::Index>(a)] = grad[idx[a]];
       half = t * std::sqrt(std::max(0.0, g.dot(fit.covariance * g)));
