@@ -238,14 +238,16 @@ TEST(Diagnosis, JsonCarriesTheDocumentedFields) {
   AnalyticScenario s = circular_scenario(41);
   const Curve sim = simulate_analytic(s, 0);
   s.seed = 42;
-  s.shape_factor = 1.25;
+  s.cohesion_q_Pa = 3000.0;
   const Curve real = simulate_analytic(s, 0);
   const Diagnosis d = diagnose(sim, real, s.foot);
   const nlohmann::json j = to_json(d);
   ASSERT_TRUE(j.contains("verdict"));
-  EXPECT_EQ(j["verdict"]["effect"], "shape");
-  EXPECT_TRUE(j["verdict"]["parameters"].contains("s"));
-  EXPECT_NEAR(j["verdict"]["parameters"]["s"]["value"].get<double>(), 1.25, 0.03);
+  ASSERT_EQ(j["verdict"]["effect"], "cohesion") << d.verdict.text;
+  ASSERT_TRUE(j["verdict"]["parameters"].contains("q_c"));
+  EXPECT_GT(j["verdict"]["parameters"]["q_c"]["value"].get<double>(), 2500.0);
+  EXPECT_EQ(j["verdict"]["parameters"]["q_c"]["unit"], "Pa");
+  EXPECT_TRUE(j["verdict"]["text"].get<std::string>().find("cohesion") != std::string::npos);
   EXPECT_TRUE(j["verdict"]["ambiguous_with"].is_array());
   EXPECT_TRUE(j["mismatch"]["intervals"].is_array());
   EXPECT_FALSE(j["mismatch"]["intervals"].empty());
@@ -253,7 +255,7 @@ TEST(Diagnosis, JsonCarriesTheDocumentedFields) {
   EXPECT_GE(j["candidates"].size(), 10u);
   const std::string html = render_html(d, "test");
   EXPECT_NE(html.find("<svg"), std::string::npos);
-  EXPECT_NE(html.find("shape"), std::string::npos);
+  EXPECT_NE(html.find("cohesion"), std::string::npos);
 }
 
 TEST(Diagnosis, BadInputIsAnInputError) {
