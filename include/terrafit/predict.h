@@ -47,9 +47,9 @@ Status status_from_string(std::string_view name);    // throws InputError listin
 // One answer. The unit of value/low/high is that of the query: depth [m], load [N] or stiffness [N/m].
 struct Prediction {
   double value = kNaN;
-  // Two-sided confidence interval at PredictorOptions::confidence for the model's mean response, from the
-  // parameter covariance (delta method, Student t with the fit's degrees of freedom), clipped at 0.
-  // NaN when the model carries no usable covariance.
+  // Two-sided interval at PredictorOptions::confidence: for the model's mean response from the parameter
+  // covariance (delta method, Student t with the fit's degrees of freedom), or with IntervalKind::kPrediction
+  // also the fit's residual scatter. Clipped at 0. NaN when the model carries no usable covariance.
   double low = kNaN;
   double high = kNaN;
   Status status = Status::kInvalidInput;
@@ -84,6 +84,11 @@ struct ModelParameters {
   // rows and columns). Empty = no interval. Units: products of the parameters' units.
   std::vector<double> covariance;
   int dof = 0;                      // degrees of freedom of the fit (t quantile); <= 0 = no interval
+  // Scatter of the data about the fitted model (sqrt(SS_res / dof) of an unweighted fit), in the fitted
+  // quantity's unit: [Pa] when `residual_in_pressure` (pressure-sinkage and Bekker fits to P = F / A), else [N].
+  // Used only by IntervalKind::kPrediction; NaN = unknown.
+  double residual_sd = kNaN;
+  bool residual_in_pressure = false;
   double depth_min_m = 0.0;         // fitted depth range [m]; queries outside it are flagged extrapolated
   double depth_max_m = kInf;
 
@@ -99,8 +104,16 @@ std::span<const std::string_view> parameter_names(models::ModelKind model) noexc
 // semicylindrical feet), the radius of a round one (circular, hemispherical), as models.h documents.
 double bekker_width_m(const geometry::Foot& foot);
 
+// kConfidence: uncertainty of the model's mean response from the parameter covariance alone (delta method).
+// kPrediction: adds the fit's residual scatter, var = g^T C g + s^2 (s converted to N with A(Z) for pressure
+// fits): where a new curve like the fitted one is expected to lie. Stiffness always gets the confidence form.
+enum class IntervalKind : std::uint8_t { kConfidence, kPrediction };
+std::string_view to_string(IntervalKind kind);            // "confidence", "prediction"
+IntervalKind interval_kind_from_string(std::string_view name);  // throws InputError listing the names
+
 struct PredictorOptions {
   double confidence = 0.95;   // two-sided level of the intervals, in (0, 1)
+  IntervalKind interval = IntervalKind::kConfidence;
   bool IsValid(std::string* error) const;
 };
 
@@ -169,6 +182,9 @@ class Predictor {
   double f_t_ = 0.0;            // load at the breakpoint [N]
   double ln_q_ = 0.0;           // exact-area coefficient ln q (q = K or k_c/w + k_phi)
   double n_ = 1.0;              // exact-area exponent
+  double noise_var_ = 0.0;      // residual variance added by kPrediction ([N^2], or [Pa^2] if noise_pressure_)
+  bool noise_pressure_ = false;
+  double noise_var_at(double z) const noexcept;
   Piece low_, high_;
 };
 

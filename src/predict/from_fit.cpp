@@ -114,6 +114,12 @@ Predictor predictor_from_fit(const calibration::FitResult& fit, const geometry::
         p.covariance[static_cast<std::size_t>(slot_of_varying[i] * k + slot_of_varying[j])] = c(i, j);
     p.dof = fit.statistics.dof;
   }
+  // Residual scatter for prediction intervals: only an unweighted fit's residuals share one variance.
+  const auto& st = fit.statistics;
+  if (fit.sigma.empty() && st.dof > 0 && std::isfinite(st.chi2) && st.chi2 >= 0.0) {
+    p.residual_sd = std::sqrt(st.chi2 / st.dof);
+    p.residual_in_pressure = fit.target == "pressure_Pa";
+  }
   if (std::isfinite(depth_lo) && std::isfinite(depth_hi) && depth_hi > depth_lo) {
     p.depth_min_m = std::max(0.0, depth_lo);
     p.depth_max_m = depth_hi;

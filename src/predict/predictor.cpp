@@ -59,6 +59,16 @@ Status status_from_string(std::string_view name) {
                    "': expected one of ok, invalid-input, not-converged");
 }
 
+std::string_view to_string(IntervalKind kind) {
+  return kind == IntervalKind::kPrediction ? "prediction" : "confidence";
+}
+
+IntervalKind interval_kind_from_string(std::string_view name) {
+  if (name == "confidence") return IntervalKind::kConfidence;
+  if (name == "prediction") return IntervalKind::kPrediction;
+  throw InputError("unknown interval kind '" + std::string(name) + "': expected confidence or prediction");
+}
+
 std::span<const std::string_view> parameter_names(models::ModelKind model) noexcept {
   switch (model) {
     case models::ModelKind::kPressureSinkage: return kPressureSinkageNames;
@@ -149,6 +159,8 @@ bool ModelParameters::IsValid(std::string* error) const {
       if (covariance[i * k + i] < 0.0) return fail(error, "covariance diagonal must not be negative");
     }
   }
+  if (!std::isnan(residual_sd) && !(residual_sd >= 0.0 && finite(residual_sd)))
+    return fail(error, "residual_sd must be a finite number >= 0 (or NaN = unknown), got " + num(residual_sd));
   if (!(depth_min_m >= 0.0) || !finite(depth_min_m))
     return fail(error, "depth_min_m must be a finite depth >= 0 m, got " + num(depth_min_m));
   if (!(depth_max_m > depth_min_m))
@@ -234,6 +246,11 @@ void Predictor::build() {
     t_ = gsl_cdf_tdist_Pinv(0.5 * (1.0 + options_.confidence), static_cast<double>(p.dof));
     has_interval_ = std::isfinite(t_);
   }
+  if (has_interval_ && options_.interval == IntervalKind::kPrediction) {
+    has_interval_ = std::isfinite(p.residual_sd);
+    noise_var_ = has_interval_ ? p.residual_sd * p.residual_sd : 0.0;
+    noise_pressure_ = p.residual_in_pressure;
+  }
   if (has_interval_) {
     auto contract = [&](Piece& piece, const Vec& dlnc, const Vec& de) {
       piece.alpha = quad(p.covariance, k, dlnc, dlnc);
@@ -261,6 +278,12 @@ Prediction Predictor::finish(double value, double var, Status status, bool extra
     out.high = value + half;
   }
   return out;
+}
+
+double Predictor::noise_var_at(double z) const noexcept {
+  if (!noise_pressure_) return noise_var_;
+  const double area = params_.foot.cross_section_m2(z);  // pressure fits: P = F / A(Z) with the exact A
+  return noise_var_ * area * area;
 }
 
 double Predictor::exact_area_load(double z) const noexcept {
@@ -336,7 +359,7 @@ Prediction Predictor::load_at_depth(double z) const noexcept {
   const double f = load_N(z);
   const Piece& pc = piece_at(z);
   const double l = std::log(z);
-  const double var = f * f * (pc.alpha + l * (2.0 * pc.beta + l * pc.gamma));
+  const double var = f * f * (pc.alpha + l * (2.0 * pc.beta + l * pc.gamma)) + noise_var_at(z);
   return finish(f, var, Status::kOk, outside(z));
 }
 
@@ -366,7 +389,7 @@ Prediction Predictor::depth_for_load(double load) const noexcept {
     slope = low_.e;
   }
   // var Z = var F / F'(Z)^2 with F' = F slope / Z:  (var F / F^2) (Z / slope)^2.
-  const double rel = pc->alpha + l * (2.0 * pc->beta + l * pc->gamma);
+  const double rel = pc->alpha + l * (2.0 * pc->beta + l * pc->gamma) + noise_var_at(z) / (load * load);
   const double zs = z / slope;
   return finish(z, rel * zs * zs, status, outside(z));
 }

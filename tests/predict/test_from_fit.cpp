@@ -64,6 +64,18 @@ TEST(PredictFromFit, MatchesCalibrationEvaluateAndConfidenceBand) {
   EXPECT_NEAR(p.parameters().depth_max_m, 0.064, 1e-15);
 }
 
+TEST(PredictFromFit, ResidualScatterComesFromTheFitsChiSquare) {
+  const FitResult fit = revised_fit();
+  const Predictor p = Predictor::from_fit(fit);
+  const auto& st = fit.statistics;
+  // Unweighted: chi2 = SS_res = n RMSE^2, so s = RMSE sqrt(n / dof).
+  EXPECT_NEAR(p.parameters().residual_sd, st.rmse * std::sqrt(double(st.n_points) / st.dof), 1e-9 * st.rmse);
+  EXPECT_FALSE(p.parameters().residual_in_pressure);
+  const Foot hemi = Foot::paper(FootShape::kHemispherical);
+  const FitResult ps = terrafit::calibration::fit_pressure_sinkage(synthetic_curve(hemi), hemi);
+  EXPECT_TRUE(Predictor::from_fit(ps).parameters().residual_in_pressure);
+}
+
 TEST(PredictFromFit, JsonRoundTripGivesTheSamePredictor) {
   const FitResult fit = revised_fit();
   const Predictor a = Predictor::from_fit(fit);

@@ -276,6 +276,39 @@ TEST(Predictor, IntervalUsesStudentTWithTheFitsDegreesOfFreedom) {
   EXPECT_NEAR((p68.high - p68.value) / (narrow.high - narrow.value), 0.9944579 / 1.9599640, 1e-5);
 }
 
+TEST(Predictor, PredictionIntervalAddsResidualScatterInQuadrature) {
+  McCase c = revised_with_covariance();
+  c.params.residual_sd = 0.8;  // [N]
+  terrafit::predict::PredictorOptions po;
+  po.interval = terrafit::predict::IntervalKind::kPrediction;
+  const Predictor conf(c.params), pred(c.params, po);
+  const double t = 1.959963984540054;  // t(0.975, 10^6) agrees to 2e-6
+  for (double z : {0.01, 0.05}) {
+    const double hc = conf.load_at_depth(z).high - conf.load_at_depth(z).value;
+    const double hp = pred.load_at_depth(z).high - pred.load_at_depth(z).value;
+    EXPECT_NEAR(hp * hp, hc * hc + t * t * 0.8 * 0.8, 1e-5 * hp * hp) << z;
+    // Depth: the same variance through 1 / F'(Z).
+    const double f = conf.load_N(z);
+    const double hz = pred.depth_for_load(f).high - pred.depth_for_load(f).value;
+    EXPECT_NEAR(hz, hp / conf.stiffness(z).value, 1e-9 * hz) << z;
+  }
+  // Pressure fits: the scatter is in Pa and scales with the exact cross-section A(Z).
+  ModelParameters ps = pressure_sinkage(FootShape::kHemispherical);
+  ps.covariance = {0.0, 0.0, 0.0, 0.0};
+  ps.dof = 1000000;
+  ps.residual_sd = 50.0;  // [Pa]
+  ps.residual_in_pressure = true;
+  const Predictor pp(ps, po);
+  const Foot hemi = Foot::paper(FootShape::kHemispherical);
+  const double hw = t * 50.0 * hemi.cross_section_m2(0.02);
+  EXPECT_NEAR(pp.load_at_depth(0.02).high - pp.load_at_depth(0.02).value, hw, 1e-5 * hw);
+  // Unknown scatter: no prediction interval rather than a confidence interval under the wrong name.
+  ModelParameters unknown = revised_with_covariance().params;
+  EXPECT_FALSE(Predictor(unknown, po).has_interval());
+  EXPECT_EQ(terrafit::predict::interval_kind_from_string("prediction"), terrafit::predict::IntervalKind::kPrediction);
+  EXPECT_THROW(terrafit::predict::interval_kind_from_string("credible"), terrafit::InputError);
+}
+
 TEST(Predictor, NoCovarianceMeansNoInterval) {
   const Predictor p(revised_hemi());
   EXPECT_FALSE(p.has_interval());

@@ -29,6 +29,7 @@ struct PredictCliOptions {
   double load_factor = 1.0;
   double sinkage_limit_m = predict::kNaN;
   double confidence = 0.95;
+  std::string interval = "confidence";
   std::string json_out;
 };
 
@@ -67,22 +68,27 @@ std::string newton(double f) {
   std::snprintf(buf, sizeof buf, "%.4g N", f);
   return buf;
 }
+std::string g_kind = "CI";  // "CI" or "PI", set from --interval
+
 std::string ci_mm(const predict::Prediction& p, double level) {
-  if (!p.has_interval()) return "(no interval: the fit has no usable covariance)";
+  if (!p.has_interval()) return "(no interval: the fit has no usable covariance or residual scatter)";
   char buf[96];
-  std::snprintf(buf, sizeof buf, "(%g %% CI %.3f .. %.3f mm)", level * 100, p.low * 1e3, p.high * 1e3);
+  std::snprintf(buf, sizeof buf, "(%g %% %s %.3f .. %.3f mm)", level * 100, g_kind.c_str(), p.low * 1e3,
+                p.high * 1e3);
   return buf;
 }
 std::string ci_n(const predict::Prediction& p, double level) {
-  if (!p.has_interval()) return "(no interval: the fit has no usable covariance)";
+  if (!p.has_interval()) return "(no interval: the fit has no usable covariance or residual scatter)";
   char buf[96];
-  std::snprintf(buf, sizeof buf, "(%g %% CI %.4g .. %.4g N)", level * 100, p.low, p.high);
+  std::snprintf(buf, sizeof buf, "(%g %% %s %.4g .. %.4g N)", level * 100, g_kind.c_str(), p.low, p.high);
   return buf;
 }
 
 int run_predict(const PredictCliOptions& o) {
   predict::PredictorOptions po;
   po.confidence = o.confidence;
+  po.interval = predict::interval_kind_from_string(o.interval);
+  g_kind = po.interval == predict::IntervalKind::kPrediction ? "PI" : "CI";
   std::string error;
   if (!po.IsValid(&error)) throw InputError("--confidence: " + error);
   // ---- Which model ----
@@ -150,7 +156,7 @@ int run_predict(const PredictCliOptions& o) {
   std::cout << "source " << source << (medium.empty() ? "" : ", medium " + medium) << "; fitted depths "
             << mm(mp.depth_min_m) << " .. " << mm(mp.depth_max_m) << "\n";
   json out = {{"source", source}, {"model", std::string(models::to_string(mp.model))}, {"foot", mp.foot.name()},
-              {"description", p.describe()}, {"confidence", level},
+              {"description", p.describe()}, {"confidence", level}, {"interval_kind", o.interval},
               {"fitted_depth_range_m", {mp.depth_min_m, num_or_null(mp.depth_max_m)}}};
   if (!medium.empty()) out["medium"] = medium;
   json preds = json::array();
@@ -261,6 +267,10 @@ const bool registered = register_command(
           ->capture_default_str();
       sub.add_option("--sinkage-limit", o->sinkage_limit_m, "capacity: largest allowed sinkage [m]");
       sub.add_option("--confidence", o->confidence, "level of the intervals")->capture_default_str();
+      sub.add_option("--interval", o->interval,
+                     "confidence (parameter uncertainty of the mean curve) or prediction (plus the fit's residual "
+                     "scatter)")
+          ->capture_default_str();
       sub.add_option("--json", o->json_out, "write every number to this JSON file");
       return Runner([o] { return run_predict(*o); });
     });
