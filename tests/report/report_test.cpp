@@ -248,3 +248,29 @@ TEST(Report, WriteIsAtomicAndFailsCleanly) {
   EXPECT_FALSE(std::filesystem::exists(dir / "missing"));
   std::filesystem::remove_all(dir);
 }
+
+TEST(Report, DiagnosisSectionShowsVerdictIntervalsAndCandidates) {
+  const json doc = json::parse(R"({
+    "foot": "circular",
+    "verdict": {"effect": "cohesion", "effects": ["cohesion"], "text": "REAL exceeds SIM by a constant 4 N: cohesion",
+                "parameters": {"c": {"value": 1200.0, "ci95": [900.0, 1500.0], "unit": "Pa"}},
+                "ambiguous_with": ["floor"], "separating_measurement": "a deeper bed",
+                "delta_aicc_none": -55.5},
+    "mismatch": {"intervals": [{"from_m": 0.005, "to_m": 0.04, "mean_N": 4.1, "sd_mean_N": 0.2, "mean_pct": 8.0,
+                                "max_abs_N": 6.0}]},
+    "candidates": [{"id": "cohesion", "k": 1, "delta_aicc": 0, "delta_aicc_none": -55.5, "rmse_N": 0.4,
+                    "plausible": true, "parameters": {}},
+                   {"id": "none", "k": 0, "delta_aicc": 55.5, "delta_aicc_none": 0, "rmse_N": 4.2,
+                    "plausible": true, "parameters": {}}],
+    "rmse_before": 4.3, "rmse_after": 0.4})");
+  rep::Report r = bundled().report;
+  r.add_section(rep::diagnosis_section(doc, "pair.json"), doc);
+  const std::string html = r.page.render();
+  EXPECT_NE(html.find("REAL exceeds SIM by a constant 4 N: cohesion"), std::string::npos);
+  EXPECT_NE(html.find("c = 1200 [900.0, 1500] Pa"), std::string::npos);
+  EXPECT_NE(html.find("ambiguous with: floor; to tell them apart: a deeper bed"), std::string::npos);
+  EXPECT_NE(html.find(">5.00</td><td class=\"num\" title=\"40.00000000\">40.0</td>"), std::string::npos);  // 5-40 mm
+  EXPECT_NE(html.find(">none</td>"), std::string::npos);
+  EXPECT_EQ(r.json["extra_sections"].back()["data"]["rmse_after"], 0.4);
+  EXPECT_THROW(rep::diagnosis_section(json::parse(R"({"foot": "x"})"), "bad.json"), terrafit::InputError);
+}

@@ -21,6 +21,9 @@ struct ReportCliOptions {
   std::string json;
   std::string data;
   std::string title;
+  std::vector<std::string> diagnoses;
+  bool zt_auto = false;
+  std::string weights = "none";
   double close_follow_nrmse = report::ReportOptions{}.close_follow_nrmse;
 };
 
@@ -62,6 +65,8 @@ int run_report(const ReportCliOptions& o) {
   report::ReportOptions opt;
   if (!o.title.empty()) opt.title = o.title;
   opt.close_follow_nrmse = o.close_follow_nrmse;
+  if (o.zt_auto) opt.model.zt_mode = calibration::ZtMode::kAuto;
+  opt.model.fit.weights = calibration::weight_kind_from_string(o.weights);
   std::string why;
   if (!opt.IsValid(&why)) throw InputError("report: " + why);
   if (o.inputs.empty()) {
@@ -82,7 +87,18 @@ int run_report(const ReportCliOptions& o) {
     }
     in.source = std::to_string(in.curves.size()) + " curve file(s), " + std::to_string(in.fits.size()) + " fit result(s)";
   }
-  const report::Report r = report::build_comparison_report(in, opt);
+  // Read the diagnosis documents before building anything, so a bad one fails fast and writes nothing.
+  std::vector<std::pair<std::string, nlohmann::json>> diags;
+  for (const std::string& p : o.diagnoses) {
+    try {
+      diags.emplace_back(p, nlohmann::json::parse(io::read_file(p)));
+    } catch (const nlohmann::json::parse_error& e) {
+      throw InputError(p + ": not valid JSON: " + e.what());
+    }
+  }
+  report::Report r = report::build_comparison_report(in, opt);
+  for (const auto& [p, j] : diags)
+    r.add_section(report::diagnosis_section(j, std::filesystem::path(p).filename().string()), j);
   r.write(o.out, o.json);
   std::cout << "report: " << std::filesystem::absolute(o.out).string() << "\n";
   if (!o.json.empty()) std::cout << "data:   " << std::filesystem::absolute(o.json).string() << "\n";
@@ -100,6 +116,11 @@ const bool registered = register_command(
       sub.add_option("--json", o->json, "JSON sidecar with every number of the report");
       sub.add_option("--data", o->data, "folder of curve CSVs to report on when no input is given");
       sub.add_option("--title", o->title, "page title");
+      sub.add_option("--diagnosis", o->diagnoses, "diagnosis JSON (terrafit diagnose --json) to append as a section")
+          ->expected(1)
+          ->take_all();
+      sub.add_flag("--zt-auto", o->zt_auto, "revised model: fit the breakpoint Z_t (default: the foot thickness)");
+      sub.add_option("--weights", o->weights, "fit weights: none | sd (1/SD^2 of the mean curve)")->capture_default_str();
       sub.add_option("--close-follow-nrmse", o->close_follow_nrmse,
                      "NRMSE up to Z_t at or below which the revised model 'follows the test closely' [-]")
           ->capture_default_str();

@@ -76,6 +76,14 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
 Report build_curve_comparison_report(const Recording& a, const Recording& b, const CompareOptions& options = {},
                                      const std::string& title = "terrafit curve comparison");
 
+// A report section from a mismatch-diagnosis JSON document (diagnosis::to_json, as `terrafit diagnose --json`
+// writes it): the verdict sentence, effect(s) with parameters and CIs, ambiguity and the measurement that would
+// settle it, RMSE before/after, the located mismatch intervals and the ranked candidates. Only the JSON is
+// read (the report module does not depend on the diagnosis module). `name` titles the section (e.g. the file).
+// Accepts one document, or an object holding it under "diagnosis". Throws InputError without a
+// "verdict" object carrying "text".
+html::Section diagnosis_section(const nlohmann::json& doc, const std::string& name);
+
 // The folder of the bundled reconstructed Han et al. (2020) curves (compile-time TERRAFIT_DATA_DIR, i.e.
 // <source>/test_data/han2020).
 std::string default_data_dir();
