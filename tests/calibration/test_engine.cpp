@@ -171,6 +171,28 @@ TEST(Calibration, NistMisra1aCertifiedValuesToSixDigits) {
   }
 }
 
+// NIST StRD nonlinear regression, DanWood (lower difficulty): y = b1 x^b2, a power law like Bernstein's.
+// Data and certified values typed from https://www.itl.nist.gov/div898/strd/nls/data/danwood.shtml
+// (Daniel, C. and F. S. Wood, 1980, Fitting Equations to Data).
+TEST(Calibration, NistDanWoodPowerLawCertifiedValuesToSixDigits) {
+  tc::DataSet d;
+  d.x = {1.309, 1.471, 1.490, 1.565, 1.611, 1.680};
+  d.y = {2.138, 3.421, 3.597, 4.340, 4.882, 5.660};
+  const double b1 = 7.6886226176E-01, sd1 = 1.8281973860E-02;
+  const double b2 = 3.8604055871E+00, sd2 = 5.1726610913E-02;
+  const double rss = 4.3173084083E-03;
+  for (auto start : {std::pair{1.0, 5.0}, std::pair{0.7, 4.0}}) {
+    const auto f = tc::fit_generic("danwood", {param("b1", start.first), param("b2", start.second)}, d, power_value,
+                                   power_grad, {});
+    ASSERT_TRUE(f.usable()) << f.full_report();
+    EXPECT_GE(lre(f.value("b1"), b1), 6.0);
+    EXPECT_GE(lre(f.value("b2"), b2), 6.0);
+    EXPECT_GE(lre(f.param("b1").stderr_, sd1), 6.0);
+    EXPECT_GE(lre(f.param("b2").stderr_, sd2), 6.0);
+    EXPECT_GE(lre(f.statistics.chi2, rss), 6.0);
+  }
+}
+
 TEST(Calibration, FixedParameterIsNotMoved) {
   const tc::DataSet d = power_curve();
   const auto f = tc::fit_generic("power", {param("K", 1e5), param("n", 1.3, -tc::kInf, tc::kInf, false)}, d,
