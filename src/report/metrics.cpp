@@ -102,6 +102,8 @@ bool CompareOptions::IsValid(std::string* error) const {
 CurveComparison compare_curves(const Curve& a, const Curve& b, const CompareOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("compare options: " + why);
+  a.validate("compare: curve A");
+  b.validate("compare: curve B");
   if (!a.has_force() || a.size() < 2) throw InputError("compare: curve A has no force column (force_N) or < 2 points");
   if (!b.has_force() || b.size() < 2) throw InputError("compare: curve B has no force column (force_N) or < 2 points");
   CurveComparison c;

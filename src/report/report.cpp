@@ -144,6 +144,18 @@ std::vector<double> pressure_of(const Item& it, const std::vector<double>& value
   return p;
 }
 
+// Centred running mean over 2 * half + 1 points (shorter windows at the ends).
+std::vector<double> running_mean(const std::vector<double>& v, std::size_t half) {
+  std::vector<double> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::size_t lo = i >= half ? i - half : 0, hi = std::min(v.size() - 1, i + half);
+    double s = 0;
+    for (std::size_t k = lo; k <= hi; ++k) s += v[k];
+    out[i] = s / static_cast<double>(hi - lo + 1);
+  }
+  return out;
+}
+
 json param_json(const FitResult& f, const std::string& name) {
   for (const auto& p : f.parameters)
     if (p.name == name)
@@ -234,6 +246,7 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     it.index = i;
     it.rec = &input.curves[i];
     it.c = input.curves[i].combined;
+    it.c.validate(it.rec->path.empty() ? "curve " + std::to_string(i + 1) : it.rec->path);
     if (!it.c.has_force()) throw InputError((it.rec->path.empty() ? "curve " + std::to_string(i + 1) : it.rec->path) +
                                             ": the report needs a force column (force_N)");
     it.foot_name = it.c.meta.foot;
@@ -710,9 +723,13 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
           if (it.medium != m) continue;
           const auto& f = revised ? it.rv : it.ps;
           if (!f) continue;
-          p.series.push_back(svg::Series::line(it.label(), scaled(f->x, 1e3), scaled(f->residuals, revised ? 1.0 : 1e-3),
-                                               it.color));
-          p.series.back().line_width_px = 1.1;
+          const std::vector<double> zr = scaled(f->x, 1e3), er = scaled(f->residuals, revised ? 1.0 : 1e-3);
+          // Raw residuals faint, their running mean bold: a systematic misfit shows as a bold line away from 0.
+          p.series.push_back(svg::Series::line("", zr, er, it.color));
+          p.series.back().line_width_px = 0.8;
+          p.series.back().opacity = 0.35;
+          p.series.push_back(svg::Series::line(it.label(), zr, running_mean(er, 7), it.color));
+          p.series.back().line_width_px = 2.0;
         }
         p.lines.push_back({true, 0.0, "", "#222222"});
         fig.panels.push_back(p);
@@ -721,8 +738,9 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     };
     html::Section& s = page.add_section("residuals", "Residuals");
     s.figure(svg::render(residual_figure(true)),
-             "Residuals (test mean - fitted revised model) of the Table 6 fits against depth. A pattern (runs of one "
-             "sign, a trend) means the model form misses something the noise does not explain.");
+             "Residuals (test mean - fitted revised model) of the Table 6 fits against depth: faint = every point, "
+             "bold = running mean over 15 points. A bold line away from zero (runs of one sign, a trend) means the "
+             "model form misses something the noise does not explain.");
     s.figure(svg::render(residual_figure(false)),
              "Residuals of the pressure-sinkage fits P = K Z^n (Table 4) against depth, in kPa. Near Z = 0 the "
              "pressure of a curved foot divides by a vanishing area, so large scatter there is expected.");
