@@ -124,7 +124,9 @@ class Predictor {
 
   // From a calibration result (a FitResult or its JSON as written by `terrafit fit`). The foot comes from
   // the fit's context.foot; `foot` overrides it (allowed for the soil laws pressure-sinkage and Bekker, not
-  // for the revised model whose a, b, Zt belong to one foot). Throws InputError on a malformed document,
+  // for the revised model whose a, b, Zt belong to one foot; required for Bekker fits without context.foot
+  // and for "feet-joint" fits, which are the pressure-sinkage law shared by several feet).
+  // Throws InputError on a malformed document,
   // the area model (it predicts no force) or parameters that make the load non-monotone in depth.
   static Predictor from_fit(const calibration::FitResult& fit, const PredictorOptions& options = {});
   static Predictor from_fit(const calibration::FitResult& fit, const geometry::Foot& foot,

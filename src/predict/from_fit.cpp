@@ -48,10 +48,15 @@ Predictor predictor_from_fit(const calibration::FitResult& fit, const geometry::
                              double depth_lo, double depth_hi, const PredictorOptions& options,
                              const std::string& where) {
   ModelParameters p;
+  // A joint fit over several feet sharing the sand's K and n (calibration::fit_feet_joint) is the
+  // pressure-sinkage law F = K A(Z) Z^n; it predicts for whichever foot is given.
+  const bool feet_joint = fit.model == "feet-joint";
+  if (feet_joint && !foot_override)
+    throw InputError(where + ": a feet-joint fit describes the sand, not one foot: give the foot to predict for");
   try {
-    p.model = models::model_kind_from_string(fit.model);
+    p.model = feet_joint ? models::ModelKind::kPressureSinkage : models::model_kind_from_string(fit.model);
   } catch (const InputError& e) {
-    throw InputError(where + ": " + e.what());
+    throw InputError(where + ": " + e.what() + " (or feet-joint)");
   }
   if (p.model == models::ModelKind::kArea)
     throw InputError(where + ": the area law A = a Z^b predicts a cross-section, not a load: use a fit of a "

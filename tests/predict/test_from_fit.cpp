@@ -102,6 +102,18 @@ TEST(PredictFromFit, FootOverrideAllowedForSoilLawNotForRevised) {
   EXPECT_THROW(Predictor::from_fit(revised_fit(), plate), InputError);
 }
 
+TEST(PredictFromFit, FeetJointFitPredictsForTheGivenFoot) {
+  const Foot hemi = Foot::paper(FootShape::kHemispherical), plate = Foot::paper(FootShape::kCircular);
+  const FitResult joint = terrafit::calibration::fit_feet_joint({synthetic_curve(hemi), synthetic_curve(plate)},
+                                                                {hemi, plate});
+  ASSERT_TRUE(joint.statistics.converged);
+  const Predictor p = Predictor::from_fit(joint, plate);
+  const double z = 0.03;
+  EXPECT_LT(rel(p.load_N(z), joint.value("K") * std::pow(z, joint.value("n")) * plate.full_area_m2()), 1e-12);
+  EXPECT_LT(rel(p.load_N(z), terrafit::calibration::evaluate(joint, z, 1)), 1e-12);  // group 1 = the plate
+  EXPECT_THROW(Predictor::from_fit(joint), InputError);
+}
+
 void expect_input_error(const std::string& text, const std::string& needle) {
   try {
     (void)Predictor::from_json_text(text, "bad.json");

@@ -68,19 +68,18 @@ std::string newton(double f) {
   std::snprintf(buf, sizeof buf, "%.4g N", f);
   return buf;
 }
-std::string g_kind = "CI";  // "CI" or "PI", set from --interval
-
-std::string ci_mm(const predict::Prediction& p, double level) {
+// Interval text, e.g. "(95 % CI 1.000 .. 2.000 mm)"; kind is "CI" (confidence) or "PI" (prediction).
+std::string ci_mm(const predict::Prediction& p, double level, const std::string& kind) {
   if (!p.has_interval()) return "(no interval: the fit has no usable covariance or residual scatter)";
   char buf[96];
-  std::snprintf(buf, sizeof buf, "(%g %% %s %.3f .. %.3f mm)", level * 100, g_kind.c_str(), p.low * 1e3,
+  std::snprintf(buf, sizeof buf, "(%g %% %s %.3f .. %.3f mm)", level * 100, kind.c_str(), p.low * 1e3,
                 p.high * 1e3);
   return buf;
 }
-std::string ci_n(const predict::Prediction& p, double level) {
+std::string ci_n(const predict::Prediction& p, double level, const std::string& kind) {
   if (!p.has_interval()) return "(no interval: the fit has no usable covariance or residual scatter)";
   char buf[96];
-  std::snprintf(buf, sizeof buf, "(%g %% %s %.4g .. %.4g N)", level * 100, g_kind.c_str(), p.low, p.high);
+  std::snprintf(buf, sizeof buf, "(%g %% %s %.4g .. %.4g N)", level * 100, kind.c_str(), p.low, p.high);
   return buf;
 }
 
@@ -88,7 +87,7 @@ int run_predict(const PredictCliOptions& o) {
   predict::PredictorOptions po;
   po.confidence = o.confidence;
   po.interval = predict::interval_kind_from_string(o.interval);
-  g_kind = po.interval == predict::IntervalKind::kPrediction ? "PI" : "CI";
+  const std::string kind = po.interval == predict::IntervalKind::kPrediction ? "PI" : "CI";
   std::string error;
   if (!po.IsValid(&error)) throw InputError("--confidence: " + error);
   // ---- Which model ----
@@ -177,7 +176,7 @@ int run_predict(const PredictCliOptions& o) {
       std::printf("%12.5g %12.4f %12.4f %12.4f %14.5g  %s\n", f, z.value * 1e3, z.low * 1e3, z.high * 1e3,
                   s.value * 1e-3, z.extrapolated ? "extrapolated" : "");
     else
-      std::cout << "load " << newton(f) << " -> sinkage " << mm(z.value) << " " << ci_mm(z, level) << note(z) << "\n";
+      std::cout << "load " << newton(f) << " -> sinkage " << mm(z.value) << " " << ci_mm(z, level, kind) << note(z) << "\n";
     note(z);
     preds.push_back({{"load_N", f}, {"depth_m", num_or_null(z.value)}, {"depth_interval_m", interval(z)},
                      {"stiffness_N_per_m", num_or_null(s.value)}, {"extrapolated", z.extrapolated},
@@ -192,7 +191,7 @@ int run_predict(const PredictCliOptions& o) {
       std::printf("%12.4f %12.5g %12.5g %12.5g %14.5g  %s\n", zq * 1e3, f.value, f.low, f.high, s.value * 1e-3,
                   f.extrapolated ? "extrapolated" : "");
     else
-      std::cout << "depth " << mm(zq) << " -> load " << newton(f.value) << " " << ci_n(f, level) << ", stiffness "
+      std::cout << "depth " << mm(zq) << " -> load " << newton(f.value) << " " << ci_n(f, level, kind) << ", stiffness "
                 << s.value * 1e-3 << " N/mm" << note(f) << "\n";
     note(f);
     preds.push_back({{"depth_m", zq}, {"load_N", num_or_null(f.value)}, {"load_interval_N", interval(f)},
@@ -208,7 +207,7 @@ int run_predict(const PredictCliOptions& o) {
     const predict::StanceResult r = predict::stance_sinkage(p, weight, o.feet, so);
     std::cout << "stance: robot weight " << newton(weight) << " on " << o.feet << " feet (load factor "
               << o.load_factor << ") -> " << newton(r.load_per_foot_N) << " per foot, sinkage " << mm(r.sinkage.value)
-              << " " << ci_mm(r.sinkage, level) << note(r.sinkage) << "\n";
+              << " " << ci_mm(r.sinkage, level, kind) << note(r.sinkage) << "\n";
     json st = {{"robot_weight_N", weight}, {"robot_mass_kg", weight / so.gravity_m_s2}, {"feet_in_stance", o.feet},
                {"load_factor", o.load_factor}, {"gravity_m_s2", so.gravity_m_s2},
                {"load_per_foot_N", r.load_per_foot_N}, {"depth_m", num_or_null(r.sinkage.value)},
@@ -227,7 +226,7 @@ int run_predict(const PredictCliOptions& o) {
     const auto& w = c.max_robot_weight_N;
     std::cout << "capacity: sinkage <= " << mm(o.sinkage_limit_m) << " on " << o.feet << " feet -> at most "
               << newton(c.max_load_per_foot_N) << " per foot, robot weight " << newton(w.value) << " "
-              << ci_n(w, level) << " = " << c.max_robot_mass_kg << " kg" << note(w) << "\n";
+              << ci_n(w, level, kind) << " = " << c.max_robot_mass_kg << " kg" << note(w) << "\n";
     out["capacity"] = {{"sinkage_limit_m", o.sinkage_limit_m}, {"feet_in_stance", o.feet},
                        {"load_factor", o.load_factor}, {"max_load_per_foot_N", num_or_null(c.max_load_per_foot_N)},
                        {"max_robot_weight_N", num_or_null(w.value)}, {"max_robot_weight_interval_N", interval(w)},
