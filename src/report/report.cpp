@@ -689,8 +689,14 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
         }
         p.series.push_back(svg::Series::line(fit_name(k), scaled(z, 1e3), y, svg::palette_color(5), true));
       }
+      // Shaded: the foot is fully immersed (geometry). Dashed: the model's breakpoint Z_t (fitted with --zt-auto,
+      // else the same depth).
+      double model_zt = zt;
+      if (it.rv)
+        if (const auto* q = find_param(*it.rv, "Z_t"); q && std::isfinite(q->value)) model_zt = q->value;
       p.intervals.push_back({zt * 1e3, std::numeric_limits<double>::infinity(), "constant A(Z)", "#888888", 0.10});
-      p.lines.push_back({false, zt * 1e3, "Z_t = " + detail::short_number(zt * 1e3) + " mm", "#555555"});
+      p.lines.push_back({false, model_zt * 1e3, "Z_t = " + detail::short_number(model_zt * 1e3) + " mm", "#555555"});
+      entry["model_zt_m"] = model_zt;
       p.legend = svg::LegendPosition::kTopLeft;
       fig.panels.push_back(p);
       fj.push_back(entry);

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 
 #include "terrafit/calibration/fit.h"
 #include "terrafit/error.h"
@@ -273,4 +274,38 @@ TEST(Report, DiagnosisSectionShowsVerdictIntervalsAndCandidates) {
   EXPECT_NE(html.find(">none</td>"), std::string::npos);
   EXPECT_EQ(r.json["extra_sections"].back()["data"]["rmse_after"], 0.4);
   EXPECT_THROW(rep::diagnosis_section(json::parse(R"({"foot": "x"})"), "bad.json"), terrafit::InputError);
+}
+
+TEST(Report, OddInputsAreReportedNotCrashedOn) {
+  // Tiny, noisy, flat and missing-metadata curves: the report is still built; failed fits are listed.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  rep::ReportInput in;
+  const char* feet[] = {"hemispherical", "semicylindrical", "rectangular", "circular", "", "blob"};
+  for (int k = 0; k < 18; ++k) {
+    terrafit::Recording rec;
+    const int n = 3 + k % 5;
+    double z = 0.0;
+    for (int i = 0; i < n; ++i) {
+      z += 0.0005 + 0.01 * u(rng);
+      rec.combined.depth_m.push_back(z);
+      rec.combined.force_N.push_back(k % 3 == 0 ? 5.0 : 100.0 * (u(rng) - 0.3));  // constant or noise
+    }
+    rec.combined.meta.foot = feet[k % 6];
+    rec.combined.meta.medium = k % 4 == 0 ? "" : "quartz-sand-" + std::to_string(1 + k % 3);
+    in.curves.push_back(rec);
+  }
+  rep::Report r;
+  ASSERT_NO_THROW(r = rep::build_comparison_report(in));
+  EXPECT_EQ(r.json["inputs"].size(), 18u);
+  const std::string html = r.page.render();
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_NO_THROW(json::parse(r.json.dump()));  // NaN never reaches the sidecar as invalid JSON
+  // A curve that breaks the Curve invariants is an input error, not a crash.
+  terrafit::Recording bad;
+  bad.combined.depth_m = {0.01, 0.005, 0.02};
+  bad.combined.force_N = {1, 2, 3};
+  rep::ReportInput bin;
+  bin.curves = {bad};
+  EXPECT_THROW(rep::build_comparison_report(bin), terrafit::InputError);
 }
