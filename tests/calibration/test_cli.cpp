@@ -113,4 +113,9 @@ TEST(CalibrationCli, BekkerOnPavlovPlatesWhenAvailable) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("k_c"), std::string::npos);
   EXPECT_NE(r.out.find("k_phi"), std::string::npos);
+  // Bernstein-Goriatchkin on one trial (pressure column, so the foot's area does not enter).
+  const CliRun t = run("fit " + path + " --foot circular --replicate force-displacement_4 --brief");
+  EXPECT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("pressure-sinkage"), std::string::npos);
+  EXPECT_EQ(run("fit " + path + " --foot circular --replicate no-such-trial").code, 2);
 }

@@ -226,3 +226,19 @@ TEST(CalibrationModels, FitModelDispatchesAndBekkerNeedsWidths) {
   EXPECT_EQ(tc::fit_model(terrafit::models::ModelKind::kArea, rec.combined, foot).target, "area_m2");
   EXPECT_THROW(tc::fit_model(terrafit::models::ModelKind::kBekker, rec.combined, foot), terrafit::InputError);
 }
+
+TEST(CalibrationModels, PowerLawGuessIsTheLogLogLine) {
+  std::vector<double> z, y;
+  for (int i = 0; i <= 20; ++i) {
+    z.push_back(0.003 * i);
+    y.push_back(3.0e5 * std::pow(0.003 * i, 1.3));
+  }
+  y.push_back(-1.0);  // non-positive values are ignored
+  z.push_back(0.07);
+  const auto [c, e] = tc::guess_power_law(z, y);
+  EXPECT_NEAR(c / 3.0e5, 1.0, 1e-10);
+  EXPECT_NEAR(e, 1.3, 1e-12);
+  const auto [c1, e1] = tc::guess_power_law({0.0}, {1.0});
+  EXPECT_EQ(c1, 1.0);
+  EXPECT_EQ(e1, 1.0);
+}

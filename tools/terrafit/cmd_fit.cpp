@@ -25,6 +25,7 @@ struct FitArgs {
   std::string plate_column;
   bool absolute_sigma = false;
   bool joint = false;
+  std::string replicate;        // fit this replicate alone instead of the mean
   bool brief = false;
   double min_depth_step = 0.0;
 };
@@ -137,10 +138,22 @@ int run_fit(const FitArgs& a) {
   } else {
     if (a.foot.empty()) throw terrafit::InputError("--foot NAME is required for --model " + a.model);
     const auto foot = terrafit::geometry::Foot::paper(a.foot, a.scale);
+    const terrafit::Curve* curve = &rec.combined;
+    if (!a.replicate.empty()) {
+      curve = nullptr;
+      std::string ids;
+      for (const auto& c : rec.replicates) {
+        if (c.replicate == a.replicate) curve = &c;
+        ids += (ids.empty() ? "" : ", ") + c.replicate;
+      }
+      if (!curve)
+        throw terrafit::InputError(a.data, 0, "replicate", "no replicate '" + a.replicate + "' (found: " + ids + ")");
+    }
     if (a.joint && kind == terrafit::models::ModelKind::kPressureSinkage)
       fit = tc::fit_replicates_joint(rec.replicates, foot, mo);
     else
-      fit = tc::fit_model(kind, rec.combined, foot, mo);
+      fit = tc::fit_model(kind, *curve, foot, mo);
+    if (!a.replicate.empty()) fit.context["replicate"] = a.replicate;
     fit.context["foot_scale"] = a.scale;
   }
   fit.context["data_file"] = a.data;
@@ -173,6 +186,7 @@ const bool registered = terrafit::cli::register_command(
       sub.add_option("--plate-column", a->plate_column,
                      "bekker: per-replicate plate size column (a '*diameter*' column is halved to the radius)");
       sub.add_flag("--joint", a->joint, "pressure-sinkage: fit all replicates jointly instead of their mean");
+      sub.add_option("--replicate", a->replicate, "fit this replicate (trial) alone instead of the replicates' mean");
       sub.add_flag("--brief", a->brief, "one-line report");
       sub.add_option("--min-depth-step", a->min_depth_step, "drop points closer than this to the previous depth [m]");
       sub.footer(
@@ -183,7 +197,8 @@ const bool registered = terrafit::cli::register_command(
           "  terrafit fit test_data/han2020/hemispherical_quartz-sand-1.csv --foot hemispherical --model revised \\\n"
           "      --zt auto --json fit.json\n"
           "  terrafit fit test_data/han2020/semicylindrical_quartz-sand-3.csv --foot semicylindrical --model area\n"
-          "  terrafit fit plates.csv --model bekker --plate-column plate_diameter_m --loss huber");
+          "  terrafit fit plates.csv --model bekker --plate-column plate_diameter_m --loss huber\n"
+          "  terrafit fit plates.csv --foot circular --replicate force-displacement_4 --brief");
       return terrafit::cli::Runner([a] { return run_fit(*a); });
     });
 
