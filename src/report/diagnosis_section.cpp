@@ -54,8 +54,10 @@ html::Section diagnosis_section(const json& input, const std::string& name) {
                         : input;
   if (!doc.is_object() || !doc.contains("verdict") || !doc["verdict"].is_object() ||
       !doc["verdict"].contains("text") || !doc["verdict"]["text"].is_string())
-    throw InputError(name + ": expected a diagnosis JSON (from `terrafit diagnose --json`) with a \"verdict\" object "
-                     "holding \"text\"");
+    throw InputError(
+        name +
+        ": expected a diagnosis JSON (from `terrafit diagnose --json`) with a \"verdict\" object "
+        "holding \"text\"");
   const json& v = doc["verdict"];
   html::Section s;
   s.id = "diagnosis-" + name;
@@ -65,19 +67,22 @@ html::Section diagnosis_section(const json& input, const std::string& name) {
   s.verdict(none ? "no effect" : effect, none ? html::Mark::kNeutral : html::Mark::kGood, text(v, "text"),
             text(doc, "foot").empty() ? "" : "foot: " + text(doc, "foot"));
   std::vector<std::string> facts;
-  if (const std::string e = join(v.value("effects", json::array())); !e.empty()) facts.push_back("effects: " + e);
+  if (const std::string e = join(v.value("effects", json::array())); !e.empty())
+    facts.push_back("effects: " + e);
   if (const std::string p = params_text(v.value("parameters", json::object())); !p.empty())
     facts.push_back("parameters (95 % CI): " + p);
   if (const std::string a = join(v.value("ambiguous_with", json::array())); !a.empty())
-    facts.push_back("ambiguous with: " + a + (text(v, "separating_measurement").empty()
-                                                   ? ""
-                                                   : "; to tell them apart: " + text(v, "separating_measurement")));
+    facts.push_back("ambiguous with: " + a +
+                    (text(v, "separating_measurement").empty()
+                         ? ""
+                         : "; to tell them apart: " + text(v, "separating_measurement")));
   const double before = number(doc, "rmse_before"), after = number(doc, "rmse_after");
   if (std::isfinite(before))
     facts.push_back("RMSE of REAL - SIM: " + html::format_number(before, 4) + " N before, " +
                     html::format_number(after, 4) + " N after the correction");
   if (std::isfinite(number(v, "delta_aicc_none")))
-    facts.push_back("AICc of the verdict minus AICc of no effect: " + html::format_number(number(v, "delta_aicc_none"), 4));
+    facts.push_back("AICc of the verdict minus AICc of no effect: " +
+                    html::format_number(number(v, "delta_aicc_none"), 4));
   if (!facts.empty()) s.bullets(facts);
 
   if (doc.contains("mismatch") && doc["mismatch"].is_object() && doc["mismatch"].contains("intervals") &&
@@ -86,9 +91,10 @@ html::Section diagnosis_section(const json& input, const std::string& name) {
     t.caption = "Located mismatch (REAL - SIM)";
     t.header = {"from [mm]", "to [mm]", "mean [N]", "SD of mean [N]", "mean [%]", "max |diff| [N]"};
     for (const auto& iv : doc["mismatch"]["intervals"])
-      t.rows.push_back({detail::num_cell(number(iv, "from_m") * 1e3, 3), detail::num_cell(number(iv, "to_m") * 1e3, 3),
-                        detail::num_cell(number(iv, "mean_N"), 3), detail::num_cell(number(iv, "sd_mean_N"), 2),
-                        detail::num_cell(number(iv, "mean_pct"), 3), detail::num_cell(number(iv, "max_abs_N"), 3)});
+      t.rows.push_back(
+          {detail::num_cell(number(iv, "from_m") * 1e3, 3), detail::num_cell(number(iv, "to_m") * 1e3, 3),
+           detail::num_cell(number(iv, "mean_N"), 3), detail::num_cell(number(iv, "sd_mean_N"), 2),
+           detail::num_cell(number(iv, "mean_pct"), 3), detail::num_cell(number(iv, "max_abs_N"), 3)});
     s.table(t);
   }
   if (doc.contains("candidates") && doc["candidates"].is_array() && !doc["candidates"].empty()) {
@@ -96,12 +102,14 @@ html::Section diagnosis_section(const json& input, const std::string& name) {
     t.caption = "Candidate explanations, best first";
     t.header = {"candidate", "k", "dAICc", "dAICc vs none", "RMSE [N]", "plausible", "parameters (95 % CI)"};
     for (const auto& c : doc["candidates"]) {
-      const bool plausible = !c.contains("plausible") || !c["plausible"].is_boolean() || c["plausible"].get<bool>();
-      t.rows.push_back({html::text_cell(text(c, "id")), detail::num_cell(number(c, "k"), 2),
-                        detail::num_cell(number(c, "delta_aicc"), 4), detail::num_cell(number(c, "delta_aicc_none"), 4),
-                        detail::num_cell(number(c, "rmse_N"), 4),
-                        html::text_cell(plausible ? "yes" : "no", plausible ? html::Mark::kNone : html::Mark::kBad),
-                        html::text_cell(params_text(c.value("parameters", json::object())))});
+      const bool plausible =
+          !c.contains("plausible") || !c["plausible"].is_boolean() || c["plausible"].get<bool>();
+      t.rows.push_back(
+          {html::text_cell(text(c, "id")), detail::num_cell(number(c, "k"), 2),
+           detail::num_cell(number(c, "delta_aicc"), 4), detail::num_cell(number(c, "delta_aicc_none"), 4),
+           detail::num_cell(number(c, "rmse_N"), 4),
+           html::text_cell(plausible ? "yes" : "no", plausible ? html::Mark::kNone : html::Mark::kBad),
+           html::text_cell(params_text(c.value("parameters", json::object())))});
     }
     t.note = "dAICc = AICc - AICc of the best candidate; 'none' is the simulation left as it is.";
     s.table(t);

@@ -11,10 +11,14 @@ namespace {
 
 const char* mark_class(Mark m) {
   switch (m) {
-    case Mark::kGood: return "good";
-    case Mark::kBad: return "bad";
-    case Mark::kNeutral: return "neutral";
-    case Mark::kNone: break;
+    case Mark::kGood:
+      return "good";
+    case Mark::kBad:
+      return "bad";
+    case Mark::kNeutral:
+      return "neutral";
+    case Mark::kNone:
+      break;
   }
   return "";
 }
@@ -22,11 +26,12 @@ const char* mark_class(Mark m) {
 std::string sanitize_id(std::string_view id) {
   std::string out;
   for (char c : id) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
-                    c == '_';
+    const bool ok =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' || c == '_';
     out += ok ? c : '-';
   }
-  if (out.empty() || !((out[0] >= 'a' && out[0] <= 'z') || (out[0] >= 'A' && out[0] <= 'Z'))) out = "s-" + out;
+  if (out.empty() || !((out[0] >= 'a' && out[0] <= 'z') || (out[0] >= 'A' && out[0] <= 'Z')))
+    out = "s-" + out;
   return out;
 }
 
@@ -115,7 +120,8 @@ Section& Section::bullets(const std::vector<std::string>& items) {
   return *this;
 }
 
-Section& Section::verdict(std::string_view badge, Mark mark, std::string_view statement, std::string_view evidence) {
+Section& Section::verdict(std::string_view badge, Mark mark, std::string_view statement,
+                          std::string_view evidence) {
   std::string b = "<div class=\"verdict\"><span class=\"badge " + std::string(mark_class(mark)) + "\">" +
                   escape(badge) + "</span>" + escape(statement);
   if (!evidence.empty()) b += "<div class=\"evidence\">" + escape(evidence) + "</div>";

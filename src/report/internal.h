@@ -11,7 +11,9 @@
 
 namespace terrafit::report::detail {
 
-inline nlohmann::json num_json(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+inline nlohmann::json num_json(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 inline nlohmann::json vec_json(const std::vector<double>& v) {
   nlohmann::json a = nlohmann::json::array();
@@ -33,7 +35,8 @@ inline nlohmann::json metrics_json(const ErrorMetrics& m) {
 inline nlohmann::json bands_json(const std::vector<DepthBandMetrics>& bands) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& b : bands)
-    a.push_back({{"low_m", num_json(b.low_m)}, {"high_m", num_json(b.high_m)}, {"metrics", metrics_json(b.metrics)}});
+    a.push_back(
+        {{"low_m", num_json(b.low_m)}, {"high_m", num_json(b.high_m)}, {"metrics", metrics_json(b.metrics)}});
   return a;
 }
 
@@ -62,7 +65,8 @@ inline std::vector<double> scaled(const std::vector<double>& v, double k) {
 inline html::Cell int_cell(long v) { return html::Cell{std::to_string(v)}; }
 
 inline html::Cell num_cell(double v, int digits = 4, html::Mark m = html::Mark::kNone) {
-  return html::Cell{html::format_number(v, digits), m, true, std::isfinite(v) ? html::format_number(v, 10) : ""};
+  return html::Cell{html::format_number(v, digits), m, true,
+                    std::isfinite(v) ? html::format_number(v, 10) : ""};
 }
 
 }  // namespace terrafit::report::detail

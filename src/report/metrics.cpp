@@ -69,7 +69,8 @@ std::vector<DepthBandMetrics> metrics_by_depth_band(const std::vector<double>& x
                                                     const std::vector<double>& predicted,
                                                     const std::vector<double>& edges_m) {
   check_lengths(x, observed, predicted);
-  if (edges_m.size() < 2) throw InputError("depth bands: need at least 2 edges, got " + std::to_string(edges_m.size()));
+  if (edges_m.size() < 2)
+    throw InputError("depth bands: need at least 2 edges, got " + std::to_string(edges_m.size()));
   for (std::size_t i = 0; i + 1 < edges_m.size(); ++i)
     if (!(edges_m[i + 1] > edges_m[i]) || std::isnan(edges_m[i]))
       throw InputError("depth bands: edges must be strictly increasing, got " + std::to_string(edges_m[i]) +
@@ -95,7 +96,8 @@ bool CompareOptions::IsValid(std::string* error) const {
     if (!(depth_band_edges_m[i + 1] > depth_band_edges_m[i]))
       return fail("depth_band_edges_m must be strictly increasing");
   if (!(depth_band_edges_m.front() >= 0.0)) return fail("depth_band_edges_m must start at >= 0 m");
-  if (!(ratio_floor_N >= 0.0) || !std::isfinite(ratio_floor_N)) return fail("ratio_floor_N must be finite and >= 0 N");
+  if (!(ratio_floor_N >= 0.0) || !std::isfinite(ratio_floor_N))
+    return fail("ratio_floor_N must be finite and >= 0 N");
   return true;
 }
 
@@ -104,8 +106,10 @@ CurveComparison compare_curves(const Curve& a, const Curve& b, const CompareOpti
   if (!options.IsValid(&why)) throw InputError("compare options: " + why);
   a.validate("compare: curve A");
   b.validate("compare: curve B");
-  if (!a.has_force() || a.size() < 2) throw InputError("compare: curve A has no force column (force_N) or < 2 points");
-  if (!b.has_force() || b.size() < 2) throw InputError("compare: curve B has no force column (force_N) or < 2 points");
+  if (!a.has_force() || a.size() < 2)
+    throw InputError("compare: curve A has no force column (force_N) or < 2 points");
+  if (!b.has_force() || b.size() < 2)
+    throw InputError("compare: curve B has no force column (force_N) or < 2 points");
   CurveComparison c;
   c.overlap_low_m = std::max(a.depth_m.front(), b.depth_m.front());
   c.overlap_high_m = std::min(a.depth_m.back(), b.depth_m.back());
@@ -123,9 +127,10 @@ CurveComparison compare_curves(const Curve& a, const Curve& b, const CompareOpti
     c.ratio.push_back(std::fabs(fb) >= std::max(options.ratio_floor_N, 1e-300) ? fa / fb : std::nan(""));
   }
   if (c.depth_m.size() < 2)
-    throw InputError("compare: the curves share no depth range (A covers " + std::to_string(a.depth_m.front()) +
-                     ".." + std::to_string(a.depth_m.back()) + " m, B covers " + std::to_string(b.depth_m.front()) +
-                     ".." + std::to_string(b.depth_m.back()) + " m)");
+    throw InputError("compare: the curves share no depth range (A covers " +
+                     std::to_string(a.depth_m.front()) + ".." + std::to_string(a.depth_m.back()) +
+                     " m, B covers " + std::to_string(b.depth_m.front()) + ".." +
+                     std::to_string(b.depth_m.back()) + " m)");
   c.metrics = error_metrics(c.depth_m, c.b_N, c.a_N);
   c.bands = metrics_by_depth_band(c.depth_m, c.b_N, c.a_N, options.depth_band_edges_m);
   std::vector<double> r;

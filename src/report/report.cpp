@@ -44,9 +44,9 @@ struct Item {
   std::string foot_name;               // as in the metadata
   std::optional<geometry::Foot> foot;  // the paper's foot of that shape (if the name is known)
   std::string medium;
-  int sand = 0;                        // 1..3 for "quartz-sand-N", else 0
+  int sand = 0;  // 1..3 for "quartz-sand-N", else 0
   std::string color;
-  std::optional<FitResult> ps, rv;     // pressure-sinkage (Table 4) and revised (Table 6) fits
+  std::optional<FitResult> ps, rv;  // pressure-sinkage (Table 4) and revised (Table 6) fits
   std::string ps_error, rv_error;
   std::string label() const { return (foot_name.empty() ? "curve " + std::to_string(index + 1) : foot_name); }
   std::string long_label() const { return label() + ", " + (medium.empty() ? "unknown medium" : medium); }
@@ -101,8 +101,8 @@ double fit_force(const FitResult& f, const geometry::Foot& foot, double z) {
 }
 
 // The paper's own model with its published numbers (Table 4 K, n; Table 5 a, b for curved feet), as Table 6
-// writes it: F = a K Z^(n+b) for Z <= 35 mm, F = K A Z^n beyond (A = the foot's full cross-section); flat feet
-// F = K A Z^n throughout. NaN if the paper has no row for this foot and sand.
+// writes it: F = a K Z^(n+b) for Z <= 35 mm, F = K A Z^n beyond (A = the foot's full cross-section); flat
+// feet F = K A Z^n throughout. NaN if the paper has no row for this foot and sand.
 std::optional<std::vector<double>> paper_force(const Item& it, const std::vector<double>& z) {
   if (!it.foot || it.sand == 0) return std::nullopt;
   const auto row = models::han2020::table4(it.foot->shape, it.sand);
@@ -133,7 +133,8 @@ double mean_force(const Curve& c, double lo, double hi) {
   return s / n;
 }
 
-std::vector<double> pressure_of(const Item& it, const std::vector<double>& values_N, double min_area_fraction) {
+std::vector<double> pressure_of(const Item& it, const std::vector<double>& values_N,
+                                double min_area_fraction) {
   std::vector<double> p(it.c.size(), std::nan(""));
   if (!it.foot) return p;
   const double full = it.foot->full_area_m2();
@@ -159,8 +160,11 @@ std::vector<double> running_mean(const std::vector<double>& v, std::size_t half)
 json param_json(const FitResult& f, const std::string& name) {
   for (const auto& p : f.parameters)
     if (p.name == name)
-      return {{"value", num_json(p.value)}, {"stderr", num_json(p.stderr_)}, {"ci95", {num_json(p.ci95_low), num_json(p.ci95_high)}},
-              {"unit", p.unit}, {"vary", p.vary}};
+      return {{"value", num_json(p.value)},
+              {"stderr", num_json(p.stderr_)},
+              {"ci95", {num_json(p.ci95_low), num_json(p.ci95_high)}},
+              {"unit", p.unit},
+              {"vary", p.vary}};
   return nullptr;
 }
 
@@ -199,7 +203,8 @@ bool ReportOptions::IsValid(std::string* error) const {
   co.depth_band_edges_m = depth_band_edges_m;
   std::string why;
   if (!co.IsValid(&why)) return fail(why);
-  if (!(close_follow_nrmse > 0.0 && close_follow_nrmse < 1.0)) return fail("close_follow_nrmse must be in (0, 1)");
+  if (!(close_follow_nrmse > 0.0 && close_follow_nrmse < 1.0))
+    return fail("close_follow_nrmse must be in (0, 1)");
   if (!(min_area_fraction_for_pressure >= 0.0 && min_area_fraction_for_pressure < 1.0))
     return fail("min_area_fraction_for_pressure must be in [0, 1)");
   if (model_points < 10 || model_points > 10000) return fail("model_points must be in 10..10000");
@@ -212,7 +217,8 @@ std::string default_data_dir() { return TERRAFIT_DATA_DIR; }
 std::vector<Recording> load_curve_dir(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw InputError(dir + ": not a folder (expected a folder of curve CSV files)");
+  if (!fs::is_directory(dir, ec))
+    throw InputError(dir + ": not a folder (expected a folder of curve CSV files)");
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir, ec))
     if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path());
@@ -236,7 +242,8 @@ std::vector<Recording> load_curve_dir(const std::string& dir) {
 Report build_comparison_report(const ReportInput& input, const ReportOptions& opt) {
   std::string why;
   if (!opt.IsValid(&why)) throw InputError("report options: " + why);
-  if (input.curves.empty() && input.fits.empty()) throw InputError("report: no curves and no fits to report on");
+  if (input.curves.empty() && input.fits.empty())
+    throw InputError("report: no curves and no fits to report on");
 
   // ---- Items: one per recording, ordered by medium then foot ---------------------------------------------
   std::vector<Item> items;
@@ -247,8 +254,9 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     it.rec = &input.curves[i];
     it.c = input.curves[i].combined;
     it.c.validate(it.rec->path.empty() ? "curve " + std::to_string(i + 1) : it.rec->path);
-    if (!it.c.has_force()) throw InputError((it.rec->path.empty() ? "curve " + std::to_string(i + 1) : it.rec->path) +
-                                            ": the report needs a force column (force_N)");
+    if (!it.c.has_force())
+      throw InputError((it.rec->path.empty() ? "curve " + std::to_string(i + 1) : it.rec->path) +
+                       ": the report needs a force column (force_N)");
     it.foot_name = it.c.meta.foot;
     it.medium = it.c.meta.medium;
     it.sand = sand_number(it.medium);
@@ -278,7 +286,8 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     if (std::find(media.begin(), media.end(), it.medium) == media.end()) media.push_back(it.medium);
   for (std::size_t k = 0; k < items.size(); ++k) items[k].color = foot_color(items[k], k);
 
-  // ---- Fits ------------------------------------------------------------------------------------------------
+  // ---- Fits
+  // ------------------------------------------------------------------------------------------------
   for (Item& it : items) {
     if (!it.foot) {
       it.ps_error = it.rv_error = "foot '" + it.c.meta.foot + "' is not one of the paper's feet: not fitted";
@@ -334,10 +343,12 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
   for (const Item& it : items) {
     std::string s = it.c.meta.source;
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return std::tolower(ch); });
-    if (s.find("reconstructed") != std::string::npos || s.find("synthetic") != std::string::npos) reconstructed = true;
+    if (s.find("reconstructed") != std::string::npos || s.find("synthetic") != std::string::npos)
+      reconstructed = true;
   }
 
-  // ---- Conclusions (computed first, shown first) -----------------------------------------------------------
+  // ---- Conclusions (computed first, shown first)
+  // -----------------------------------------------------------
   std::vector<Verdict> verdicts;
   // Common depth range of the curves of one medium.
   auto common_range = [&](const std::vector<const Item*>& group, double* lo, double* hi) {
@@ -350,11 +361,19 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     return *hi > *lo;
   };
   {
-    Verdict v{"hemispherical-lowest-force", "The hemispherical foot meets the least force on every sand.", "", "", true,
+    Verdict v{"hemispherical-lowest-force",
+              "The hemispherical foot meets the least force on every sand.",
+              "",
+              "",
+              true,
               json::object()};
-    Verdict vp{"hemispherical-lowest-pressure",
-               "The hemispherical foot meets the least pressure on every sand at the stable stage (Z > 35 mm).", "",
-               "", true, json::object()};
+    Verdict vp{
+        "hemispherical-lowest-pressure",
+        "The hemispherical foot meets the least pressure on every sand at the stable stage (Z > 35 mm).",
+        "",
+        "",
+        true,
+        json::object()};
     int tested = 0, held = 0, ptested = 0, pheld = 0;
     std::string ev, pev;
     json per = json::array(), pper = json::array();
@@ -382,9 +401,13 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       }
       const bool ok = best->foot->shape == geometry::FootShape::kHemispherical;
       held += ok;
-      ev += (ev.empty() ? "" : "; ") + medium_title(m) + ": lowest mean force over " + fmt(lo * 1e3, 3) + "-" +
-            fmt(hi * 1e3, 3) + " mm is the " + best->label() + " foot (" + fmt(best_f, 4) + " N)";
-      per.push_back({{"medium", m}, {"range_m", {lo, hi}}, {"mean_force_N", feet}, {"lowest", best->label()}, {"holds", ok}});
+      ev += (ev.empty() ? "" : "; ") + medium_title(m) + ": lowest mean force over " + fmt(lo * 1e3, 3) +
+            "-" + fmt(hi * 1e3, 3) + " mm is the " + best->label() + " foot (" + fmt(best_f, 4) + " N)";
+      per.push_back({{"medium", m},
+                     {"range_m", {lo, hi}},
+                     {"mean_force_N", feet},
+                     {"lowest", best->label()},
+                     {"holds", ok}});
       // Pressure at the stable stage: Z in [35 mm, hi].
       const double plo = geometry::kPaperThickness_m;
       if (hi > plo + 1e-3) {
@@ -402,25 +425,37 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
         }
         const bool pok = pbest->foot->shape == geometry::FootShape::kHemispherical;
         pheld += pok;
-        pev += (pev.empty() ? "" : "; ") + medium_title(m) + ": lowest mean pressure over " + fmt(plo * 1e3, 3) + "-" +
-               fmt(hi * 1e3, 3) + " mm is the " + pbest->label() + " foot (" + fmt(pbest_v / 1e3, 4) + " kPa)";
-        pper.push_back({{"medium", m}, {"range_m", {plo, hi}}, {"mean_pressure_Pa", pf}, {"lowest", pbest->label()}, {"holds", pok}});
+        pev += (pev.empty() ? "" : "; ") + medium_title(m) + ": lowest mean pressure over " +
+               fmt(plo * 1e3, 3) + "-" + fmt(hi * 1e3, 3) + " mm is the " + pbest->label() + " foot (" +
+               fmt(pbest_v / 1e3, 4) + " kPa)";
+        pper.push_back({{"medium", m},
+                        {"range_m", {plo, hi}},
+                        {"mean_pressure_Pa", pf},
+                        {"lowest", pbest->label()},
+                        {"holds", pok}});
       }
     }
     v.verdict = tested == 0 ? "not testable" : (held == tested ? "yes" : (held == 0 ? "no" : "partly"));
-    v.evidence = tested == 0 ? "needs the hemispherical and at least one other foot on the same medium" : ev + ".";
+    v.evidence =
+        tested == 0 ? "needs the hemispherical and at least one other foot on the same medium" : ev + ".";
     v.numbers = {{"media_tested", tested}, {"media_holding", held}, {"per_medium", per}};
     vp.verdict = ptested == 0 ? "not testable" : (pheld == ptested ? "yes" : (pheld == 0 ? "no" : "partly"));
-    vp.evidence = ptested == 0 ? "needs the hemispherical and another foot on one medium, with data beyond 36 mm" : pev + ".";
+    vp.evidence = ptested == 0
+                      ? "needs the hemispherical and another foot on one medium, with data beyond 36 mm"
+                      : pev + ".";
     vp.numbers = {{"media_tested", ptested}, {"media_holding", pheld}, {"per_medium", pper}};
     verdicts.push_back(v);
     verdicts.push_back(vp);
   }
   {
-    Verdict v{"sand2-highest",
-              "Force first rises, then falls with particle size: quartz sand 2 gives the highest force for the "
-              "semicylindrical, rectangular and circular feet.",
-              "", "", true, json::object()};
+    Verdict v{
+        "sand2-highest",
+        "Force first rises, then falls with particle size: quartz sand 2 gives the highest force for the "
+        "semicylindrical, rectangular and circular feet.",
+        "",
+        "",
+        true,
+        json::object()};
     int tested = 0, held = 0;
     std::string ev;
     json per = json::array();
@@ -438,14 +473,18 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       ++tested;
       std::map<int, double> f;
       for (const Item* it : g) f[it->sand] = mean_force(it->c, lo, hi);
-      const int top = std::max_element(f.begin(), f.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+      const int top =
+          std::max_element(f.begin(), f.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
       const bool ok = top == 2;
       held += ok;
-      ev += (ev.empty() ? "" : "; ") + std::string(geometry::to_string(shape)) + ": mean force sand 1/2/3 = " +
-            fmt(f[1], 4) + " / " + fmt(f[2], 4) + " / " + fmt(f[3], 4) + " N (sand 3 / sand 1 = " +
-            fmt(f[3] / f[1], 3) + ")";
-      per.push_back({{"foot", geometry::to_string(shape)}, {"range_m", {lo, hi}},
-                     {"mean_force_N", {{"1", f[1]}, {"2", f[2]}, {"3", f[3]}}}, {"highest_sand", top}, {"holds", ok}});
+      ev += (ev.empty() ? "" : "; ") + std::string(geometry::to_string(shape)) +
+            ": mean force sand 1/2/3 = " + fmt(f[1], 4) + " / " + fmt(f[2], 4) + " / " + fmt(f[3], 4) +
+            " N (sand 3 / sand 1 = " + fmt(f[3] / f[1], 3) + ")";
+      per.push_back({{"foot", geometry::to_string(shape)},
+                     {"range_m", {lo, hi}},
+                     {"mean_force_N", {{"1", f[1]}, {"2", f[2]}, {"3", f[3]}}},
+                     {"highest_sand", top},
+                     {"holds", ok}});
     }
     v.verdict = tested == 0 ? "not testable" : (held == tested ? "yes" : (held == 0 ? "no" : "partly"));
     v.evidence = tested == 0 ? "needs a flat or semicylindrical foot on all three quartz sands" : ev + ".";
@@ -456,7 +495,10 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     Verdict v{"revised-follows-curved-feet",
               "The revised model follows the curved feet's test curves closely up to 35 mm (NRMSE <= " +
                   fmt(100 * opt.close_follow_nrmse, 3) + " % of the peak test force).",
-              "", "", true, json::object()};
+              "",
+              "",
+              true,
+              json::object()};
     int tested = 0, held = 0;
     std::string ev;
     json per = json::array();
@@ -473,20 +515,28 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       held += ok;
       ev += (ev.empty() ? "" : "; ") + it.long_label() + ": NRMSE " + fmt(100 * m.nrmse, 3) + " %, RMSE " +
             fmt(m.rmse, 3) + " N";
-      per.push_back({{"foot", it.label()}, {"medium", it.medium}, {"metrics", detail::metrics_json(m)}, {"holds", ok}});
+      per.push_back(
+          {{"foot", it.label()}, {"medium", it.medium}, {"metrics", detail::metrics_json(m)}, {"holds", ok}});
     }
     v.verdict = tested == 0 ? "not testable" : (held == tested ? "yes" : (held == 0 ? "no" : "partly"));
-    v.evidence = tested == 0 ? "needs a hemispherical or semicylindrical foot with a successful revised-model fit"
-                             : ev + ".";
-    v.numbers = {{"curves_tested", tested}, {"curves_holding", held}, {"threshold_nrmse", opt.close_follow_nrmse},
+    v.evidence = tested == 0
+                     ? "needs a hemispherical or semicylindrical foot with a successful revised-model fit"
+                     : ev + ".";
+    v.numbers = {{"curves_tested", tested},
+                 {"curves_holding", held},
+                 {"threshold_nrmse", opt.close_follow_nrmse},
                  {"per_curve", per}};
     verdicts.push_back(v);
   }
   {
     Verdict v{"hemispherical-worst-power-law",
-              "The pressure-sinkage law P = K Z^n fits the hemispherical foot worst (lowest R^2 of Table 4 on every "
+              "The pressure-sinkage law P = K Z^n fits the hemispherical foot worst (lowest R^2 of Table 4 "
+              "on every "
               "sand).",
-              "", "", true, json::object()};
+              "",
+              "",
+              true,
+              json::object()};
     int tested = 0, held = 0;
     std::string ev;
     json per = json::array();
@@ -504,46 +554,62 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       ++tested;
       const bool ok = worst->foot->shape == geometry::FootShape::kHemispherical;
       held += ok;
-      ev += (ev.empty() ? "" : "; ") + medium_title(m) + ": lowest R^2 " + fmt(worst->ps->statistics.r2, 4) + " (" +
-            worst->label() + ")";
-      per.push_back({{"medium", m}, {"worst", worst->label()}, {"r2", num_json(worst->ps->statistics.r2)}, {"holds", ok}});
+      ev += (ev.empty() ? "" : "; ") + medium_title(m) + ": lowest R^2 " + fmt(worst->ps->statistics.r2, 4) +
+            " (" + worst->label() + ")";
+      per.push_back({{"medium", m},
+                     {"worst", worst->label()},
+                     {"r2", num_json(worst->ps->statistics.r2)},
+                     {"holds", ok}});
     }
     v.verdict = tested == 0 ? "not testable" : (held == tested ? "yes" : (held == 0 ? "no" : "partly"));
-    v.evidence = tested == 0 ? "needs pressure-sinkage fits of the hemispherical and another foot on one medium"
-                             : ev + ".";
+    v.evidence = tested == 0
+                     ? "needs pressure-sinkage fits of the hemispherical and another foot on one medium"
+                     : ev + ".";
     v.numbers = {{"media_tested", tested}, {"media_holding", held}, {"per_medium", per}};
     verdicts.push_back(v);
   }
-  verdicts.push_back({"finer-sand-denser",
-                      "Finer sand: higher bulk density, lower angle of stability (Tables 1-2).", "not testable",
-                      "force-depth curves carry no bulk density or angle of stability; the paper's Table 2 values "
-                      "(1464 / 1395 / 1295 kg/m^3; 31.4 / 32.4 / 33.8 deg) are not data of this report.",
-                      true, json::object()});
-  verdicts.push_back({"shape-and-compaction",
-                      "Spheres resist less than irregular particles; compacted sand more than loose, by more at depth.",
-                      "not testable",
-                      "needs sphere-only DEM runs and compacted-bed tests, which the inputs do not contain "
-                      "(compare such pairs with `terrafit compare`).",
-                      true, json::object()});
+  verdicts.push_back(
+      {"finer-sand-denser", "Finer sand: higher bulk density, lower angle of stability (Tables 1-2).",
+       "not testable",
+       "force-depth curves carry no bulk density or angle of stability; the paper's Table 2 values "
+       "(1464 / 1395 / 1295 kg/m^3; 31.4 / 32.4 / 33.8 deg) are not data of this report.",
+       true, json::object()});
+  verdicts.push_back(
+      {"shape-and-compaction",
+       "Spheres resist less than irregular particles; compacted sand more than loose, by more at depth.",
+       "not testable",
+       "needs sphere-only DEM runs and compacted-bed tests, which the inputs do not contain "
+       "(compare such pairs with `terrafit compare`).",
+       true, json::object()});
 
   {
-    html::Section& s = page.add_section("summary", "Summary: which of the paper's conclusions the data reproduce");
+    html::Section& s =
+        page.add_section("summary", "Summary: which of the paper's conclusions the data reproduce");
     if (reconstructed)
-      s.raw("<p class=\"note\"><strong>Note on the data:</strong> at least one curve is marked as reconstructed or "
-            "synthetic in its metadata (the bundled han2020 curves are generated from the paper's Table 4). Agreement "
-            "with Table 4 is then expected by construction: it checks the fitting pipeline, not the paper's "
-            "experiments.</p>");
+      s.raw(
+          "<p class=\"note\"><strong>Note on the data:</strong> at least one curve is marked as "
+          "reconstructed or "
+          "synthetic in its metadata (the bundled han2020 curves are generated from the paper's Table 4). "
+          "Agreement "
+          "with Table 4 is then expected by construction: it checks the fitting pipeline, not the paper's "
+          "experiments.</p>");
     for (const Verdict& v : verdicts) s.verdict(v.verdict, verdict_mark(v.verdict), v.statement, v.evidence);
-    s.paragraph("Each verdict is computed from the curves and fits below (the evidence line gives the numbers); "
-                "mean force = average of the mean curve over the depth range all compared curves cover.");
+    s.paragraph(
+        "Each verdict is computed from the curves and fits below (the evidence line gives the numbers); "
+        "mean force = average of the mean curve over the depth range all compared curves cover.");
   }
   json jv = json::array();
   for (const Verdict& v : verdicts)
-    jv.push_back({{"id", v.id}, {"statement", v.statement}, {"paper_claims", v.paper}, {"verdict", v.verdict},
-                  {"evidence", v.evidence}, {"numbers", v.numbers}});
+    jv.push_back({{"id", v.id},
+                  {"statement", v.statement},
+                  {"paper_claims", v.paper},
+                  {"verdict", v.verdict},
+                  {"evidence", v.evidence},
+                  {"numbers", v.numbers}});
   J["conclusions"] = jv;
 
-  // ---- Figure 7 and 8 analogues ----------------------------------------------------------------------------
+  // ---- Figure 7 and 8 analogues
+  // ----------------------------------------------------------------------------
   auto medium_figure = [&](bool pressure) {
     svg::Figure fig;
     fig.columns = std::min<int>(3, std::max<int>(1, static_cast<int>(media.size())));
@@ -588,28 +654,37 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     return fig;
   };
   page.add_section("figure-7", "Figure 7 analogue: force against depth")
-      .figure(svg::render(medium_figure(false)),
-              "Intrusion resistive force of each foot, one panel per medium (Han et al. 2020, Figure 7). Line = "
-              "mean of the replicates, band = +/- 1 SD. Panels share their axes.");
+      .figure(
+          svg::render(medium_figure(false)),
+          "Intrusion resistive force of each foot, one panel per medium (Han et al. 2020, Figure 7). Line = "
+          "mean of the replicates, band = +/- 1 SD. Panels share their axes.");
   page.add_section("figure-8", "Figure 8 analogue: pressure against depth")
-      .figure(svg::render(medium_figure(true)),
-              "Intrusion pressure P = F / A(Z) with A(Z) the foot's exact cross-section at depth Z (Figure 8). "
-              "Points where A(Z) < " + fmt(100 * opt.min_area_fraction_for_pressure, 3) +
-                  " % of the full cross-section are not drawn: there the ratio of two near-zero numbers is noise.");
+      .figure(
+          svg::render(medium_figure(true)),
+          "Intrusion pressure P = F / A(Z) with A(Z) the foot's exact cross-section at depth Z (Figure 8). "
+          "Points where A(Z) < " +
+              fmt(100 * opt.min_area_fraction_for_pressure, 3) +
+              " % of the full cross-section are not drawn: there the ratio of two near-zero numbers is "
+              "noise.");
 
   // Curve data in the sidecar.
   {
     json cj = json::array();
     for (const Item& it : items) {
-      json c = {{"foot", it.label()}, {"medium", it.medium}, {"path", it.rec->path},
-                {"n_replicates", it.c.n_replicates}, {"depth_m", vec_json(it.c.depth_m)},
-                {"force_mean_N", vec_json(it.c.force_N)}, {"force_sd_N", vec_json(it.c.sd_N)}};
+      json c = {{"foot", it.label()},
+                {"medium", it.medium},
+                {"path", it.rec->path},
+                {"n_replicates", it.c.n_replicates},
+                {"depth_m", vec_json(it.c.depth_m)},
+                {"force_mean_N", vec_json(it.c.force_N)},
+                {"force_sd_N", vec_json(it.c.sd_N)}};
       if (it.c.has_pressure()) {
         c["pressure_mean_Pa"] = vec_json(it.c.pressure_Pa);
         c["pressure_sd_Pa"] = vec_json(it.c.sd_Pa);
       } else if (it.foot) {
         c["pressure_mean_Pa"] = vec_json(pressure_of(it, it.c.force_N, opt.min_area_fraction_for_pressure));
-        if (it.c.has_sd()) c["pressure_sd_Pa"] = vec_json(pressure_of(it, it.c.sd_N, opt.min_area_fraction_for_pressure));
+        if (it.c.has_sd())
+          c["pressure_sd_Pa"] = vec_json(pressure_of(it, it.c.sd_N, opt.min_area_fraction_for_pressure));
       }
       cj.push_back(c);
     }
@@ -625,13 +700,15 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     if (f.context.contains("foot") && f.context["foot"].is_object() && f.context["foot"].contains("shape") &&
         f.context["foot"]["shape"].is_string())
       shape = f.context["foot"]["shape"].get<std::string>();
-    if (f.context.contains("medium") && f.context["medium"].is_string()) medium = f.context["medium"].get<std::string>();
+    if (f.context.contains("medium") && f.context["medium"].is_string())
+      medium = f.context["medium"].get<std::string>();
     for (const Item& it : items)
       if (it.foot && it.label() == shape && it.medium == medium) supplied_matches.push_back({k, &it});
   }
   auto fit_name = [&](std::size_t k) {
     const std::string path = k < input.fit_paths.size() ? input.fit_paths[k] : std::string();
-    return "supplied " + input.fits[k].model + (path.empty() ? "" : " (" + std::filesystem::path(path).filename().string() + ")");
+    return "supplied " + input.fits[k].model +
+           (path.empty() ? "" : " (" + std::filesystem::path(path).filename().string() + ")");
   };
 
   // ---- Figure 14 analogue: revised model against test, curved feet ----------------------------------------
@@ -665,7 +742,8 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       if (it.rv) {
         try {
           const calibration::Band b = calibration::confidence_band(*it.rv, z);
-          p.series.push_back(svg::Series::band("revised model, 95 % CI", scaled(z, 1e3), b.low, b.high, it.color, 0.3));
+          p.series.push_back(
+              svg::Series::band("revised model, 95 % CI", scaled(z, 1e3), b.low, b.high, it.color, 0.3));
           p.series.push_back(svg::Series::line("revised model, 95 % CI", scaled(z, 1e3), b.y, it.color));
           entry["revised_fit_N"] = vec_json(b.y);
           entry["revised_ci95_low_N"] = vec_json(b.low);
@@ -675,7 +753,8 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
         }
       }
       if (auto pf = paper_force(it, z)) {
-        p.series.push_back(svg::Series::line("paper's model (Tables 4-6)", scaled(z, 1e3), *pf, "#000000", true));
+        p.series.push_back(
+            svg::Series::line("paper's model (Tables 4-6)", scaled(z, 1e3), *pf, "#000000", true));
         p.series.back().line_width_px = 1.5;
         entry["paper_model_N"] = vec_json(*pf);
       }
@@ -689,28 +768,34 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
         }
         p.series.push_back(svg::Series::line(fit_name(k), scaled(z, 1e3), y, svg::palette_color(5), true));
       }
-      // Shaded: the foot is fully immersed (geometry). Dashed: the model's breakpoint Z_t (fitted with --zt-auto,
-      // else the same depth).
+      // Shaded: the foot is fully immersed (geometry). Dashed: the model's breakpoint Z_t (fitted with
+      // --zt-auto, else the same depth).
       double model_zt = zt;
       if (it.rv)
         if (const auto* q = find_param(*it.rv, "Z_t"); q && std::isfinite(q->value)) model_zt = q->value;
-      p.intervals.push_back({zt * 1e3, std::numeric_limits<double>::infinity(), "constant A(Z)", "#888888", 0.10});
-      p.lines.push_back({false, model_zt * 1e3, "Z_t = " + detail::short_number(model_zt * 1e3) + " mm", "#555555"});
+      p.intervals.push_back(
+          {zt * 1e3, std::numeric_limits<double>::infinity(), "constant A(Z)", "#888888", 0.10});
+      p.lines.push_back(
+          {false, model_zt * 1e3, "Z_t = " + detail::short_number(model_zt * 1e3) + " mm", "#555555"});
       entry["model_zt_m"] = model_zt;
       p.legend = svg::LegendPosition::kTopLeft;
       fig.panels.push_back(p);
       fj.push_back(entry);
     }
     J["figure_14"] = fj;
-    html::Section& s = page.add_section("figure-14", "Figure 14 analogue: revised model against the test, curved feet");
+    html::Section& s =
+        page.add_section("figure-14", "Figure 14 analogue: revised model against the test, curved feet");
     if (fig.panels.empty())
       s.paragraph("No hemispherical or semicylindrical foot among the inputs: nothing to show.");
     else
-      s.figure(svg::render(fig),
-               "Revised force model F = a K Z^(n+b) for Z <= Z_t, F = a Z_t^b K Z^n beyond (Table 6), fitted to the "
-               "mean curve, with its 95 % confidence band (delta method); dashed black = the paper's model with its "
-               "published K, n (Table 4) and a, b (Table 5); grey = test mean +/- SD. Shaded: the foot is fully "
-               "immersed and its cross-section is constant.");
+      s.figure(
+          svg::render(fig),
+          "Revised force model F = a K Z^(n+b) for Z <= Z_t, F = a Z_t^b K Z^n beyond (Table 6), fitted to "
+          "the "
+          "mean curve, with its 95 % confidence band (delta method); dashed black = the paper's model with "
+          "its "
+          "published K, n (Table 4) and a, b (Table 5); grey = test mean +/- SD. Shaded: the foot is fully "
+          "immersed and its cross-section is constant.");
   }
 
   // ---- Residual plots ------------------------------------------------------------------------------------
@@ -730,7 +815,8 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
           const auto& f = revised ? it.rv : it.ps;
           if (!f) continue;
           const std::vector<double> zr = scaled(f->x, 1e3), er = scaled(f->residuals, revised ? 1.0 : 1e-3);
-          // Raw residuals faint, their running mean bold: a systematic misfit shows as a bold line away from 0.
+          // Raw residuals faint, their running mean bold: a systematic misfit shows as a bold line away from
+          // 0.
           p.series.push_back(svg::Series::line("", zr, er, it.color));
           p.series.back().line_width_px = 0.8;
           p.series.back().opacity = 0.35;
@@ -744,12 +830,15 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     };
     html::Section& s = page.add_section("residuals", "Residuals");
     s.figure(svg::render(residual_figure(true)),
-             "Residuals (test mean - fitted revised model) of the Table 6 fits against depth: faint = every point, "
-             "bold = running mean over 15 points. A bold line away from zero (runs of one sign, a trend) means the "
+             "Residuals (test mean - fitted revised model) of the Table 6 fits against depth: faint = every "
+             "point, "
+             "bold = running mean over 15 points. A bold line away from zero (runs of one sign, a trend) "
+             "means the "
              "model form misses something the noise does not explain.");
-    s.figure(svg::render(residual_figure(false)),
-             "Residuals of the pressure-sinkage fits P = K Z^n (Table 4) against depth, in kPa. Near Z = 0 the "
-             "pressure of a curved foot divides by a vanishing area, so large scatter there is expected.");
+    s.figure(
+        svg::render(residual_figure(false)),
+        "Residuals of the pressure-sinkage fits P = K Z^n (Table 4) against depth, in kPa. Near Z = 0 the "
+        "pressure of a curved foot divides by a vanishing area, so large scatter there is expected.");
     json rj = json::array();
     for (const Item& it : items) {
       json e = {{"foot", it.label()}, {"medium", it.medium}};
@@ -770,12 +859,13 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     J["residuals"] = rj;
   }
 
-  // ---- Table 4 analogue -------------------------------------------------------------------------------------
+  // ---- Table 4 analogue
+  // -------------------------------------------------------------------------------------
   {
     html::Table t;
     t.caption = "Table 4 analogue: P = K Z^n fitted to the mean pressure (K in MPa m^-n)";
-    t.header = {"Foot", "Medium", "K fit [95 % CI]", "K paper", "n fit [95 % CI]", "n paper", "R^2 fit", "R^2 paper",
-                "points", "usable"};
+    t.header = {"Foot",    "Medium",  "K fit [95 % CI]", "K paper", "n fit [95 % CI]",
+                "n paper", "R^2 fit", "R^2 paper",       "points",  "usable"};
     json tj = json::array();
     for (const Item& it : items) {
       json e = {{"foot", it.label()}, {"medium", it.medium}};
@@ -797,10 +887,14 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       std::vector<html::Cell> r = {html::text_cell(it.label()), html::text_cell(it.medium)};
       const Mark kmark = row && K ? (in_ci(*K, row->K_Pa()) ? Mark::kGood : Mark::kBad) : Mark::kNone;
       const Mark nmark = row && n ? (in_ci(*n, row->n) ? Mark::kGood : Mark::kBad) : Mark::kNone;
-      r.push_back({K ? html::format_interval(K->value / kMPa, K->ci95_low / kMPa, K->ci95_high / kMPa, 4) : "n/a",
-                   Mark::kNone, true, {}});
+      r.push_back(
+          {K ? html::format_interval(K->value / kMPa, K->ci95_low / kMPa, K->ci95_high / kMPa, 4) : "n/a",
+           Mark::kNone,
+           true,
+           {}});
       r.push_back(row ? num_cell(row->K_MPa, 5, kmark) : html::text_cell("-"));
-      r.push_back({n ? html::format_interval(n->value, n->ci95_low, n->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
+      r.push_back(
+          {n ? html::format_interval(n->value, n->ci95_low, n->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
       r.push_back(row ? num_cell(row->n, 5, nmark) : html::text_cell("-"));
       r.push_back(num_cell(f.statistics.r2, 4));
       r.push_back(row ? num_cell(row->r2, 5) : html::text_cell("-"));
@@ -816,18 +910,23 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       e["fit"] = f.to_json();
       tj.push_back(e);
     }
-    t.note = "Green / red paper value: inside / outside the fit's 95 % confidence interval. Pressure = mean force / "
-             "exact A(Z) (points with A(Z) = 0 skipped), unweighted least squares as in the paper. Paper values: Han et "
-             "al. 2020, Table 4.";
+    t.note =
+        "Green / red paper value: inside / outside the fit's 95 % confidence interval. Pressure = mean force "
+        "/ "
+        "exact A(Z) (points with A(Z) = 0 skipped), unweighted least squares as in the paper. Paper values: "
+        "Han et "
+        "al. 2020, Table 4.";
     page.add_section("table-4", "Table 4 analogue: pressure-sinkage fits").table(t);
     J["table_4"] = tj;
   }
 
-  // ---- Table 5 analogue -------------------------------------------------------------------------------------
+  // ---- Table 5 analogue
+  // -------------------------------------------------------------------------------------
   {
     html::Table t;
     t.caption = "Table 5 analogue: A = a Z^b fitted to the foot's exact cross-section on (0, 35 mm]";
-    t.header = {"Foot", "a fit [95 % CI] [m^(2-b)]", "a paper", "b fit [95 % CI]", "b paper", "R^2 fit", "R^2 paper"};
+    t.header = {"Foot",     "a fit [95 % CI] [m^(2-b)]", "a paper", "b fit [95 % CI]", "b paper", "R^2 fit",
+                "R^2 paper"};
     json tj = json::array();
     for (const auto& [shape, f] : area_fits) {
       const auto fs = static_cast<geometry::FootShape>(shape);
@@ -835,29 +934,37 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       const auto* a = find_param(f, "a");
       const auto* b = find_param(f, "b");
       std::vector<html::Cell> r = {html::text_cell(std::string(geometry::to_string(fs)))};
-      r.push_back({a ? html::format_interval(a->value, a->ci95_low, a->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
+      r.push_back(
+          {a ? html::format_interval(a->value, a->ci95_low, a->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
       r.push_back(row ? num_cell(row->a, 4, a ? (in_ci(*a, row->a) ? Mark::kGood : Mark::kBad) : Mark::kNone)
                       : html::text_cell("-"));
-      r.push_back({b ? html::format_interval(b->value, b->ci95_low, b->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
+      r.push_back(
+          {b ? html::format_interval(b->value, b->ci95_low, b->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
       r.push_back(row ? num_cell(row->b, 4, b ? (in_ci(*b, row->b) ? Mark::kGood : Mark::kBad) : Mark::kNone)
                       : html::text_cell("-"));
       r.push_back(num_cell(f.statistics.r2, 4));
       r.push_back(row ? num_cell(row->r2, 4) : html::text_cell("-"));
       t.rows.push_back(r);
-      json e = {{"foot", geometry::to_string(fs)}, {"a", param_json(f, "a")}, {"b", param_json(f, "b")},
-                {"r2", num_json(f.statistics.r2)}, {"fit", f.to_json()}};
+      json e = {{"foot", geometry::to_string(fs)},
+                {"a", param_json(f, "a")},
+                {"b", param_json(f, "b")},
+                {"r2", num_json(f.statistics.r2)},
+                {"fit", f.to_json()}};
       if (row) e["paper"] = {{"a", row->a}, {"b", row->b}, {"r2", row->r2}};
       tj.push_back(e);
     }
     for (const auto& [shape, err] : area_errors) {
-      t.rows.push_back({html::text_cell(std::string(geometry::to_string(static_cast<geometry::FootShape>(shape)))),
-                        html::text_cell("fit failed: " + err, Mark::kBad)});
+      t.rows.push_back(
+          {html::text_cell(std::string(geometry::to_string(static_cast<geometry::FootShape>(shape)))),
+           html::text_cell("fit failed: " + err, Mark::kBad)});
       tj.push_back({{"foot", geometry::to_string(static_cast<geometry::FootShape>(shape))}, {"error", err}});
     }
-    t.note = "The fit uses 200 points of the exact A(Z) of the foot as docs/geometry.md derives it from the paper's "
-             "two dimensions (35 mm thick, 9815 mm^2 plantar area); the paper fitted its own foot drawings. A "
-             "confidence interval here measures how well a power law describes the exact shape, not measurement "
-             "error. Paper values: Table 5.";
+    t.note =
+        "The fit uses 200 points of the exact A(Z) of the foot as docs/geometry.md derives it from the "
+        "paper's "
+        "two dimensions (35 mm thick, 9815 mm^2 plantar area); the paper fitted its own foot drawings. A "
+        "confidence interval here measures how well a power law describes the exact shape, not measurement "
+        "error. Paper values: Table 5.";
     html::Section& s = page.add_section("table-5", "Table 5 analogue: cross-section fits");
     if (t.rows.empty())
       s.paragraph("No curved foot among the inputs.");
@@ -866,12 +973,22 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     J["table_5"] = tj;
   }
 
-  // ---- Table 6 analogue -------------------------------------------------------------------------------------
+  // ---- Table 6 analogue
+  // -------------------------------------------------------------------------------------
   {
     html::Table t;
     t.caption = "Table 6 analogue: revised force model fitted to the mean force";
-    t.header = {"Foot", "Medium", "form", "K [95 % CI] [MPa m^-n]", "n [95 % CI]", "K' = a K [N m^-(n+b)]",
-                "K'' = K A [N m^-n]", "Z_t [mm]", "R^2", "RMSE [N]", "usable"};
+    t.header = {"Foot",
+                "Medium",
+                "form",
+                "K [95 % CI] [MPa m^-n]",
+                "n [95 % CI]",
+                "K' = a K [N m^-(n+b)]",
+                "K'' = K A [N m^-n]",
+                "Z_t [mm]",
+                "R^2",
+                "RMSE [N]",
+                "usable"};
     json tj = json::array();
     for (const Item& it : items) {
       json e = {{"foot", it.label()}, {"medium", it.medium}};
@@ -894,9 +1011,13 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       const double Kpp = Kv * A;
       std::vector<html::Cell> r = {html::text_cell(it.label()), html::text_cell(it.medium),
                                    html::text_cell(curved ? "a K Z^(n+b) | K A Z^n" : "K A Z^n")};
-      r.push_back({K ? html::format_interval(K->value / kMPa, K->ci95_low / kMPa, K->ci95_high / kMPa, 4) : "n/a",
-                   Mark::kNone, true, {}});
-      r.push_back({n ? html::format_interval(n->value, n->ci95_low, n->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
+      r.push_back(
+          {K ? html::format_interval(K->value / kMPa, K->ci95_low / kMPa, K->ci95_high / kMPa, 4) : "n/a",
+           Mark::kNone,
+           true,
+           {}});
+      r.push_back(
+          {n ? html::format_interval(n->value, n->ci95_low, n->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
       r.push_back(curved ? num_cell(Kp, 4) : html::text_cell("-"));
       r.push_back(num_cell(Kpp, 4));
       r.push_back(zt ? num_cell(zt->value * 1e3, 4) : html::text_cell("-"));
@@ -919,18 +1040,23 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       e["fit"] = f.to_json();
       tj.push_back(e);
     }
-    t.note = "Curved feet: a, b fixed from the Table 5 analogue fit, Z_t fixed at the foot thickness (35 mm), K and n "
-             "fitted; K'' uses the foot's full cross-section A as the paper writes (the fitted model uses a Z_t^b, "
-             "which keeps it continuous at Z_t). Flat feet: F = K A Z^n.";
+    t.note =
+        "Curved feet: a, b fixed from the Table 5 analogue fit, Z_t fixed at the foot thickness (35 mm), K "
+        "and n "
+        "fitted; K'' uses the foot's full cross-section A as the paper writes (the fitted model uses a "
+        "Z_t^b, "
+        "which keeps it continuous at Z_t). Flat feet: F = K A Z^n.";
     page.add_section("table-6", "Table 6 analogue: revised force model").table(t);
     J["table_6"] = tj;
   }
 
-  // ---- Model against test ----------------------------------------------------------------------------------
+  // ---- Model against test
+  // ----------------------------------------------------------------------------------
   {
     html::Table t;
     t.caption = "Model against test: error = model - test mean force";
-    t.header = {"Foot", "Medium", "Model", "RMSE [N]", "max |error| [N]", "at Z [mm]", "bias [N]", "NRMSE", "R^2"};
+    t.header = {"Foot",      "Medium",   "Model", "RMSE [N]", "max |error| [N]",
+                "at Z [mm]", "bias [N]", "NRMSE", "R^2"};
     for (std::size_t b = 0; b + 1 < opt.depth_band_edges_m.size(); ++b)
       t.header.push_back(detail::band_label(opt.depth_band_edges_m[b], opt.depth_band_edges_m[b + 1]) +
                          ": RMSE / bias [N]");
@@ -938,16 +1064,24 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     auto add_row = [&](const Item& it, const std::string& model, const std::vector<double>& pred) {
       const ErrorMetrics m = error_metrics(it.c.depth_m, it.c.force_N, pred);
       const auto bands = metrics_by_depth_band(it.c.depth_m, it.c.force_N, pred, opt.depth_band_edges_m);
-      std::vector<html::Cell> r = {html::text_cell(it.label()), html::text_cell(it.medium), html::text_cell(model),
-                                   num_cell(m.rmse, 3), num_cell(m.max_abs_error, 3),
-                                   num_cell(m.x_at_max_error * 1e3, 3), num_cell(m.bias, 3),
-                                   num_cell(m.nrmse, 3, m.nrmse <= opt.close_follow_nrmse ? Mark::kGood : Mark::kBad),
-                                   num_cell(m.r2, 4)};
+      std::vector<html::Cell> r = {
+          html::text_cell(it.label()),
+          html::text_cell(it.medium),
+          html::text_cell(model),
+          num_cell(m.rmse, 3),
+          num_cell(m.max_abs_error, 3),
+          num_cell(m.x_at_max_error * 1e3, 3),
+          num_cell(m.bias, 3),
+          num_cell(m.nrmse, 3, m.nrmse <= opt.close_follow_nrmse ? Mark::kGood : Mark::kBad),
+          num_cell(m.r2, 4)};
       for (const auto& band : bands)
-        r.push_back({band.metrics.n ? fmt(band.metrics.rmse, 3) + " / " + fmt(band.metrics.bias, 3) : "-", Mark::kNone,
-                     true, std::to_string(band.metrics.n) + " points"});
+        r.push_back({band.metrics.n ? fmt(band.metrics.rmse, 3) + " / " + fmt(band.metrics.bias, 3) : "-",
+                     Mark::kNone, true, std::to_string(band.metrics.n) + " points"});
       t.rows.push_back(r);
-      tj.push_back({{"foot", it.label()}, {"medium", it.medium}, {"model", model}, {"metrics", detail::metrics_json(m)},
+      tj.push_back({{"foot", it.label()},
+                    {"medium", it.medium},
+                    {"model", model},
+                    {"metrics", detail::metrics_json(m)},
                     {"bands", detail::bands_json(bands)}});
     };
     for (const Item& it : items) {
@@ -973,58 +1107,71 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       }
     }
     t.note = "NRMSE = RMSE / peak test force (green: <= " + fmt(100 * opt.close_follow_nrmse, 3) +
-             " %). R^2 = 1 - SS_res / SS_tot of the test mean. 'revised fit' = the Table 6 analogue fit; 'Table 4 fit x "
-             "A(Z)' = the pressure-sinkage fit times the exact area, K A(Z) Z^n; 'paper (Tables 4-6)' = Table 6 with the "
+             " %). R^2 = 1 - SS_res / SS_tot of the test mean. 'revised fit' = the Table 6 analogue fit; "
+             "'Table 4 fit x "
+             "A(Z)' = the pressure-sinkage fit times the exact area, K A(Z) Z^n; 'paper (Tables 4-6)' = "
+             "Table 6 with the "
              "published Table 4 and 5 numbers.";
     page.add_section("model-vs-test", "Model against test").table(t);
     J["model_vs_test"] = tj;
   }
 
-  // ---- Supplied fits ------------------------------------------------------------------------------------------
+  // ---- Supplied fits
+  // ------------------------------------------------------------------------------------------
   if (!input.fits.empty()) {
     html::Table t;
     t.caption = "Supplied fit results";
-    t.header = {"File", "Model", "Target", "Foot", "Medium", "Parameters (value [95 % CI] unit)", "R^2", "RMSE",
-                "usable", "matched curve"};
+    t.header = {"File", "Model", "Target", "Foot",         "Medium", "Parameters (value [95 % CI] unit)",
+                "R^2",  "RMSE",  "usable", "matched curve"};
     json tj = json::array();
     for (std::size_t k = 0; k < input.fits.size(); ++k) {
       const FitResult& f = input.fits[k];
       std::string params;
       for (const auto& p : f.parameters)
-        params += (params.empty() ? "" : "; ") + p.name + " = " + html::format_interval(p.value, p.ci95_low, p.ci95_high, 4) +
+        params += (params.empty() ? "" : "; ") + p.name + " = " +
+                  html::format_interval(p.value, p.ci95_low, p.ci95_high, 4) +
                   (p.unit.empty() || p.unit == "-" ? "" : " " + p.unit) + (p.vary ? "" : " (fixed)");
       std::string shape, medium;
-      if (f.context.contains("foot") && f.context["foot"].is_object() && f.context["foot"].contains("shape") &&
-          f.context["foot"]["shape"].is_string())
+      if (f.context.contains("foot") && f.context["foot"].is_object() &&
+          f.context["foot"].contains("shape") && f.context["foot"]["shape"].is_string())
         shape = f.context["foot"]["shape"].get<std::string>();
-      if (f.context.contains("medium") && f.context["medium"].is_string()) medium = f.context["medium"].get<std::string>();
+      if (f.context.contains("medium") && f.context["medium"].is_string())
+        medium = f.context["medium"].get<std::string>();
       bool matched = false;
       for (const auto& m : supplied_matches) matched |= m.first == k;
       const std::string path = k < input.fit_paths.size() ? input.fit_paths[k] : std::string();
-      t.rows.push_back({html::text_cell(path), html::text_cell(f.model), html::text_cell(f.target), html::text_cell(shape),
-                        html::text_cell(medium), html::text_cell(params), num_cell(f.statistics.r2, 4),
-                        num_cell(f.statistics.rmse, 4), html::text_cell(f.usable() ? "yes" : "no", f.usable() ? Mark::kNone : Mark::kBad),
+      t.rows.push_back({html::text_cell(path), html::text_cell(f.model), html::text_cell(f.target),
+                        html::text_cell(shape), html::text_cell(medium), html::text_cell(params),
+                        num_cell(f.statistics.r2, 4), num_cell(f.statistics.rmse, 4),
+                        html::text_cell(f.usable() ? "yes" : "no", f.usable() ? Mark::kNone : Mark::kBad),
                         html::text_cell(matched ? "yes" : "no")});
       tj.push_back({{"path", path}, {"matched_curve", matched}, {"fit", f.to_json()}});
     }
-    t.note = "A supplied fit is compared with the curve of the same foot shape and medium (context.foot.shape, "
-             "context.medium); those comparisons are rows of the model-against-test table and dashed lines in Figure 14.";
+    t.note =
+        "A supplied fit is compared with the curve of the same foot shape and medium (context.foot.shape, "
+        "context.medium); those comparisons are rows of the model-against-test table and dashed lines in "
+        "Figure 14.";
     page.add_section("supplied-fits", "Supplied fit results").table(t);
     J["supplied_fits"] = tj;
   }
 
-  // ---- Warnings ------------------------------------------------------------------------------------------------
+  // ---- Warnings
+  // ------------------------------------------------------------------------------------------------
   {
     std::vector<std::string> warns;
     for (const Item& it : items) {
       for (const auto& w : it.rec->warnings) warns.push_back(it.long_label() + ": " + w);
-      if (!it.foot) warns.push_back(it.long_label() + ": foot '" + it.c.meta.foot + "' unknown: plotted, not fitted");
+      if (!it.foot)
+        warns.push_back(it.long_label() + ": foot '" + it.c.meta.foot + "' unknown: plotted, not fitted");
       if (it.ps)
-        for (const auto& w : it.ps->warnings) warns.push_back(it.long_label() + " (pressure-sinkage fit): " + w);
+        for (const auto& w : it.ps->warnings)
+          warns.push_back(it.long_label() + " (pressure-sinkage fit): " + w);
       if (it.rv)
         for (const auto& w : it.rv->warnings) warns.push_back(it.long_label() + " (revised fit): " + w);
-      if (!it.ps_error.empty() && it.foot) warns.push_back(it.long_label() + ": pressure-sinkage fit failed: " + it.ps_error);
-      if (!it.rv_error.empty() && it.foot) warns.push_back(it.long_label() + ": revised fit failed: " + it.rv_error);
+      if (!it.ps_error.empty() && it.foot)
+        warns.push_back(it.long_label() + ": pressure-sinkage fit failed: " + it.ps_error);
+      if (!it.rv_error.empty() && it.foot)
+        warns.push_back(it.long_label() + ": revised fit failed: " + it.rv_error);
     }
     J["warnings"] = warns;
     if (!warns.empty()) page.add_section("warnings", "Warnings").bullets(warns);

@@ -88,7 +88,8 @@ ResolvedAxis resolve(const Axis& axis, Range data) {
   }
   // A range that starts at 0 in substance (mean - SD dipping a little below zero near Z = 0) starts at 0: a
   // tick at -50 N under a force-depth curve says nothing and wastes a row of the plot.
-  if (axis.include_zero && !has_min && data.lo < 0.0 && data.hi > 0.0 && -data.lo < 0.05 * (data.hi - data.lo))
+  if (axis.include_zero && !has_min && data.lo < 0.0 && data.hi > 0.0 &&
+      -data.lo < 0.05 * (data.hi - data.lo))
     data.lo = 0.0;
   const Ticks t = nice_ticks(data.lo, data.hi, axis.target_ticks);
   ResolvedAxis out;
@@ -161,12 +162,12 @@ class PanelRenderer {
            "\" text-anchor=\"middle\" font-size=\"13\" font-weight=\"bold\">" + escape(p_.title) + "</text>";
     if (!p_.note.empty())
       o += "<text class=\"note\" x=\"" + num((px0_ + px1_) / 2) + "\" y=\"" +
-           num(oy_ + (p_.title.empty() ? 22 : 37)) + "\" text-anchor=\"middle\" font-size=\"10.5\" fill=\"#666\">" +
-           escape(p_.note) + "</text>";
+           num(oy_ + (p_.title.empty() ? 22 : 37)) +
+           "\" text-anchor=\"middle\" font-size=\"10.5\" fill=\"#666\">" + escape(p_.note) + "</text>";
     o += "<clipPath id=\"" + id_ + "-clip\"><rect x=\"" + num(px0_) + "\" y=\"" + num(py0_) + "\" width=\"" +
          num(px1_ - px0_) + "\" height=\"" + num(py1_ - py0_) + "\"/></clipPath>";
-    o += "<rect x=\"" + num(px0_) + "\" y=\"" + num(py0_) + "\" width=\"" + num(px1_ - px0_) + "\" height=\"" +
-         num(py1_ - py0_) + "\" fill=\"#ffffff\"/>";
+    o += "<rect x=\"" + num(px0_) + "\" y=\"" + num(py0_) + "\" width=\"" + num(px1_ - px0_) +
+         "\" height=\"" + num(py1_ - py0_) + "\" fill=\"#ffffff\"/>";
     o += grid();
     o += "<g clip-path=\"url(#" + id_ + "-clip)\">";
     o += intervals();
@@ -248,8 +249,8 @@ class PanelRenderer {
         o += "<g class=\"refline\"><line x1=\"" + num(x) + "\" y1=\"" + num(py0_) + "\" x2=\"" + num(x) +
              "\" y2=\"" + num(py1_) + "\" stroke=\"" + c + "\" stroke-width=\"1\" stroke-dasharray=\"5 4\"/>";
         if (!l.label.empty())
-          o += "<text x=\"" + num(x + 4) + "\" y=\"" + num(py1_ - 6) + "\" font-size=\"10\" fill=\"" + c + "\">" +
-               escape(l.label) + "</text>";
+          o += "<text x=\"" + num(x + 4) + "\" y=\"" + num(py1_ - 6) + "\" font-size=\"10\" fill=\"" + c +
+               "\">" + escape(l.label) + "</text>";
       }
       o += "</g>";
     }
@@ -270,7 +271,8 @@ class PanelRenderer {
       std::size_t j = i;
       while (j < n && ok(j)) ++j;
       if (j > i) {
-        for (std::size_t k = i; k < j; ++k) d += (k == i ? "M" : "L") + num(sx(s.x[k])) + " " + num(sy(s.y_high[k]));
+        for (std::size_t k = i; k < j; ++k)
+          d += (k == i ? "M" : "L") + num(sx(s.x[k])) + " " + num(sy(s.y_high[k]));
         for (std::size_t k = j; k-- > i;) d += "L" + num(sx(s.x[k])) + " " + num(sy(s.y_low[k]));
         d += "Z";
         if (s.outline) {
@@ -306,8 +308,9 @@ class PanelRenderer {
       pen_down = true;
     }
     if (d.empty()) return false;
-    o += "<path class=\"series line\" d=\"" + d + "\" fill=\"none\" stroke=\"" + escape(series_color(s, index)) +
-         "\" stroke-width=\"" + num(s.line_width_px) + "\" stroke-linejoin=\"round\" stroke-linecap=\"round\"";
+    o += "<path class=\"series line\" d=\"" + d + "\" fill=\"none\" stroke=\"" +
+         escape(series_color(s, index)) + "\" stroke-width=\"" + num(s.line_width_px) +
+         "\" stroke-linejoin=\"round\" stroke-linecap=\"round\"";
     if (s.dashed) o += " stroke-dasharray=\"7 4\"";
     if (s.opacity < 1.0) o += " stroke-opacity=\"" + num(s.opacity) + "\"";
     o += "/>";
@@ -336,15 +339,15 @@ class PanelRenderer {
     o += "<g class=\"tick x\" font-size=\"11\" fill=\"#222\" text-anchor=\"middle\">";
     for (double t : xa_.ticks) {
       const double x = sx(t);
-      o += "<line x1=\"" + num(x) + "\" y1=\"" + num(py1_) + "\" x2=\"" + num(x) + "\" y2=\"" + num(py1_ + 4) +
-           "\" stroke=\"#444\"/><text x=\"" + num(x) + "\" y=\"" + num(py1_ + 16) + "\">" +
+      o += "<line x1=\"" + num(x) + "\" y1=\"" + num(py1_) + "\" x2=\"" + num(x) + "\" y2=\"" +
+           num(py1_ + 4) + "\" stroke=\"#444\"/><text x=\"" + num(x) + "\" y=\"" + num(py1_ + 16) + "\">" +
            escape(format_tick(t, xa_.step)) + "</text>";
     }
     o += "</g><g class=\"tick y\" font-size=\"11\" fill=\"#222\" text-anchor=\"end\">";
     for (double t : ya_.ticks) {
       const double y = sy(t);
-      o += "<line x1=\"" + num(px0_ - 4) + "\" y1=\"" + num(y) + "\" x2=\"" + num(px0_) + "\" y2=\"" + num(y) +
-           "\" stroke=\"#444\"/><text x=\"" + num(px0_ - 7) + "\" y=\"" + num(y + 4) + "\">" +
+      o += "<line x1=\"" + num(px0_ - 4) + "\" y1=\"" + num(y) + "\" x2=\"" + num(px0_) + "\" y2=\"" +
+           num(y) + "\" stroke=\"#444\"/><text x=\"" + num(px0_ - 7) + "\" y=\"" + num(y + 4) + "\">" +
            escape(format_tick(t, ya_.step)) + "</text>";
     }
     o += "</g>";
@@ -410,7 +413,8 @@ class PanelRenderer {
         if (e.dashed) o += " stroke-dasharray=\"5 3\"";
         o += "/>";
       }
-      if (e.scatter) o += "<circle cx=\"" + num(x + 10) + "\" cy=\"" + num(y) + "\" r=\"3\" fill=\"" + c + "\"/>";
+      if (e.scatter)
+        o += "<circle cx=\"" + num(x + 10) + "\" cy=\"" + num(y) + "\" r=\"3\" fill=\"" + c + "\"/>";
       o += "<text x=\"" + num(x + 26) + "\" y=\"" + num(y + 4) + "\">" + escape(e.label) + "</text>";
     }
     o += "</g>";
@@ -451,8 +455,8 @@ class PanelRenderer {
 
 void check_size(double w, double h) {
   if (!(std::isfinite(w) && std::isfinite(h) && w >= 120.0 && h >= 100.0 && w <= 20000.0 && h <= 20000.0))
-    throw InputError("svg plot size must be finite and between 120x100 and 20000x20000 px, got " + num(w) + "x" +
-                     num(h));
+    throw InputError("svg plot size must be finite and between 120x100 and 20000x20000 px, got " + num(w) +
+                     "x" + num(h));
 }
 
 std::string svg_open(double w, double h, const std::string& label) {
@@ -468,11 +472,21 @@ std::string escape(std::string_view text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
       default:
         // Control characters other than tab/newline are not allowed in XML 1.0: drop them.
         if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') break;
@@ -572,8 +586,8 @@ Series Series::scatter(std::string label, std::vector<double> x, std::vector<dou
   return s;
 }
 
-Series Series::band(std::string label, std::vector<double> x, std::vector<double> low, std::vector<double> high,
-                    std::string color, double opacity) {
+Series Series::band(std::string label, std::vector<double> x, std::vector<double> low,
+                    std::vector<double> high, std::string color, double opacity) {
   Series s;
   s.kind = SeriesKind::kBand;
   s.label = std::move(label);
@@ -608,7 +622,8 @@ std::string render(const Figure& figure) {
     return render(empty);
   }
   const std::size_t n = figure.panels.size();
-  const std::size_t cols = std::clamp<std::size_t>(figure.columns < 1 ? 1 : static_cast<std::size_t>(figure.columns), 1, n);
+  const std::size_t cols =
+      std::clamp<std::size_t>(figure.columns < 1 ? 1 : static_cast<std::size_t>(figure.columns), 1, n);
   const std::size_t rows = (n + cols - 1) / cols;
   double cw = 0.0, ch = 0.0;
   for (const Plot& p : figure.panels) {

@@ -120,22 +120,32 @@ bool decode_png(const std::string& data, Image* img, std::string* why) {
       const int c = i >= static_cast<std::size_t>(channels) ? prev[i - channels] : 0;
       int v = line[1 + i];
       switch (filter) {
-        case 0: break;
-        case 1: v += a; break;
-        case 2: v += b; break;
-        case 3: v += (a + b) / 2; break;
+        case 0:
+          break;
+        case 1:
+          v += a;
+          break;
+        case 2:
+          v += b;
+          break;
+        case 3:
+          v += (a + b) / 2;
+          break;
         case 4: {
           const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
           v += (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
           break;
         }
-        default: *why = "bad PNG filter"; return false;
+        default:
+          *why = "bad PNG filter";
+          return false;
       }
       cur[i] = static_cast<unsigned char>(v & 0xff);
     }
     for (int x = 0; x < img->width; ++x)
       for (int k = 0; k < 3; ++k)
-        img->rgb[(static_cast<std::size_t>(y) * img->width + x) * 3 + k] = cur[static_cast<std::size_t>(x) * channels + k];
+        img->rgb[(static_cast<std::size_t>(y) * img->width + x) * 3 + k] =
+            cur[static_cast<std::size_t>(x) * channels + k];
     std::swap(prev, cur);
   }
   return true;
@@ -161,8 +171,8 @@ TEST(ReportCli, CompareWritesMetricsAndRejectsBadInput) {
     }
   }
   const fs::path html = t.path / "c.html", js = t.path / "c.json";
-  ASSERT_EQ(run(kCli + " compare " + (t.path / "a.csv").string() + " " + (t.path / "b.csv").string() + " --out " +
-                html.string() + " --json " + js.string() + " > " + (t.path / "out.txt").string()),
+  ASSERT_EQ(run(kCli + " compare " + (t.path / "a.csv").string() + " " + (t.path / "b.csv").string() +
+                " --out " + html.string() + " --json " + js.string() + " > " + (t.path / "out.txt").string()),
             0);
   const auto j = nlohmann::json::parse(slurp(js));
   EXPECT_NEAR(j["metrics"]["bias"].get<double>(), 1.5, 1e-9);
@@ -172,8 +182,8 @@ TEST(ReportCli, CompareWritesMetricsAndRejectsBadInput) {
   EXPECT_NE(slurp(t.path / "out.txt").find("RMSE 1.500 N"), std::string::npos);
   // Missing file: exit 2, one line on stderr, no output written.
   const fs::path err = t.path / "err.txt", out2 = t.path / "c2.html";
-  EXPECT_EQ(run(kCli + " compare " + (t.path / "nope.csv").string() + " " + (t.path / "b.csv").string() + " --out " +
-                out2.string() + " 2> " + err.string()),
+  EXPECT_EQ(run(kCli + " compare " + (t.path / "nope.csv").string() + " " + (t.path / "b.csv").string() +
+                " --out " + out2.string() + " 2> " + err.string()),
             2);
   EXPECT_FALSE(fs::exists(out2));
   const std::string e = slurp(err);
@@ -181,7 +191,8 @@ TEST(ReportCli, CompareWritesMetricsAndRejectsBadInput) {
   EXPECT_NE(e.find("nope.csv"), std::string::npos);
   // A report input of an unknown kind: exit 2, nothing written.
   const fs::path out3 = t.path / "r.html";
-  EXPECT_EQ(run(kCli + " report " + (t.path / "a.xlsx").string() + " --out " + out3.string() + " 2> /dev/null"), 2);
+  EXPECT_EQ(
+      run(kCli + " report " + (t.path / "a.xlsx").string() + " --out " + out3.string() + " 2> /dev/null"), 2);
   EXPECT_FALSE(fs::exists(out3));
 }
 
@@ -202,8 +213,8 @@ TEST(ReportBrowser, HeadlessChromiumDrawsThePlots) {
   const fs::path png = t.path / "shot.png";
   const std::string profile = (t.path / "profile").string();
   const std::string shot_cmd = "timeout 120 " + chromium + kChromiumFlags + " --user-data-dir=" + profile +
-                               " --screenshot=" + png.string() + " --window-size=1200,3000 file://" + html.string() +
-                               " > " + (t.path / "chromium.log").string() + " 2>&1";
+                               " --screenshot=" + png.string() + " --window-size=1200,3000 file://" +
+                               html.string() + " > " + (t.path / "chromium.log").string() + " 2>&1";
   ASSERT_EQ(run(shot_cmd), 0) << slurp(t.path / "chromium.log");
   ASSERT_TRUE(fs::exists(png));
   Image img;

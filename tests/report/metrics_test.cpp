@@ -1,10 +1,11 @@
 // Error metrics and curve comparison against closed forms.
+#include "terrafit/report/metrics.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "terrafit/error.h"
-#include "terrafit/report/metrics.h"
 
 using terrafit::Curve;
 using terrafit::report::compare_curves;
@@ -103,7 +104,7 @@ TEST(CompareCurves, ConstantOffsetGivesBiasAndRmse) {
   EXPECT_NEAR(c.metrics.rmse, 3.0, 1e-12);
   EXPECT_NEAR(c.metrics.mae, 3.0, 1e-12);
   EXPECT_TRUE(std::isnan(c.within_sd_fraction));  // B has no SD
-  ASSERT_EQ(c.bands.size(), 4u);  // default bands 0-10-20-35-inf mm
+  ASSERT_EQ(c.bands.size(), 4u);                  // default bands 0-10-20-35-inf mm
   EXPECT_EQ(c.bands[0].metrics.n + c.bands[1].metrics.n + c.bands[2].metrics.n + c.bands[3].metrics.n, 21);
 }
 

@@ -1,4 +1,6 @@
 // The comparison report on the bundled reconstructed curves, and on small built-in inputs.
+#include "terrafit/report/report.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,7 +14,6 @@
 #include "terrafit/geometry/foot.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/models/han2020.h"
-#include "terrafit/report/report.h"
 
 namespace rep = terrafit::report;
 using nlohmann::json;
@@ -73,8 +74,8 @@ TEST(Report, BundledDataHasTwelveCurvesWithFootAndMedium) {
   EXPECT_EQ(b.report.json["inputs"].size(), 12u);
   EXPECT_EQ(b.report.json["table_4"].size(), 12u);
   EXPECT_EQ(b.report.json["table_6"].size(), 12u);
-  EXPECT_EQ(b.report.json["table_5"].size(), 2u);       // the two curved feet
-  EXPECT_EQ(b.report.json["figure_14"].size(), 6u);     // 2 curved feet x 3 sands
+  EXPECT_EQ(b.report.json["table_5"].size(), 2u);    // the two curved feet
+  EXPECT_EQ(b.report.json["figure_14"].size(), 6u);  // 2 curved feet x 3 sands
 }
 
 TEST(Report, Table4RecoversThePaperCoefficientsTheDataWereMadeFrom) {
@@ -155,8 +156,8 @@ TEST(Report, PageIsSelfContainedWithAllFigures) {
   EXPECT_EQ(html.find("src="), std::string::npos);
   // the only URL is the SVG namespace
   EXPECT_EQ(count(html, "http"), count(html, "http://www.w3.org/2000/svg"));
-  for (const char* id : {"summary", "figure-7", "figure-8", "figure-14", "residuals", "table-4", "table-5", "table-6",
-                         "model-vs-test"})
+  for (const char* id : {"summary", "figure-7", "figure-8", "figure-14", "residuals", "table-4", "table-5",
+                         "table-6", "model-vs-test"})
     EXPECT_NE(html.find("<section id=\"" + std::string(id) + "\">"), std::string::npos) << id;
   // Figure 7 and 8: 12 mean lines each; Figure 14: 6 x (test + model + paper); residuals: 2 x 12.
   EXPECT_GE(count(html, "class=\"series line\""), 12u + 12u + 18u + 24u);
@@ -187,7 +188,8 @@ TEST(Report, SuppliedFitIsComparedWithItsCurve) {
   double own = -1, supplied = -1;
   for (const auto& row : r.json["model_vs_test"]) {
     if (row["model"] == "revised fit") own = row["metrics"]["rmse"].get<double>();
-    if (row["model"].get<std::string>().find("supplied") == 0) supplied = row["metrics"]["rmse"].get<double>();
+    if (row["model"].get<std::string>().find("supplied") == 0)
+      supplied = row["metrics"]["rmse"].get<double>();
   }
   ASSERT_GT(own, 0);
   EXPECT_NEAR(supplied, own, 1e-9 * own);
@@ -207,7 +209,8 @@ TEST(Report, UnknownFootIsPlottedButNotFitted) {
   const rep::Report r = rep::build_comparison_report(in);
   EXPECT_TRUE(r.json["table_4"][0].contains("error"));
   bool warned = false;
-  for (const auto& w : r.json["warnings"]) warned |= w.get<std::string>().find("unknown") != std::string::npos;
+  for (const auto& w : r.json["warnings"])
+    warned |= w.get<std::string>().find("unknown") != std::string::npos;
   EXPECT_TRUE(warned);
   EXPECT_EQ(conclusion(r.json, "hemispherical-lowest-force")["verdict"], "not testable");
   EXPECT_NE(r.page.render().find("class=\"series line\""), std::string::npos);
@@ -237,7 +240,8 @@ TEST(Report, AddedSectionGoesToPageAndSidecar) {
 }
 
 TEST(Report, WriteIsAtomicAndFailsCleanly) {
-  const auto dir = std::filesystem::temp_directory_path() / ("terrafit-report-test-" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("terrafit-report-test-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const rep::Report& r = bundled().report;
   r.write((dir / "r.html").string(), (dir / "r.json").string());
@@ -270,7 +274,8 @@ TEST(Report, DiagnosisSectionShowsVerdictIntervalsAndCandidates) {
   EXPECT_NE(html.find("REAL exceeds SIM by a constant 4 N: cohesion"), std::string::npos);
   EXPECT_NE(html.find("c = 1200 [900.0, 1500] Pa"), std::string::npos);
   EXPECT_NE(html.find("ambiguous with: floor; to tell them apart: a deeper bed"), std::string::npos);
-  EXPECT_NE(html.find(">5.00</td><td class=\"num\" title=\"40.00000000\">40.0</td>"), std::string::npos);  // 5-40 mm
+  EXPECT_NE(html.find(">5.00</td><td class=\"num\" title=\"40.00000000\">40.0</td>"),
+            std::string::npos);  // 5-40 mm
   EXPECT_NE(html.find(">none</td>"), std::string::npos);
   EXPECT_EQ(r.json["extra_sections"].back()["data"]["rmse_after"], 0.4);
   EXPECT_THROW(rep::diagnosis_section(json::parse(R"({"foot": "x"})"), "bad.json"), terrafit::InputError);

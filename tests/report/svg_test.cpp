@@ -1,4 +1,6 @@
 // Tests of the SVG plotting layer and the HTML page builder.
+#include "terrafit/report/svg.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 
 #include "terrafit/error.h"
 #include "terrafit/report/html.h"
-#include "terrafit/report/svg.h"
 
 namespace svg = terrafit::report::svg;
 namespace html = terrafit::report::html;
@@ -44,7 +45,8 @@ TEST(SvgTicks, ZeroToSixtyGivesStepTen) {
   const svg::Ticks t = svg::nice_ticks(0.0, 60.0, 6);
   EXPECT_DOUBLE_EQ(t.step, 10.0);
   ASSERT_EQ(t.values.size(), 7u);
-  for (std::size_t i = 0; i < t.values.size(); ++i) EXPECT_DOUBLE_EQ(t.values[i], 10.0 * static_cast<double>(i));
+  for (std::size_t i = 0; i < t.values.size(); ++i)
+    EXPECT_DOUBLE_EQ(t.values[i], 10.0 * static_cast<double>(i));
 }
 
 TEST(SvgTicks, RangeIsRoundedOutwardsToWholeSteps) {

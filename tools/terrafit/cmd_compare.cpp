@@ -1,6 +1,7 @@
 // `terrafit compare A.csv B.csv [--out X.html] [--json X.json]`: curve A (candidate: simulation or model)
-// against curve B (reference: test) -- overlay, difference A - B, ratio A / B, RMSE / max error / bias overall
-// and by depth band. Prints the metrics; writes the HTML page and JSON sidecar when asked. See docs/report.md.
+// against curve B (reference: test) -- overlay, difference A - B, ratio A / B, RMSE / max error / bias
+// overall and by depth band. Prints the metrics; writes the HTML page and JSON sidecar when asked. See
+// docs/report.md.
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -43,12 +44,15 @@ int run_compare(const CompareCliOptions& o) {
   std::cout << "overlap " << num(r.json["overlap_m"][0], 1e3) << " - " << num(r.json["overlap_m"][1], 1e3)
             << " mm, " << m["n"].get<int>() << " points (error = A - B)\n";
   std::cout << "  RMSE " << num(m["rmse"]) << " N, max |A-B| " << num(m["max_abs_error"]) << " N at "
-            << num(m["x_at_max_error"], 1e3) << " mm, bias " << num(m["bias"]) << " N, NRMSE " << num(m["nrmse"])
-            << ", R^2 " << num(m["r2"]) << ", median A/B " << num(r.json["median_ratio"]) << "\n";
+            << num(m["x_at_max_error"], 1e3) << " mm, bias " << num(m["bias"]) << " N, NRMSE "
+            << num(m["nrmse"]) << ", R^2 " << num(m["r2"]) << ", median A/B " << num(r.json["median_ratio"])
+            << "\n";
   for (const auto& band : r.json["bands"]) {
     const auto& bm = band["metrics"];
-    std::cout << "  " << num(band["low_m"], 1e3) << " - " << (band["high_m"].is_number() ? num(band["high_m"], 1e3) : "inf")
-              << " mm: n " << bm["n"].get<int>() << ", RMSE " << num(bm["rmse"]) << " N, bias " << num(bm["bias"]) << " N\n";
+    std::cout << "  " << num(band["low_m"], 1e3) << " - "
+              << (band["high_m"].is_number() ? num(band["high_m"], 1e3) : "inf") << " mm: n "
+              << bm["n"].get<int>() << ", RMSE " << num(bm["rmse"]) << " N, bias " << num(bm["bias"])
+              << " N\n";
   }
   if (!o.out.empty()) std::cout << "report: " << o.out << "\n";
   if (!o.json.empty()) std::cout << "data:   " << o.json << "\n";
@@ -64,7 +68,8 @@ const bool registered = register_command(
       sub.add_option("--out,-o", o->out, "HTML page to write");
       sub.add_option("--json", o->json, "JSON sidecar to write");
       sub.add_option("--title", o->title, "page title")->capture_default_str();
-      sub.add_option("--ratio-floor", o->ratio_floor_N, "A/B only where |B| >= this force [N]")->capture_default_str();
+      sub.add_option("--ratio-floor", o->ratio_floor_N, "A/B only where |B| >= this force [N]")
+          ->capture_default_str();
       return Runner([o] { return run_compare(*o); });
     });
 

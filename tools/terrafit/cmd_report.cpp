@@ -1,7 +1,7 @@
-// `terrafit report [CURVES.csv... FITS.json...] --out REPORT.html [--json REPORT.json]`: the comparison report
-// (Han et al. 2020 Figures 7, 8, 14, residuals, Tables 4-6, model-vs-test metrics, the paper's conclusions checked
-// on the data) as one self-contained HTML file plus a JSON sidecar. With no input it reports on the bundled
-// reconstructed curves (test_data/han2020, or --data DIR). See docs/report.md.
+// `terrafit report [CURVES.csv... FITS.json...] --out REPORT.html [--json REPORT.json]`: the comparison
+// report (Han et al. 2020 Figures 7, 8, 14, residuals, Tables 4-6, model-vs-test metrics, the paper's
+// conclusions checked on the data) as one self-contained HTML file plus a JSON sidecar. With no input it
+// reports on the bundled reconstructed curves (test_data/han2020, or --data DIR). See docs/report.md.
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -83,9 +83,11 @@ int run_report(const ReportCliOptions& o) {
       else if (e == ".csv" || e == ".txt")
         in.curves.push_back(io::read_curve_csv(p));
       else
-        throw InputError(p + ": expected a curve (.csv) or a fit result (.json), found extension '" + e + "'");
+        throw InputError(p + ": expected a curve (.csv) or a fit result (.json), found extension '" + e +
+                         "'");
     }
-    in.source = std::to_string(in.curves.size()) + " curve file(s), " + std::to_string(in.fits.size()) + " fit result(s)";
+    in.source = std::to_string(in.curves.size()) + " curve file(s), " + std::to_string(in.fits.size()) +
+                " fit result(s)";
   }
   // Read the diagnosis documents before building anything, so a bad one fails fast and writes nothing.
   std::vector<std::pair<std::string, nlohmann::json>> diags;
@@ -103,7 +105,8 @@ int run_report(const ReportCliOptions& o) {
   std::cout << "report: " << std::filesystem::absolute(o.out).string() << "\n";
   if (!o.json.empty()) std::cout << "data:   " << std::filesystem::absolute(o.json).string() << "\n";
   for (const auto& c : r.json["conclusions"])
-    std::cout << "  [" << c["verdict"].get<std::string>() << "] " << c["statement"].get<std::string>() << "\n";
+    std::cout << "  [" << c["verdict"].get<std::string>() << "] " << c["statement"].get<std::string>()
+              << "\n";
   return kExitOk;
 }
 
@@ -111,16 +114,20 @@ const bool registered = register_command(
     "report", "Comparison report (paper figures 7/8/14, tables 4-6, model vs test) as self-contained HTML",
     [](CLI::App& sub) {
       auto o = std::make_shared<ReportCliOptions>();
-      sub.add_option("inputs", o->inputs, "curve CSV files and fit-result JSON files (none: the bundled data)");
+      sub.add_option("inputs", o->inputs,
+                     "curve CSV files and fit-result JSON files (none: the bundled data)");
       sub.add_option("--out,-o", o->out, "HTML file to write")->required();
       sub.add_option("--json", o->json, "JSON sidecar with every number of the report");
       sub.add_option("--data", o->data, "folder of curve CSVs to report on when no input is given");
       sub.add_option("--title", o->title, "page title");
-      sub.add_option("--diagnosis", o->diagnoses, "diagnosis JSON (terrafit diagnose --json) to append as a section")
+      sub.add_option("--diagnosis", o->diagnoses,
+                     "diagnosis JSON (terrafit diagnose --json) to append as a section")
           ->expected(1)
           ->take_all();
-      sub.add_flag("--zt-auto", o->zt_auto, "revised model: fit the breakpoint Z_t (default: the foot thickness)");
-      sub.add_option("--weights", o->weights, "fit weights: none | sd (1/SD^2 of the mean curve)")->capture_default_str();
+      sub.add_flag("--zt-auto", o->zt_auto,
+                   "revised model: fit the breakpoint Z_t (default: the foot thickness)");
+      sub.add_option("--weights", o->weights, "fit weights: none | sd (1/SD^2 of the mean curve)")
+          ->capture_default_str();
       sub.add_option("--close-follow-nrmse", o->close_follow_nrmse,
                      "NRMSE up to Z_t at or below which the revised model 'follows the test closely' [-]")
           ->capture_default_str();

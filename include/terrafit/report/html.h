@@ -37,15 +37,15 @@ struct Cell {
 inline Cell text_cell(std::string t, Mark m = Mark::kNone) { return Cell{std::move(t), m, false, {}}; }
 
 struct Table {
-  std::string caption;                        // shown above the table
-  std::vector<std::string> header;            // column headings (may carry units, e.g. "RMSE [N]")
+  std::string caption;              // shown above the table
+  std::vector<std::string> header;  // column headings (may carry units, e.g. "RMSE [N]")
   std::vector<std::vector<Cell>> rows;
-  std::string note;                           // small print under the table (sources, definitions)
+  std::string note;  // small print under the table (sources, definitions)
 };
 
 // One titled section; blocks are HTML fragments appended in order by the builder functions.
 struct Section {
-  std::string id;     // anchor (letters, digits, '-', '_' kept; others replaced by '-')
+  std::string id;  // anchor (letters, digits, '-', '_' kept; others replaced by '-')
   std::string title;
   std::vector<std::string> blocks;
 
@@ -62,7 +62,7 @@ struct Section {
 
 struct Page {
   std::string title;
-  std::string subtitle;   // a line under the title (data source, date, version)
+  std::string subtitle;  // a line under the title (data source, date, version)
   std::vector<Section> sections;
 
   Section& add_section(std::string id, std::string title);

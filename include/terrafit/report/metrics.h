@@ -17,9 +17,9 @@ struct ErrorMetrics {
   int n = 0;                                               // points used (pairs with both values finite)
   double rmse = std::numeric_limits<double>::quiet_NaN();  // sqrt(mean e^2)             [unit of y]
   double mae = std::numeric_limits<double>::quiet_NaN();   // mean |e|                   [unit of y]
-  double max_abs_error = std::numeric_limits<double>::quiet_NaN();  // max |e|            [unit of y]
-  double x_at_max_error = std::numeric_limits<double>::quiet_NaN(); // x where |e| is max [unit of x]
-  double bias = std::numeric_limits<double>::quiet_NaN();  // mean e                     [unit of y]
+  double max_abs_error = std::numeric_limits<double>::quiet_NaN();   // max |e|            [unit of y]
+  double x_at_max_error = std::numeric_limits<double>::quiet_NaN();  // x where |e| is max [unit of x]
+  double bias = std::numeric_limits<double>::quiet_NaN();            // mean e                     [unit of y]
   // rmse / max |observed| over the same points: a scale-free size of the misfit (0.05 = 5 % of the peak).
   double nrmse = std::numeric_limits<double>::quiet_NaN();
   // 1 - sum e^2 / sum (obs - mean obs)^2 (NaN if fewer than 2 points or the observations are constant).
@@ -46,7 +46,8 @@ std::vector<DepthBandMetrics> metrics_by_depth_band(const std::vector<double>& x
 struct CompareOptions {
   // Depth bands for the per-band metrics [m]; default: 0-10, 10-20, 20-35 mm and beyond 35 mm (the paper's
   // curved feet change from growing to constant cross-section at 35 mm).
-  std::vector<double> depth_band_edges_m = {0.0, 0.010, 0.020, 0.035, std::numeric_limits<double>::infinity()};
+  std::vector<double> depth_band_edges_m = {0.0, 0.010, 0.020, 0.035,
+                                            std::numeric_limits<double>::infinity()};
   // The ratio A/B is reported only where |B| >= this force [N] (near zero depth it is meaningless).
   double ratio_floor_N = 1.0;
   bool IsValid(std::string* error) const;
@@ -56,12 +57,12 @@ struct CompareOptions {
 // range both cover; A is interpolated linearly. Both curves need force_N.
 struct CurveComparison {
   double overlap_low_m = 0.0, overlap_high_m = 0.0;
-  std::vector<double> depth_m;        // B's depths inside the overlap [m]
-  std::vector<double> a_N, b_N;       // forces [N]
-  std::vector<double> b_sd_N;         // B's per-point SD [N] (empty if B has none)
-  std::vector<double> difference_N;   // a - b [N]
-  std::vector<double> ratio;          // a / b [-]; NaN where |b| < ratio_floor_N
-  ErrorMetrics metrics;               // A as prediction of B
+  std::vector<double> depth_m;       // B's depths inside the overlap [m]
+  std::vector<double> a_N, b_N;      // forces [N]
+  std::vector<double> b_sd_N;        // B's per-point SD [N] (empty if B has none)
+  std::vector<double> difference_N;  // a - b [N]
+  std::vector<double> ratio;         // a / b [-]; NaN where |b| < ratio_floor_N
+  ErrorMetrics metrics;              // A as prediction of B
   std::vector<DepthBandMetrics> bands;
   double median_ratio = std::numeric_limits<double>::quiet_NaN();  // over points with a ratio
   // Share of points with |a - b| <= SD of B (NaN without SD): how often A lies inside the test scatter.

@@ -11,8 +11,9 @@
 // (force-depth, mean +/- SD band, one panel per medium), Figure 8 (pressure-depth), Figure 14 (revised model
 // against the test for the curved feet, with the model's 95 % confidence band and the paper's own model),
 // residual plots, Tables 4/5/6 with R^2 and 95 % confidence intervals beside the paper's values
-// (terrafit/models/han2020.h), a model-vs-test table (RMSE, maximum error, bias by depth band), and the paper's
-// conclusions, each checked on the data (yes / no / not testable, with the numbers behind the answer).
+// (terrafit/models/han2020.h), a model-vs-test table (RMSE, maximum error, bias by depth band), and the
+// paper's conclusions, each checked on the data (yes / no / not testable, with the numbers behind the
+// answer).
 #pragma once
 
 #include <limits>
@@ -42,7 +43,8 @@ struct Report {
 struct ReportOptions {
   std::string title = "terrafit comparison report";
   // Depth bands of the model-vs-test table [m] (0-10, 10-20, 20-35 mm, > 35 mm by default).
-  std::vector<double> depth_band_edges_m = {0.0, 0.010, 0.020, 0.035, std::numeric_limits<double>::infinity()};
+  std::vector<double> depth_band_edges_m = {0.0, 0.010, 0.020, 0.035,
+                                            std::numeric_limits<double>::infinity()};
   // Conclusion 5 ("the revised model follows the curved feet closely up to 35 mm") holds for a curve when the
   // revised model's NRMSE (RMSE / peak test force) over Z <= Z_t is at most this [-].
   double close_follow_nrmse = 0.05;
@@ -73,22 +75,23 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
 
 // `terrafit compare`: curve A (candidate: simulation or model) against curve B (reference: test) — overlay,
 // difference, ratio, and the metrics of metrics.h.
-Report build_curve_comparison_report(const Recording& a, const Recording& b, const CompareOptions& options = {},
+Report build_curve_comparison_report(const Recording& a, const Recording& b,
+                                     const CompareOptions& options = {},
                                      const std::string& title = "terrafit curve comparison");
 
 // A report section from a mismatch-diagnosis JSON document (diagnosis::to_json, as `terrafit diagnose --json`
-// writes it): the verdict sentence, effect(s) with parameters and CIs, ambiguity and the measurement that would
-// settle it, RMSE before/after, the located mismatch intervals and the ranked candidates. Only the JSON is
-// read (the report module does not depend on the diagnosis module). `name` titles the section (e.g. the file).
-// Accepts one document, or an object holding it under "diagnosis". Throws InputError without a
+// writes it): the verdict sentence, effect(s) with parameters and CIs, ambiguity and the measurement that
+// would settle it, RMSE before/after, the located mismatch intervals and the ranked candidates. Only the JSON
+// is read (the report module does not depend on the diagnosis module). `name` titles the section (e.g. the
+// file). Accepts one document, or an object holding it under "diagnosis". Throws InputError without a
 // "verdict" object carrying "text".
 html::Section diagnosis_section(const nlohmann::json& doc, const std::string& name);
 
 // The folder of the bundled reconstructed Han et al. (2020) curves (compile-time TERRAFIT_DATA_DIR, i.e.
 // <source>/test_data/han2020).
 std::string default_data_dir();
-// Reads every *.csv of a folder (sorted by name). Missing foot/medium metadata are taken from a file name of the
-// form <foot>_<medium>.csv. Throws InputError if the folder has no CSV file.
+// Reads every *.csv of a folder (sorted by name). Missing foot/medium metadata are taken from a file name of
+// the form <foot>_<medium>.csv. Throws InputError if the folder has no CSV file.
 std::vector<Recording> load_curve_dir(const std::string& dir);
 
 }  // namespace terrafit::report

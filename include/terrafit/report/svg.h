@@ -31,8 +31,8 @@ inline constexpr double kAuto = std::numeric_limits<double>::quiet_NaN();
 std::string escape(std::string_view text);
 
 // "Nice" axis ticks (Heckbert 1990, "Nice numbers for graph labels", Graphics Gems): the step is
-// {1, 2, 2.5, 5} x 10^k, chosen so that about `target_count` ticks cover [lo, hi]; `lo`/`hi` of the result are
-// the data range rounded outwards to whole steps. lo == hi is widened to a unit range around the value.
+// {1, 2, 2.5, 5} x 10^k, chosen so that about `target_count` ticks cover [lo, hi]; `lo`/`hi` of the result
+// are the data range rounded outwards to whole steps. lo == hi is widened to a unit range around the value.
 struct Ticks {
   double lo = 0.0, hi = 1.0, step = 0.2;
   std::vector<double> values;  // lo, lo + step, ..., hi (exact multiples of step, "-0" normalised to 0)
@@ -54,15 +54,15 @@ enum class SeriesKind {
 
 struct Series {
   SeriesKind kind = SeriesKind::kLine;
-  std::string label;               // legend text; empty = not shown in the legend
-  std::vector<double> x, y;        // y unused for bands
+  std::string label;                  // legend text; empty = not shown in the legend
+  std::vector<double> x, y;           // y unused for bands
   std::vector<double> y_low, y_high;  // bands only; same length as x
-  std::string color;               // CSS colour; empty = palette colour by series index
-  double line_width_px = 2.0;      // lines (and band outline if > 0 with outline = true)
-  bool dashed = false;             // lines: dashed stroke
-  double marker_radius_px = 2.5;   // scatter
-  double opacity = 1.0;            // stroke/fill opacity; bands default to 0.22 via Series::band
-  bool outline = false;            // bands: also stroke the upper and lower edges
+  std::string color;                  // CSS colour; empty = palette colour by series index
+  double line_width_px = 2.0;         // lines (and band outline if > 0 with outline = true)
+  bool dashed = false;                // lines: dashed stroke
+  double marker_radius_px = 2.5;      // scatter
+  double opacity = 1.0;               // stroke/fill opacity; bands default to 0.22 via Series::band
+  bool outline = false;               // bands: also stroke the upper and lower edges
 
   static Series line(std::string label, std::vector<double> x, std::vector<double> y, std::string color = {},
                      bool dashed = false);
@@ -75,7 +75,7 @@ struct Series {
 // A shaded vertical span x_low..x_high (e.g. "constant cross-section, Z > 35 mm"), drawn behind the data.
 struct Interval {
   double x_low = 0.0, x_high = 0.0;
-  std::string label;         // written at the top of the span
+  std::string label;  // written at the top of the span
   std::string color = "#888888";
   double opacity = 0.12;
 };
@@ -89,15 +89,15 @@ struct RefLine {
 };
 
 struct Axis {
-  std::string label;           // quantity, e.g. "Depth"
-  std::string unit;            // e.g. "mm"; rendered as "Depth [mm]" (omitted when empty)
-  double min = kAuto;          // kAuto = from the data, rounded out to a nice tick
+  std::string label;   // quantity, e.g. "Depth"
+  std::string unit;    // e.g. "mm"; rendered as "Depth [mm]" (omitted when empty)
+  double min = kAuto;  // kAuto = from the data, rounded out to a nice tick
   double max = kAuto;
   // Extend the automatic range to include 0; a lower end less than 5 % of the range below 0 is snapped to 0.
   bool include_zero = false;
   int target_ticks = 6;
-  bool grid = true;            // light grid lines at the ticks
-  std::string title() const;   // "label [unit]"
+  bool grid = true;           // light grid lines at the ticks
+  std::string title() const;  // "label [unit]"
 };
 
 enum class LegendPosition { kAuto, kTopLeft, kTopRight, kBottomLeft, kBottomRight, kNone };
@@ -111,14 +111,14 @@ struct Plot {
   LegendPosition legend = LegendPosition::kAuto;  // kAuto: the corner that hides the fewest data points
   double width_px = 420.0;
   double height_px = 320.0;
-  std::string note;            // small grey text under the title (e.g. "n = 5 replicates")
+  std::string note;  // small grey text under the title (e.g. "n = 5 replicates")
 };
 
 // Panels laid out in a grid (row-major), each with its own axes, in one <svg>.
 struct Figure {
-  std::string title;           // drawn above the panels (may be empty)
+  std::string title;  // drawn above the panels (may be empty)
   std::vector<Plot> panels;
-  int columns = 3;             // panels per row (clamped to 1..panels.size())
+  int columns = 3;  // panels per row (clamped to 1..panels.size())
   // All panels share one x range / one y range when true (side-by-side comparison is then honest). Only
   // automatic limits (kAuto) are unified; a panel's explicit min/max is kept.
   bool share_x = true;
