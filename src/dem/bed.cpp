@@ -138,54 +138,75 @@ std::vector<BodyState> sample_bodies(const Scenario& s, uint64_t seed) {
 }
 
 void place_bodies(std::vector<BodyState>& bodies, double lx, double ly, uint64_t seed) {
+  // Random sequential addition with an overlap test on the member spheres (not on bounding spheres, which
+  // would leave elongated clumps far apart): each body tries random spots in a thin layer above the current
+  // fill level; when it finds none, the layer moves up.
   std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  double rb_max = 0.0;
-  auto rb = [&](const BodyState& b) { return clump_template(static_cast<ParticleShape>(b.shape)).bounding_radius * b.diameter; };
-  for (const auto& b : bodies) rb_max = std::max(rb_max, rb(b));
-  const double cell = 2.0 * rb_max;
+  double rb_max = 0.0, rm_max = 0.0;
+  auto tmpl = [&](const BodyState& b) -> const ClumpTemplate& { return clump_template(static_cast<ParticleShape>(b.shape)); };
+  for (const auto& b : bodies) {
+    rb_max = std::max(rb_max, tmpl(b).bounding_radius * b.diameter);
+    for (const auto& m : tmpl(b).members) rm_max = std::max(rm_max, m.radius * b.diameter);
+  }
+  const double cell = 2.0 * rm_max * 1.01;
   const int nx = std::max(1, static_cast<int>(lx / cell)), ny = std::max(1, static_cast<int>(ly / cell));
   const double cx = lx / nx, cy = ly / ny;
-  std::vector<std::vector<uint32_t>> grid;  // (iz * ny + iy) * nx + ix
-  auto cell_of = [&](const Vec3& p, int& ix, int& iy, int& iz) {
+  struct Placed { Vec3 c; double r; };
+  std::vector<std::vector<Placed>> grid;  // (iz * ny + iy) * nx + ix
+  auto index = [&](const Vec3& p, int& ix, int& iy, int& iz) {
     ix = std::clamp(static_cast<int>(p.x() / cx), 0, nx - 1);
     iy = std::clamp(static_cast<int>(p.y() / cy), 0, ny - 1);
     iz = std::max(0, static_cast<int>(p.z() / cell));
   };
+  const double gap = 1.005;  // members start 0.5 % apart
   double z_lo = 0.0;
+  std::vector<Vec3> world;
   for (std::size_t k = 0; k < bodies.size(); ++k) {
-    const double r = rb(bodies[k]) * 1.02;
+    const ClumpTemplate& t = tmpl(bodies[k]);
+    const double d = bodies[k].diameter, rb = t.bounding_radius * d;
+    const Mat3 R = bodies[k].orientation.toRotationMatrix();
     bool placed = false;
     while (!placed) {
-      for (int attempt = 0; attempt < 40 && !placed; ++attempt) {
-        const Vec3 p(r + u01(rng) * (lx - 2 * r), r + u01(rng) * (ly - 2 * r), z_lo + r + u01(rng) * cell);
-        int ix, iy, iz;
-        cell_of(p, ix, iy, iz);
+      for (int attempt = 0; attempt < 60 && !placed; ++attempt) {
+        const Vec3 p(rb + u01(rng) * std::max(0.0, lx - 2 * rb), rb + u01(rng) * std::max(0.0, ly - 2 * rb),
+                     z_lo + rb + u01(rng) * 2.0 * rb_max);
+        world.clear();
         bool ok = true;
-        for (int dz = -1; dz <= 1 && ok; ++dz)
-          for (int dy = -1; dy <= 1 && ok; ++dy)
-            for (int dx = -1; dx <= 1 && ok; ++dx) {
-              const int jx = ix + dx, jy = iy + dy, jz = iz + dz;
-              if (jx < 0 || jy < 0 || jz < 0 || jx >= nx || jy >= ny) continue;
-              const std::size_t g = (static_cast<std::size_t>(jz) * ny + jy) * nx + jx;
-              if (g >= grid.size()) continue;
-              for (uint32_t o : grid[g]) {
-                const double ro = rb(bodies[o]) * 1.02;
-                if ((bodies[o].position - p).squaredNorm() < (r + ro) * (r + ro)) {
-                  ok = false;
-                  break;
-                }
+        for (const auto& m : t.members) {
+          const Vec3 c = p + R * (m.offset * d);
+          const double r = m.radius * d;
+          world.push_back(c);
+          if (c.z() < r) ok = false;
+          int ix, iy, iz;
+          index(c, ix, iy, iz);
+          for (int dz = -1; dz <= 1 && ok; ++dz)
+            for (int dy = -1; dy <= 1 && ok; ++dy)
+              for (int dx = -1; dx <= 1 && ok; ++dx) {
+                const int jx = ix + dx, jy = iy + dy, jz = iz + dz;
+                if (jx < 0 || jy < 0 || jz < 0 || jx >= nx || jy >= ny) continue;
+                const std::size_t g = (static_cast<std::size_t>(jz) * ny + jy) * nx + jx;
+                if (g >= grid.size()) continue;
+                for (const Placed& o : grid[g])
+                  if ((o.c - c).squaredNorm() < gap * gap * (r + o.r) * (r + o.r)) {
+                    ok = false;
+                    break;
+                  }
               }
-            }
-        if (ok) {
-          bodies[k].position = p;
+          if (!ok) break;
+        }
+        if (!ok) continue;
+        bodies[k].position = p;
+        for (std::size_t m = 0; m < t.members.size(); ++m) {
+          int ix, iy, iz;
+          index(world[m], ix, iy, iz);
           const std::size_t g = (static_cast<std::size_t>(iz) * ny + iy) * nx + ix;
           if (g >= grid.size()) grid.resize(g + 1 + static_cast<std::size_t>(nx) * ny);
-          grid[g].push_back(static_cast<uint32_t>(k));
-          placed = true;
+          grid[g].push_back({world[m], t.members[m].radius * d});
         }
+        placed = true;
       }
-      if (!placed) z_lo += 0.25 * rb_max;
+      if (!placed) z_lo += 0.1 * rb_max;
     }
   }
 }

@@ -82,8 +82,8 @@ ClumpTemplate make_clump_template(ParticleShape shape, int n_grid) {
       const double a = 0.42;
       raw.push_back({Vec3(a, a, 0.6 * a), 0.5});
       raw.push_back({Vec3(-a, -a, 0.6 * a), 0.5});
-      raw.push_back({Vec3(-a, a, -0.6 * a), 0.45});
-      raw.push_back({Vec3(a, -a, -0.6 * a), 0.45});
+      raw.push_back({Vec3(-a, a, -0.6 * a), 0.5});
+      raw.push_back({Vec3(a, -a, -0.6 * a), 0.5});
       break;
     }
   }

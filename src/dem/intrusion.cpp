@@ -1,5 +1,6 @@
 // The intrusion run: prepared (or loaded) bed, foot at constant speed, force sampled at fixed depth steps.
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -16,6 +17,7 @@ namespace terrafit::dem {
 
 IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
   std::string err;
   if (!s.IsValid(&err)) throw InputError("scenario: " + err);
   double tr = 0.0;
@@ -49,7 +51,18 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
   Walls& w = sys.walls();
   w.foot_on = true;
   w.foot = foot;
-  w.foot_origin = Vec3(0.5 * bed.box_x_m, 0.5 * bed.box_y_m, surface + s.intrusion.start_gap_m);
+  // Start above the free surface by start_gap, and in any case above the highest grain under the footprint
+  // (the surface is a mean over columns, single grains stand higher), so that the foot never starts inside one.
+  double top_under = -1e300;
+  for (std::size_t k = 0; k < sys.n_spheres(); ++k) {
+    const Vec3 p = sys.sphere_position(k);
+    const double r = sys.sphere_radius(k);
+    if (std::abs(p.x() - 0.5 * bed.box_x_m) < 0.5 * foot.extent_x_m() + r &&
+        std::abs(p.y() - 0.5 * bed.box_y_m) < 0.5 * foot.extent_y_m() + r)
+      top_under = std::max(top_under, p.z() + r);
+  }
+  const double start_z = std::max(surface + s.intrusion.start_gap_m, top_under + 1e-4);
+  w.foot_origin = Vec3(0.5 * bed.box_x_m, 0.5 * bed.box_y_m, start_z);
   w.foot_vz = -s.intrusion.speed_m_per_s;
 
   const IntrusionOptions& io_ = s.intrusion;
@@ -57,11 +70,12 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
   std::vector<double> sum(n_samples, 0.0);
   std::vector<std::size_t> cnt(n_samples, 0);
   const double end_depth = n_samples * io_.depth_step_m;
-  double next_vtk = -io_.start_gap_m;
+  double next_vtk = surface - start_z;
   int vtk_index = 0;
   if (!s.output.vtk_dir.empty()) std::filesystem::create_directories(s.output.vtk_dir);
   std::vector<std::pair<double, std::string>> vtk_files;
   const auto wall1 = std::chrono::steady_clock::now();
+  const std::clock_t cpu1 = std::clock();
   const std::size_t steps0 = sys.steps();
   std::size_t k = 0;
   for (;;) {
@@ -85,7 +99,7 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
       next_vtk += s.output.vtk_every_m;
     }
     if (progress && (++k % 200 == 0))
-      progress(prep_share + (1.0 - prep_share) * std::clamp((depth + io_.start_gap_m) / (end_depth + io_.start_gap_m), 0.0, 1.0),
+      progress(prep_share + (1.0 - prep_share) * std::clamp((start_z - w.foot_origin.z()) / (end_depth + start_z - surface), 0.0, 1.0),
                "intrude");
     if (depth >= end_depth) break;
   }
@@ -118,7 +132,7 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
     c.depth_m.push_back(d);
     c.force_N.push_back(f);
     c.pressure_Pa.push_back(a > 0.0 ? f / a : 0.0);
-    if (f > 0.0 && a > 0.0 && d >= 2.0 * d_mean) {
+    if (f > 0.0 && a > 0.0 && d >= d_mean) {
       const double in = io_.speed_m_per_s / width * d_mean * std::sqrt(s.sand.particle.density_kg_m3 / (f / a));
       r.max_inertial_number = std::max(r.max_inertial_number, in);
     }
@@ -148,15 +162,20 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
   const auto wall2 = std::chrono::steady_clock::now();
   r.wall_seconds = std::chrono::duration<double>(wall2 - wall0).count();
   r.intrusion_wall_seconds = std::chrono::duration<double>(wall2 - wall1).count();
+  const std::clock_t cpu2 = std::clock();
+  r.cpu_seconds = static_cast<double>(cpu2 - cpu0) / CLOCKS_PER_SEC;
+  r.intrusion_cpu_seconds = static_cast<double>(cpu2 - cpu1) / CLOCKS_PER_SEC;
   nlohmann::json j = nlohmann::json::parse(scenario_to_json_text(s));
   j["run"] = {{"version", std::string(dem_version())},
               {"seed", bed.seed},
               {"threads", threads},
               {"dt_s", dt},
               {"rayleigh_time_s", tr},
+              {"skin_m", sys.options().skin},
               {"bodies", r.n_bodies},
               {"spheres", r.n_spheres},
               {"free_surface_z_m", surface},
+              {"foot_start_z_m", start_z},
               {"packing_fraction", bed.packing_fraction},
               {"bed_compacted", bed.compacted},
               {"bed_loaded_from", s.bed_file},
@@ -164,7 +183,10 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
               {"quasi_static", r.quasi_static},
               {"steps", r.steps},
               {"intrusion_steps", r.intrusion_steps},
-              {"wall_seconds", r.wall_seconds}};
+              {"wall_seconds", r.wall_seconds},
+              {"cpu_seconds", r.cpu_seconds},
+              {"intrusion_wall_seconds", r.intrusion_wall_seconds},
+              {"intrusion_cpu_seconds", r.intrusion_cpu_seconds}};
   r.scenario_json = j.dump(2) + "\n";
   return r;
 }

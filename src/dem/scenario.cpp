@@ -200,19 +200,19 @@ Sand sand_preset(std::string_view name) {
   if (name == "quartz-sand-1") {
     s.size_distribution = {{0.0, 0.3e-3, 0.033}, {0.3e-3, 0.63e-3, 0.138}, {0.63e-3, 1.25e-3, 0.829}};
     s.min_diameter_m = 0.3e-3;
-    s.size_scale = 4.0;
+    s.size_scale = 5.0;
     s.particle.shear_modulus_Pa = 8.12e6;
     s.particle_particle = {0.55, 0.32, 0.05, 0.0};
   } else if (name == "quartz-sand-2") {
     s.size_distribution = {{0.3e-3, 0.63e-3, 0.028}, {0.63e-3, 1.25e-3, 0.65}, {1.25e-3, 1.6e-3, 0.32}};
-    s.min_diameter_m = 0.3e-3;
-    s.size_scale = 3.0;
+    s.min_diameter_m = 0.63e-3;  // the 2.8 % below 0.63 mm are left out
+    s.size_scale = 4.0;
     s.particle.shear_modulus_Pa = 5.85e6;
     s.particle_particle = {0.15, 0.2, 0.2, 0.0};
   } else if (name == "quartz-sand-3") {
     s.size_distribution = {{0.63e-3, 1.25e-3, 0.25}, {1.25e-3, 1.6e-3, 0.435}, {1.6e-3, 3.0e-3, 0.315}};
     s.min_diameter_m = 0.63e-3;
-    s.size_scale = 2.5;
+    s.size_scale = 3.2;
     s.particle.shear_modulus_Pa = 5.28e6;
     s.particle_particle = {0.35, 1.16, 0.0, 0.0};
   } else {

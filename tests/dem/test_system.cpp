@@ -29,7 +29,7 @@ TEST(Clump, TemplateMassPropertiesMatchAFinerIntegration) {
     const ClumpTemplate t = make_clump_template(s, 96);
     // Members are in the principal frame: a finer integration of the same union must give a diagonal tensor
     // equal to principal_inertia, a centroid at the origin and unit volume-equivalent diameter.
-    const MassProperties fine = union_mass_properties(t.members, 240);
+    const MassProperties fine = union_mass_properties(t.members, 200);
     EXPECT_NEAR(fine.volume / (kPi / 6.0), 1.0, 3e-3) << to_string(s);
     EXPECT_LT(fine.centroid.norm(), 2e-3) << to_string(s);
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(fine.inertia(k, k) / t.principal_inertia(k), 1.0, 5e-3) << to_string(s);

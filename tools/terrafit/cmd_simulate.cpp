@@ -101,7 +101,12 @@ int run_simulate(const SimulateCliOptions& o, CLI::App& sub) {
             << s.bed.seed << ")\n";
   std::cout << "  " << r.n_bodies << " particles (" << r.n_spheres << " spheres), dt " << r.dt_s * 1e6
             << " us (" << r.dt_s / r.rayleigh_time_s << " Rayleigh), " << r.steps << " steps, "
-            << std::setprecision(3) << r.wall_seconds << " s\n";
+            << std::setprecision(3) << r.wall_seconds << " s (CPU " << r.cpu_seconds << " s)\n";
+  if (r.intrusion_wall_seconds > 0.0)
+    std::cout << "  intrusion: " << r.intrusion_steps << " steps in " << r.intrusion_wall_seconds << " s = "
+              << std::setprecision(4)
+              << static_cast<double>(r.n_spheres) * static_cast<double>(r.intrusion_steps) / r.intrusion_wall_seconds
+              << " particle-timesteps/s (CPU " << std::setprecision(3) << r.intrusion_cpu_seconds << " s)\n";
   std::cout << std::setprecision(4) << "  free surface " << r.free_surface_z_m * 1e3 << " mm above the floor, packing "
             << r.packing_fraction << "\n";
   std::cout << "  speed " << s.intrusion.speed_m_per_s * 1e3 << " mm/s, max inertial number " << r.max_inertial_number

@@ -85,7 +85,7 @@ struct Sand {
   // Coarse-graining factor: every particle diameter is multiplied by this (>= 1). Densities, moduli,
   // friction and restitution are kept; the particle count falls as size_scale^-3. docs/dem.md says what
   // that does to the physics (fewer grains across the foot, no real particle-size effect below the scale).
-  double size_scale = 2.5;
+  double size_scale = 3.2;
   // Number shares of the three shapes (sphere, strip, polygon); normalised. ShapeMix::kSpheres ignores them.
   double share_sphere = 0.2, share_strip = 0.2, share_polygon = 0.6;
   Material particle;
@@ -105,12 +105,12 @@ std::vector<std::string> sand_preset_names();
 struct BedOptions {
   double box_x_m = 0.07;           // container inner length [m]
   double box_y_m = 0.07;           // container inner width [m]
-  double bed_depth_m = 0.035;      // target settled bed depth (free surface above the floor) [m]
+  double bed_depth_m = 0.040;      // target settled bed depth (free surface above the floor) [m]
   // Packing fraction assumed when choosing how many particles to insert [-].
-  double assumed_packing = 0.58;
+  double assumed_packing = 0.50;
   // Settling ends when the mean kinetic energy per particle is below this fraction of m g d (mean particle
   // weight times mean diameter) [-], checked every 100 steps, after at least min_settle_time_s.
-  double settle_ke_fraction = 1e-4;
+  double settle_ke_fraction = 1e-3;
   double min_settle_time_s = 0.05; // [s]
   double max_settle_time_s = 2.0;  // settling that has not met the threshold by then is a SolverError [s]
   // Optional compaction: a flat plate moves down onto the surface until the mean pressure under it reaches
@@ -127,14 +127,14 @@ struct IntrusionOptions {
   std::string foot = "circular";   // geometry::FootShape name
   double foot_scale = 0.25;        // linear scale of the paper's foot (the paper's DEM used 1/4)
   double speed_m_per_s = 0.05;     // constant downward speed [m/s] (paper: 120 mm/min = 0.002 m/s)
-  double max_depth_m = 0.015;      // stop at this depth below the free surface [m]
+  double max_depth_m = 0.010;      // stop at this depth below the free surface [m]
   double depth_step_m = 0.0005;    // force is sampled every depth step [m]
   // Force at a sample = mean over the last `average_window_m` of travel (smooths contact noise) [m].
   double average_window_m = 0.0005;
   double start_gap_m = 0.002;      // foot's lowest point starts this far above the free surface [m]
-  // Quasi-static limit held: the run reports max inertial number I = (v / L) d sqrt(rho / p) and
-  // flags (in the result) any sample above this value [-]. L = foot width, d = mean diameter,
-  // p = force / cross-section.
+  // Quasi-static limit held: the run reports the largest inertial number I = (v / L) d sqrt(rho / p) over the
+  // samples deeper than one mean diameter and flags the run if it exceeds this value [-]. L = foot width,
+  // d = mean diameter, rho = particle density, p = force / cross-section.
   double inertial_number_limit = 1e-2;
   bool IsValid(std::string* error) const;
 };
@@ -197,6 +197,8 @@ struct IntrusionResult {
   std::size_t intrusion_steps = 0;
   double wall_seconds = 0.0;       // elapsed time of the whole run [s]
   double intrusion_wall_seconds = 0.0;
+  double cpu_seconds = 0.0;        // process CPU time of the whole run, all threads [s]
+  double intrusion_cpu_seconds = 0.0;
 };
 
 // Runs the scenario (prepare or load the bed, intrude, sample). Throws InputError for an invalid scenario
