@@ -299,7 +299,11 @@ int generate_concealed_suite(const ConcealOptions& o) {
 // ---- Bench --------------------------------------------------------------------------------------------------
 BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, const std::vector<std::string>& only) {
   const fs::path root(dir);
-  const fs::path key_path = root / "answer_key.json";
+  // Answer key: answer_key.json (or key.json / answers.json) as {"cases": [{"case", "effect", ...}]}, a bare
+  // array of such objects, or an object {id: effect} / {id: {"effect": ...}}. "id" is accepted for "case".
+  fs::path key_path = root / "answer_key.json";
+  for (const char* alt : {"key.json", "answers.json"})
+    if (!fs::exists(key_path) && fs::exists(root / alt)) key_path = root / alt;
   if (!fs::exists(key_path)) throw InputError(key_path.string() + ": expected the answer key, found no file");
   nlohmann::json key;
   try {
@@ -307,13 +311,56 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
   } catch (const nlohmann::json::exception& e) {
     throw InputError(key_path.string() + ": expected JSON, found a parse error: " + e.what());
   }
-  if (!key.contains("cases") || !key["cases"].is_array())
-    throw InputError(key_path.string() + ": expected a \"cases\" array");
-  std::map<std::string, std::string> truth;
-  for (const auto& c : key["cases"]) {
-    if (!c.contains("case") || !c.contains("effect")) throw InputError(key_path.string() + ": a case lacks \"case\" or \"effect\"");
-    truth[c["case"].get<std::string>()] = c["effect"].get<std::string>();
+  struct KeyEntry {
+    std::string effect, foot;
+    double scale = 0.0;
+  };
+  std::map<std::string, KeyEntry> entries;
+  auto add_entry = [&](const std::string& id, const nlohmann::json& c) {
+    KeyEntry k;
+    if (c.is_string()) {
+      k.effect = c.get<std::string>();
+    } else if (c.is_object() && c.contains("effect") && c["effect"].is_string()) {
+      k.effect = c["effect"].get<std::string>();
+      if (c.contains("foot") && c["foot"].is_string()) k.foot = c["foot"].get<std::string>();
+      if (c.contains("foot_scale") && c["foot_scale"].is_number()) k.scale = c["foot_scale"].get<double>();
+    } else {
+      throw InputError(key_path.string() + ": case '" + id + "': expected an \"effect\" string");
+    }
+    effect_from_string(k.effect);  // validates the id
+    entries[id] = k;
+  };
+  const nlohmann::json* list = nullptr;
+  if (key.is_object() && key.contains("cases") && key["cases"].is_array()) list = &key["cases"];
+  else if (key.is_array()) list = &key;
+  if (list) {
+    for (const auto& c : *list) {
+      const char* idk = c.contains("case") ? "case" : "id";
+      if (!c.is_object() || !c.contains(idk) || !c[idk].is_string())
+        throw InputError(key_path.string() + ": expected every case to carry a \"case\" (or \"id\") string");
+      add_entry(c[idk].get<std::string>(), c);
+    }
+  } else if (key.is_object()) {
+    for (const auto& [id, c] : key.items()) add_entry(id, c);
+  } else {
+    throw InputError(key_path.string() + ": expected a \"cases\" array or an object of cases");
   }
+  // Pair files, in any of these layouts: pairs/<id>_sim.csv, <id>_sim.csv, <id>/sim.csv, pairs/<id>/sim.csv.
+  auto find_pair = [&](const std::string& id, fs::path* sp, fs::path* rp) {
+    const std::vector<std::pair<fs::path, fs::path>> layouts = {
+        {root / "pairs" / (id + "_sim.csv"), root / "pairs" / (id + "_real.csv")},
+        {root / (id + "_sim.csv"), root / (id + "_real.csv")},
+        {root / id / "sim.csv", root / id / "real.csv"},
+        {root / "pairs" / id / "sim.csv", root / "pairs" / id / "real.csv"}};
+    for (const auto& [a, b] : layouts)
+      if (fs::exists(a) && fs::exists(b)) {
+        *sp = a;
+        *rp = b;
+        return;
+      }
+    throw InputError(root.string() + ": case '" + id + "': expected pairs/" + id + "_sim.csv and _real.csv (or " + id +
+                     "/sim.csv and real.csv), found none");
+  };
   BenchResult br;
   br.labels.push_back("none");
   for (Effect e : catalogue()) br.labels.push_back(std::string(to_string(e)));
@@ -322,18 +369,28 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
   br.confusion.assign(br.labels.size(), std::vector<int>(br.labels.size(), 0));
   double sum = 0, sum_eff = 0, red = 0;
   int n_eff = 0, n_tp = 0, fa = 0;
-  for (const auto& [id, eff] : truth) {
+  for (const auto& [id, entry] : entries) {
+    const std::string& eff = entry.effect;
     if (!only.empty() && std::find(only.begin(), only.end(), id) == only.end()) continue;
-    const fs::path sp = root / "pairs" / (id + "_sim.csv"), rp = root / "pairs" / (id + "_real.csv");
+    fs::path sp, rp;
+    find_pair(id, &sp, &rp);
     const Recording sim = io::read_curve_csv(sp.string());
     const Recording real = io::read_curve_csv(rp.string());
-    const auto& m = real.combined.meta;
-    double scale = 1.0;
-    if (auto it = m.extra.find("foot_scale"); it != m.extra.end()) scale = std::stod(it->second);
     Curve rc = real.combined;
     if (rc.meta.foot.empty() && !real.replicates.empty()) rc.meta = real.replicates.front().meta;
-    const std::string foot_name = rc.meta.foot.empty() ? (real.replicates.empty() ? "" : real.replicates[0].meta.foot) : rc.meta.foot;
+    // Foot and scale are test metadata: from REAL's (else SIM's) `# foot` / `# foot_scale`, else the key's.
+    std::string foot_name = rc.meta.foot.empty() ? sim.combined.meta.foot : rc.meta.foot;
+    if (foot_name.empty()) foot_name = entry.foot;
     if (foot_name.empty()) throw InputError(rp.string() + ": expected '# foot:' metadata, found none");
+    double scale = entry.scale > 0 ? entry.scale : 1.0;
+    for (const CurveMetadata* m : {&sim.combined.meta, static_cast<const CurveMetadata*>(&rc.meta)})
+      if (auto it = m->extra.find("foot_scale"); it != m->extra.end()) {
+        try {
+          scale = std::stod(it->second);
+        } catch (const std::exception&) {
+          throw InputError(rp.string() + ": expected a number for '# foot_scale', found '" + it->second + "'");
+        }
+      }
     const geometry::Foot foot = geometry::Foot::paper(foot_name, scale);
     const Diagnosis d = diagnose(sim.combined, rc, foot, options);
     BenchCase bc;

@@ -254,6 +254,7 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
     c.notes.push_back("implausible: " + why);
   };
   if (!c.converged) bad("the fit did not converge");
+  if (!c.effects.empty() && c.explained_rms_N <= 1e-6 * ctx.force_ref_N) bad("the fitted correction is zero (the effect is absent)");
   for (Effect e : c.effects) {
     const auto mags = magnitude_names(e);
     if (!mags.empty()) {

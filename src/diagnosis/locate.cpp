@@ -312,8 +312,9 @@ NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double
   nm.white_fraction = total > 0 ? best_w / total : 1.0;
   nm.sigma_N.resize(n);
   for (std::size_t i = 0; i < n; ++i) nm.sigma_N[i] = s_u * profile[i];
-  nm.method = have_known ? "replicate SD profile + white/AR(1) variogram of the high-passed difference"
-                         : "white/AR(1) variogram of the high-passed difference";
+  const std::string what = high_pass ? "white/AR(1) variogram of the high-passed difference"
+                                     : "white/AR(1) variogram, plateau = sample variance";
+  nm.method = have_known ? "replicate SD profile + " + what : what;
   return nm;
 }
 

@@ -172,13 +172,13 @@ std::string render_html(const Diagnosis& d, const std::string& title) {
     for (const auto& iv : d.intervals)
       t.rows.push_back({nc(f(iv.from_m * 1e3, 3)), nc(f(iv.to_m * 1e3, 3)), nc(f(iv.mean_N, 3)), nc(f(iv.sd_mean_N, 2)),
                         nc(f(iv.mean_pct, 3)), nc(f(iv.sd_pct, 2))});
-    t.note = "SE includes the noise autocorrelation (variance inflation (1 + ρ)/(1 − ρ)).";
+    t.note = "SE includes the noise autocorrelation (variance inflation τ = " + f(d.noise.tau(), 3) + ").";
     c.table(t);
   }
 
   html::Section& k = page.add_section("candidates", "Candidate effects");
   html::Table t;
-  t.caption = "Every candidate fitted to REAL as a correction of SIM (generalised least squares, AR(1) noise)";
+  t.caption = "Every candidate fitted to REAL as a correction of the smoothed SIM (weighted least squares; AICc with the effective sample size of the white + AR(1) noise)";
   t.header = {"candidate", "k", "ΔAICc", "vs none", "RMSE [N]", "CV RMSE [N]", "parameters (95 % CI)", "checks"};
   for (const auto& cd : d.candidates) {
     std::string ps;

@@ -98,9 +98,12 @@ struct BenchResult {
   std::string table() const;                    // printable summary
   nlohmann::json to_json() const;
 };
-// Runs the diagnosis on every pair in `dir` (pairs/*_sim.csv + *_real.csv, foot from the REAL file's `# foot`
-// and `# foot_scale` metadata) and scores against `dir`/answer_key.json. `only` (may be empty) restricts to
-// these case ids.
+// Runs the diagnosis on every case of `dir`'s answer key (answer_key.json, key.json or answers.json: a
+// {"cases": [{"case", "effect"}]} document, a bare array, or {id: effect}) and scores it. Pairs may be laid out
+// as pairs/<id>_sim.csv + pairs/<id>_real.csv (terrafit conceal), <id>_sim.csv + <id>_real.csv, <id>/sim.csv +
+// <id>/real.csv or pairs/<id>/{sim,real}.csv. The foot comes from the curves' `# foot` / `# foot_scale` metadata
+// (else the key's "foot" / "foot_scale"); the key's effect is used only for scoring. `only` (may be empty)
+// restricts the run to these case ids.
 BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options = {},
                       const std::vector<std::string>& only = {});
 

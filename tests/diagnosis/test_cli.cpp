@@ -1,0 +1,79 @@
+// `terrafit diagnose` as a user runs it: exit codes 0 / 2, the verdict on stdout, JSON and HTML outputs.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "terrafit/io/csv.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+
+fs::path tmp(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("terrafit_diag_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+CliRun run(const std::string& args) {
+  const std::string o = tmp("out.txt").string(), e = tmp("err.txt").string();
+  const std::string cmd = std::string(TERRAFIT_CLI) + " " + args + " > " + o + " 2> " + e;
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, terrafit::io::read_file(o), terrafit::io::read_file(e)};
+}
+
+std::string src(const std::string& rel) { return std::string(TERRAFIT_SOURCE_DIR) + "/" + rel; }
+
+}  // namespace
+
+TEST(DiagnosisCli, PaperCaseWritesVerdictJsonAndReport) {
+  const fs::path json = tmp("paper.json"), html = tmp("paper.html");
+  fs::remove(json);
+  fs::remove(html);
+  const CliRun r = run("diagnose --sim " + src("test_data/concealed/paper/hemispherical_quartz-sand-2_constant-area_sim.csv") +
+                       " --real " + src("test_data/han2020/hemispherical_quartz-sand-2.csv") +
+                       " --foot hemispherical --json " + json.string() + " --report " + html.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("verdict: variable-area"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(terrafit::io::read_file(json.string()));
+  EXPECT_EQ(j["verdict"]["effect"], "variable-area");
+  for (const char* k : {"rmse_before", "rmse_after", "candidates", "mismatch"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_TRUE(j["verdict"].contains("ambiguous_with"));
+  EXPECT_TRUE(j["verdict"].contains("parameters"));
+  const std::string page = terrafit::io::read_file(html.string());
+  EXPECT_NE(page.find("<svg"), std::string::npos);
+  EXPECT_NE(page.find("variable-area"), std::string::npos);
+}
+
+TEST(DiagnosisCli, MissingFileIsExitTwoWithoutOutput) {
+  const fs::path json = tmp("missing.json");
+  fs::remove(json);
+  const CliRun r = run("diagnose --sim /nonexistent/sim.csv --real " + src("test_data/han2020/hemispherical_quartz-sand-2.csv") +
+                       " --foot hemispherical --json " + json.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("/nonexistent/sim.csv"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(json));
+}
+
+TEST(DiagnosisCli, UnknownFootIsExitTwo) {
+  const CliRun r = run("diagnose --sim " + src("test_data/concealed/paper/hemispherical_quartz-sand-2_constant-area_sim.csv") +
+                       " --real " + src("test_data/han2020/hemispherical_quartz-sand-2.csv") + " --foot triangle");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("triangle"), std::string::npos) << r.err;
+}
+
+TEST(DiagnosisCli, BenchScoresASubsetOfTheSuite) {
+  const CliRun r = run("diagnose-bench " + src("test_data/concealed") + " --case case_01 --case case_02");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("confusion matrix"), std::string::npos);
+  EXPECT_NE(r.out.find("top-1 accuracy"), std::string::npos);
+}
