@@ -26,6 +26,7 @@ bool DiagnoseOptions::IsValid(std::string* error) const {
   if (max_grid_points < 20) return fail("max_grid_points must be >= 20");
   if (!(min_delta_aicc >= 0) || !std::isfinite(min_delta_aicc)) return fail("min_delta_aicc must be >= 0");
   if (!(explained_rms_ratio >= 0) || !std::isfinite(explained_rms_ratio)) return fail("explained_rms_ratio must be >= 0");
+  if (!(min_relative_effect >= 0) || !(min_relative_effect < 1)) return fail("min_relative_effect must lie in [0, 1)");
   if (!(ambiguity_delta_aicc >= 0) || !std::isfinite(ambiguity_delta_aicc)) return fail("ambiguity_delta_aicc must be >= 0");
   if (cv_blocks < 2 || cv_blocks > 20) return fail("cv_blocks must lie in 2..20");
   if (cv_top < 0) return fail("cv_top must be >= 0");
@@ -594,11 +595,14 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     std::stable_sort(v.begin(), v.end(), [](const CandidateFit& a, const CandidateFit& b) { return a.aicc < b.aicc; });
   };
   sort_by_aicc(cands);
-  // Blocked CV for none and the best few.
+  // Blocked CV for none, the best few and every plausible candidate not strongly separated from the best.
   {
     int done = 0;
+    double a0 = std::numeric_limits<double>::infinity();
+    for (const auto& c : cands)
+      if (c.plausible && !c.effects.empty()) a0 = std::min(a0, c.aicc);
     for (auto& c : cands) {
-      if (c.effects.empty() || (done < options.cv_top && c.plausible)) {
+      if (c.effects.empty() || (c.plausible && (done < options.cv_top || c.aicc - a0 < options.min_delta_aicc))) {
         blocked_cv(pb, c, options);
         if (!c.effects.empty()) ++done;
       }
@@ -609,15 +613,30 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   std::vector<const CandidateFit*> plaus;
   for (const auto& c : cands)
     if (!c.effects.empty() && c.plausible) plaus.push_back(&c);
+  // Ambiguous with the AICc-best: about equal evidence (|dAICc| < 2), or not strongly separated
+  // (< min_delta_aicc) while the two corrected curves differ by less than the noise (this data cannot tell them
+  // apart). Among the near-ties (|dAICc| < 2) the blocked out-of-sample error decides which is named first.
+  auto indistinguishable = [&](const CandidateFit* a, const CandidateFit* b) {
+    const double dd = std::fabs(a->aicc - b->aicc);
+    std::vector<double> diff(n);
+    for (std::size_t i = 0; i < n; ++i) diff[i] = a->fitted_N[i] - b->fitted_N[i];
+    return dd < options.ambiguity_delta_aicc || (dd < options.min_delta_aicc && rms(diff) < rms_sigma);
+  };
   const CandidateFit* best = plaus.empty() ? nullptr : plaus[0];
+  std::vector<const CandidateFit*> group;
   if (best) {
-    for (const CandidateFit* c : plaus) {
-      if (c->aicc - plaus[0]->aicc >= options.ambiguity_delta_aicc) break;
-      if (std::isfinite(c->cv_score) && std::isfinite(best->cv_score) && c->cv_score < best->cv_score) best = c;
-    }
+    group.push_back(best);
+    for (const CandidateFit* c : plaus)
+      if (c != plaus[0] && indistinguishable(c, plaus[0])) group.push_back(c);
+    for (const CandidateFit* c : group)
+      if (c->aicc - plaus[0]->aicc < options.ambiguity_delta_aicc && std::isfinite(c->cv_score) &&
+          std::isfinite(best->cv_score) && c->cv_score < best->cv_score)
+        best = c;
   }
+  const double rms_sim = rms(d.grid.sim_smooth_N);
+  const double visible = std::max(options.explained_rms_ratio * rms_sigma, options.min_relative_effect * rms_sim);
   bool accept = best && !d.intervals.empty() && best->aicc - aicc_none <= -options.min_delta_aicc &&
-                best->explained_rms_N >= options.explained_rms_ratio * rms_sigma;
+                best->explained_rms_N >= visible;
   Verdict& v = d.verdict;
   const CandidateFit* chosen = nullptr;
   if (accept) {
@@ -625,16 +644,8 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     v.effect = best->effects[0];
     v.effects = best->effects;
     v.delta_aicc_none = best->aicc - aicc_none;
-    // Ambiguous: about equal evidence (|dAICc| < 2), or not strongly separated (< min_delta_aicc) while the
-    // two corrected curves differ by less than the noise (this data cannot tell them apart).
-    for (const CandidateFit* c : plaus) {
-      if (c == best) continue;
-      const double dd = std::fabs(c->aicc - best->aicc);
-      std::vector<double> diff(n);
-      for (std::size_t i = 0; i < n; ++i) diff[i] = c->fitted_N[i] - best->fitted_N[i];
-      if (dd < options.ambiguity_delta_aicc || (dd < options.min_delta_aicc && rms(diff) < rms_sigma))
-        v.ambiguous_with.push_back(c->effects[0]);
-    }
+    for (const CandidateFit* c : group)
+      if (c != best) v.ambiguous_with.push_back(c->effects[0]);
     v.delta_aicc_next = 0.0;
     for (const CandidateFit* c : plaus)
       if (c != best) {
@@ -664,8 +675,8 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
         for (const auto& p : pairs) {
           std::vector<double> gain(n);
           for (std::size_t i = 0; i < n; ++i) gain[i] = p.fitted_N[i] - best->fitted_N[i];
-          if (p.plausible && p.aicc < best->aicc - options.min_delta_aicc &&
-              rms(gain) >= options.explained_rms_ratio * rms_sigma && (!bp || p.aicc < bp->aicc))
+          if (p.plausible && p.aicc < best->aicc - options.min_delta_aicc && rms(gain) >= visible &&
+              (!bp || p.aicc < bp->aicc))
             bp = &p;
         }
         std::string best_id = best->id;
@@ -717,7 +728,8 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
       const CandidateFit* top = plaus.empty() ? nullptr : plaus[0];
       if (top)
         t << " (best candidate " << top->id << ": ΔAICc = " << fmt(top->aicc - aicc_none, 3) << " against none, correction RMS "
-          << fmt(top->explained_rms_N) << " N vs noise " << fmt(rms_sigma) << " N)";
+          << fmt(top->explained_rms_N) << " N vs the visibility threshold " << fmt(visible) << " N = max(noise SD, "
+          << fmt(100 * options.min_relative_effect, 2) << " % of SIM))";
       t << ". Verdict: none";
     }
     t << "; RMSE " << fmt(d.rmse_before_N) << " N.";

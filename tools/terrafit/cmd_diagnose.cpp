@@ -13,7 +13,7 @@ namespace {
 
 struct DiagnoseCli {
   std::string sim, real, foot, json, report;
-  double foot_scale = 1.0;
+  double foot_scale = -1.0;  // < 0 = from the curves' `# foot_scale` metadata, else 1
   double speed = -1, bed_depth = -1, container_width = -1;  // < 0 = not given
   bool quiet = false;
 };
@@ -25,10 +25,22 @@ int run(const DiagnoseCli& o) {
   if (o.container_width >= 0) opt.container_width_m = o.container_width;
   std::string err;
   if (!opt.IsValid(&err)) throw InputError("diagnose: " + err);
-  if (!(o.foot_scale > 0)) throw InputError("--foot-scale: expected a positive number");
   const Recording sim = io::read_curve_csv(o.sim);
   const Recording real = io::read_curve_csv(o.real);
-  const geometry::Foot foot = geometry::Foot::paper(o.foot, o.foot_scale);
+  double scale = o.foot_scale;
+  if (scale < 0) {
+    scale = 1.0;
+    for (const Curve* c : {&sim.combined, &real.combined})
+      if (auto it = c->meta.extra.find("foot_scale"); it != c->meta.extra.end()) {
+        try {
+          scale = std::stod(it->second);
+        } catch (const std::exception&) {
+          throw InputError(o.real + ": expected a number for '# foot_scale', found '" + it->second + "'");
+        }
+      }
+  }
+  if (!(scale > 0)) throw InputError("--foot-scale: expected a positive number, found " + std::to_string(scale));
+  const geometry::Foot foot = geometry::Foot::paper(o.foot, scale);
   const diagnosis::Diagnosis d = diagnosis::diagnose(sim.combined, real.combined, foot, opt);
   // Render everything first, then write: no partial output when something fails.
   std::string json_text, html_text;
@@ -47,7 +59,7 @@ const bool registered = register_command(
       sub.add_option("--sim", o->sim, "simulated curve CSV (SIM)")->required();
       sub.add_option("--real", o->real, "recorded curve CSV (REAL)")->required();
       sub.add_option("--foot", o->foot, "foot: hemispherical, semicylindrical, rectangular, circular")->required();
-      sub.add_option("--foot-scale", o->foot_scale, "linear scale of the paper's foot (0.25 = the DEM feet)")->capture_default_str();
+      sub.add_option("--foot-scale", o->foot_scale, "linear scale of the paper's foot (0.25 = the DEM feet); default: the curves' # foot_scale, else 1");
       sub.add_option("--speed", o->speed, "REAL's intrusion speed [m/s] (plausibility of inertia)");
       sub.add_option("--bed-depth", o->bed_depth, "REAL's bed depth, surface to floor [m] (plausibility of floor)");
       sub.add_option("--container-width", o->container_width, "REAL's container inner width [m] (plausibility of wall)");

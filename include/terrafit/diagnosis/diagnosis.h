@@ -40,6 +40,10 @@ struct DiagnoseOptions {
   // ... and the correction it makes must be visible above the noise: RMS(corrected - SIM) >=
   // explained_rms_ratio * RMS(sigma), sigma the marginal noise SD.
   double explained_rms_ratio = 1.0;    // [-]
+  // ... and exceed the reproducibility of granular beds: RMS(corrected - SIM) >= min_relative_effect *
+  // RMS(SIM). Repeat intrusions into freshly prepared beds differ by a few per cent in level (bed-to-bed
+  // packing); a mismatch below that is not evidence of missing physics without replicates.
+  double min_relative_effect = 0.03;   // [-]
   double ambiguity_delta_aicc = 2.0;   // candidates closer than this to the best are reported as ambiguous
   int cv_blocks = 5;                   // contiguous depth blocks for the out-of-sample error [-]
   int cv_top = 4;                      // blocked CV is computed for this many best candidates (and none)
