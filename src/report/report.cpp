@@ -667,6 +667,55 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
               " % of the full cross-section are not drawn: there the ratio of two near-zero numbers is "
               "noise.");
 
+  // ---- Figure 9 analogue: one panel per foot, one curve per medium (particle size)
+  // -------------------------
+  {
+    std::vector<std::string> feet;
+    for (const Item& it : items)
+      if (std::find(feet.begin(), feet.end(), it.label()) == feet.end()) feet.push_back(it.label());
+    svg::Figure fig;
+    fig.columns = std::min<int>(4, std::max<int>(1, static_cast<int>(feet.size())));
+    fig.share_y = false;
+    bool any_pair = false;
+    for (const std::string& foot : feet) {
+      svg::Plot p;
+      p.title = foot;
+      p.x = {"Depth Z", "mm"};
+      p.y = {"Force F", "N"};
+      p.x.include_zero = true;
+      p.y.include_zero = true;
+      p.width_px = 315;
+      p.height_px = 300;
+      int n = 0;
+      for (std::size_t k = 0; k < media.size(); ++k) {
+        for (const Item& it : items) {
+          if (it.label() != foot || it.medium != media[k]) continue;
+          const std::vector<double> z = scaled(it.c.depth_m, 1e3);
+          // Medium colours are the last palette entries, distinct from the feet's.
+          const std::string color = svg::palette_color(svg::palette().size() - 1 - (k % 3));
+          if (it.c.has_sd()) {
+            std::vector<double> lo, hi;
+            for (std::size_t i = 0; i < it.c.size(); ++i) {
+              lo.push_back(it.c.force_N[i] - it.c.sd_N[i]);
+              hi.push_back(it.c.force_N[i] + it.c.sd_N[i]);
+            }
+            p.series.push_back(svg::Series::band(medium_title(it.medium), z, lo, hi, color));
+          }
+          p.series.push_back(svg::Series::line(medium_title(it.medium), z, it.c.force_N, color, k == 1));
+          ++n;
+        }
+      }
+      any_pair |= n > 1;
+      fig.panels.push_back(p);
+    }
+    if (any_pair)
+      page.add_section("figure-9", "Figure 9 analogue: influence of the sand on the force")
+          .figure(
+              svg::render(fig),
+              "The same mean curves as Figure 7, grouped by foot: one panel per foot, one line per medium "
+              "(quartz sands 1-3 have increasing particle size, Table 1). Panels have their own force axes.");
+  }
+
   // Curve data in the sidecar.
   {
     json cj = json::array();

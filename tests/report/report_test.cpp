@@ -156,8 +156,8 @@ TEST(Report, PageIsSelfContainedWithAllFigures) {
   EXPECT_EQ(html.find("src="), std::string::npos);
   // the only URL is the SVG namespace
   EXPECT_EQ(count(html, "http"), count(html, "http://www.w3.org/2000/svg"));
-  for (const char* id : {"summary", "figure-7", "figure-8", "figure-14", "residuals", "table-4", "table-5",
-                         "table-6", "model-vs-test"})
+  for (const char* id : {"summary", "figure-7", "figure-8", "figure-9", "figure-14", "residuals", "table-4",
+                         "table-5", "table-6", "model-vs-test"})
     EXPECT_NE(html.find("<section id=\"" + std::string(id) + "\">"), std::string::npos) << id;
   // Figure 7 and 8: 12 mean lines each; Figure 14: 6 x (test + model + paper); residuals: 2 x 12.
   EXPECT_GE(count(html, "class=\"series line\""), 12u + 12u + 18u + 24u);
