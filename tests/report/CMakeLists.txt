@@ -1,10 +1,16 @@
 terrafit_add_test(report_svg SOURCES svg_test.cpp LIBS terrafit::report)
 terrafit_add_test(report SOURCES metrics_test.cpp report_test.cpp LIBS terrafit::report)
-# End-to-end through the CLI and headless Chromium (skips itself when either is missing). zlib decodes the
-# screenshot PNG (Debian zlib1g-dev).
-find_package(ZLIB REQUIRED)
-terrafit_add_test(report_browser SOURCES browser_test.cpp LIBS nlohmann_json::nlohmann_json ZLIB::ZLIB TIMEOUT 300
-                  LABELS browser)
+# End-to-end through the CLI and headless Chromium (skips itself when either is missing). zlib (Debian
+# zlib1g-dev) decodes the screenshot PNG to count pixels; without it the test falls back to a weaker check.
+find_package(ZLIB)
+set(_report_browser_libs nlohmann_json::nlohmann_json)
+if(ZLIB_FOUND)
+  list(APPEND _report_browser_libs ZLIB::ZLIB)
+endif()
+terrafit_add_test(report_browser SOURCES browser_test.cpp LIBS ${_report_browser_libs} TIMEOUT 300 LABELS browser)
+if(ZLIB_FOUND)
+  target_compile_definitions(test_report_browser PRIVATE TERRAFIT_HAVE_ZLIB=1)
+endif()
 if(TARGET terrafit_cli)
   add_dependencies(test_report_browser terrafit_cli)
 endif()

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#ifdef TERRAFIT_HAVE_ZLIB
 #include <zlib.h>
+#endif
 
 #include <cstdio>
 #include <cstdlib>
@@ -58,6 +60,7 @@ struct TempDir {
   }
 };
 
+#ifdef TERRAFIT_HAVE_ZLIB
 // Minimal PNG decoder (8-bit RGB / RGBA, non-interlaced: what Chromium writes) -> RGB pixels.
 struct Image {
   int width = 0, height = 0;
@@ -151,6 +154,8 @@ bool decode_png(const std::string& data, Image* img, std::string* why) {
   return true;
 }
 
+#endif  // TERRAFIT_HAVE_ZLIB
+
 const char* kChromiumFlags =
     " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking"
     " --disable-component-update --disable-sync --hide-scrollbars";
@@ -217,6 +222,7 @@ TEST(ReportBrowser, HeadlessChromiumDrawsThePlots) {
                                html.string() + " > " + (t.path / "chromium.log").string() + " 2>&1";
   ASSERT_EQ(run(shot_cmd), 0) << slurp(t.path / "chromium.log");
   ASSERT_TRUE(fs::exists(png));
+#ifdef TERRAFIT_HAVE_ZLIB
   Image img;
   std::string why;
   ASSERT_TRUE(decode_png(slurp(png), &img, &why)) << why;
@@ -234,6 +240,11 @@ TEST(ReportBrowser, HeadlessChromiumDrawsThePlots) {
   EXPECT_GT(non_white / total, 0.05) << "screenshot is (nearly) blank";
   EXPECT_GT(series_blue, 1500u) << "hemispherical-foot lines not drawn";
   EXPECT_GT(series_orange, 1500u) << "semicylindrical-foot lines not drawn";
+
+#else
+  // Without zlib: a blank 1200 x 3000 page compresses to a few kB; plots, text and tables make it far larger.
+  EXPECT_GT(fs::file_size(png), 100000u) << "screenshot is (nearly) blank";
+#endif
 
   // DOM after parsing: every figure is an inline SVG with its data paths.
   const fs::path dom = t.path / "dom.html";
