@@ -126,7 +126,7 @@ class Predictor {
   // the fit's context.foot; `foot` overrides it (allowed for the soil laws pressure-sinkage and Bekker, not
   // for the revised model whose a, b, Zt belong to one foot; required for Bekker fits without context.foot
   // and for "feet-joint" fits, which are the pressure-sinkage law shared by several feet).
-  // Throws InputError on a malformed document,
+  // Throws SolverError if the fit did not converge, InputError on a malformed document,
   // the area model (it predicts no force) or parameters that make the load non-monotone in depth.
   static Predictor from_fit(const calibration::FitResult& fit, const PredictorOptions& options = {});
   static Predictor from_fit(const calibration::FitResult& fit, const geometry::Foot& foot,

@@ -47,6 +47,9 @@ geometry::Foot foot_from_context(const json& context, const std::string& where) 
 Predictor predictor_from_fit(const calibration::FitResult& fit, const geometry::Foot* foot_override,
                              double depth_lo, double depth_hi, const PredictorOptions& options,
                              const std::string& where) {
+  if (!fit.statistics.converged)
+    throw SolverError(where + ": the fit did not converge (" + fit.statistics.message +
+                      "); refusing to predict from it (build a Predictor from ModelParameters for typed-in values)");
   ModelParameters p;
   // A joint fit over several feet sharing the sand's K and n (calibration::fit_feet_joint) is the
   // pressure-sinkage law F = K A(Z) Z^n; it predicts for whichever foot is given.

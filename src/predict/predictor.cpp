@@ -463,11 +463,17 @@ std::string Predictor::describe() const {
 }
 
 // ---- Stance helper ----------------------------------------------------------------------------------------
+namespace {
+// StanceOptions::IsValid without building a message (the stance functions are noexcept and allocate nothing).
+bool stance_ok(const StanceOptions& o) noexcept {
+  return o.gravity_m_s2 > 0.0 && std::isfinite(o.gravity_m_s2) && o.load_factor >= 1.0 && std::isfinite(o.load_factor);
+}
+}  // namespace
 
 StanceResult stance_sinkage(const Predictor& predictor, double robot_weight_N, int feet_in_stance,
                             const StanceOptions& options) noexcept {
   StanceResult r;
-  if (!options.IsValid(nullptr) || feet_in_stance < 1 || !(robot_weight_N >= 0.0) ||
+  if (!stance_ok(options) || feet_in_stance < 1 || !(robot_weight_N >= 0.0) ||
       !std::isfinite(robot_weight_N))
     return r;  // status kInvalidInput
   r.load_per_foot_N = options.load_factor * robot_weight_N / feet_in_stance;
@@ -477,14 +483,14 @@ StanceResult stance_sinkage(const Predictor& predictor, double robot_weight_N, i
 
 StanceResult stance_sinkage_for_mass(const Predictor& predictor, double robot_mass_kg, int feet_in_stance,
                                      const StanceOptions& options) noexcept {
-  if (!options.IsValid(nullptr)) return {};
+  if (!stance_ok(options)) return {};
   return stance_sinkage(predictor, robot_mass_kg * options.gravity_m_s2, feet_in_stance, options);
 }
 
 StanceCapacity stance_capacity(const Predictor& predictor, double sinkage_limit_m, int feet_in_stance,
                                const StanceOptions& options) noexcept {
   StanceCapacity c;
-  if (!options.IsValid(nullptr) || feet_in_stance < 1) return c;
+  if (!stance_ok(options) || feet_in_stance < 1) return c;
   const Prediction f = predictor.load_at_depth(sinkage_limit_m);
   if (!f.ok()) return c;
   const double scale = feet_in_stance / options.load_factor;

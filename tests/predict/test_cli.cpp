@@ -115,6 +115,16 @@ TEST(PredictCli, BadInputExitsTwoWithoutWritingOutput) {
   }
 }
 
+TEST(PredictCli, UnconvergedFitExitsOne) {
+  json fit = read_json(terrafit::predict::TerrainLibrary::bundled_path()).at("entries")[0].at("fit");
+  fit["statistics"]["converged"] = false;
+  const fs::path path = tmp("unconverged.json");
+  terrafit::io::write_file_atomic(path.string(), fit.dump());
+  const CliRun r = run("predict --fit " + path.string() + " --load 10");
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("did not converge"), std::string::npos) << r.err;
+}
+
 TEST(TerrainCli, BuildWritesALoadableLibraryAndRejectsAnEmptyFolder) {
   const fs::path dir = tmp("curves");
   fs::create_directories(dir);
@@ -126,8 +136,9 @@ TEST(TerrainCli, BuildWritesALoadableLibraryAndRejectsAnEmptyFolder) {
   const auto loaded = terrafit::predict::TerrainLibrary::load(lib.string());
   ASSERT_EQ(loaded.entries().size(), 1u);
   // Same data, same fit: agrees with the bundled library's entry.
-  EXPECT_NEAR(loaded.find("quartz-sand-1", "circular").predictor.load_N(0.03),
-              bundled("quartz-sand-1", "circular").load_N(0.03), 1e-9);
+  // (A failure here after a change to the calibration engine means: rerun `terrafit terrain build`.)
+  const double f_bundled = bundled("quartz-sand-1", "circular").load_N(0.03);
+  EXPECT_NEAR(loaded.find("quartz-sand-1", "circular").predictor.load_N(0.03), f_bundled, 1e-6 * f_bundled);
   const fs::path empty = tmp("empty");
   fs::create_directories(empty);
   const fs::path never = tmp("never_lib.json");

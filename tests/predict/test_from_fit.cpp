@@ -153,6 +153,12 @@ TEST(PredictFromFit, MalformedJsonIsInputError) {
   EXPECT_THROW(Predictor::from_json_file("/nonexistent/fit.json"), InputError);
 }
 
+TEST(PredictFromFit, UnconvergedFitIsRefusedAsSolverError) {
+  FitResult fit = revised_fit();
+  fit.statistics.converged = false;
+  EXPECT_THROW(Predictor::from_fit(fit), terrafit::SolverError);
+}
+
 TEST(PredictFromFit, ParameterNotOfTheModelIsInputError) {
   FitResult fit = revised_fit();
   fit.parameters[0].name = "K_prime";
