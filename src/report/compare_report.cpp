@@ -109,7 +109,6 @@ Report build_curve_comparison_report(const Recording& ra, const Recording& rb, c
   {
     svg::Plot p;
     p.title = "Ratio A / B";
-    p.note = "where |B| >= " + html::format_number(options.ratio_floor_N, 3) + " N";
     p.x = {"Depth", "mm"};
     p.y = {"A / B", ""};
     p.x.include_zero = true;
@@ -121,7 +120,8 @@ Report build_curve_comparison_report(const Recording& ra, const Recording& rb, c
   s.figure(
       svg::render(fig),
       "Left: both curves (band = +/- 1 SD where the file has replicates or an SD column). Middle: A - B on "
-      "B's depths, grey band = B's SD (A inside it is within the test scatter). Right: A / B.");
+      "B's depths, grey band = B's SD (A inside it is within the test scatter). Right: A / B where |B| >= " +
+          html::format_number(options.ratio_floor_N, 3) + " N.");
 
   html::Table t;
   t.caption = "Metrics of A against B (error = A - B)";
