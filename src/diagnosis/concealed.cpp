@@ -12,6 +12,10 @@
 #include <sstream>
 
 #include "terrafit/error.h"
+#if __has_include("terrafit/dem/scenario.h") && defined(TERRAFIT_DIAGNOSIS_HAS_DEM)
+#include "terrafit/dem/scenario.h"
+#define TERRAFIT_DIAG_DEM 1
+#endif
 #include "terrafit/io/csv.h"
 #include "terrafit/models/han2020.h"
 
@@ -294,6 +298,68 @@ int generate_concealed_suite(const ConcealOptions& o) {
          << "  verdict: variable-area (the paper's revised model, Tables 5-6).\n";
   io::write_file_atomic((out / "README.md").string(), readme.str());
   return static_cast<int>(specs.size());
+}
+
+int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threads) {
+#ifdef TERRAFIT_DIAG_DEM
+  struct DemSpec {
+    std::string effect, foot;
+  };
+  const std::vector<DemSpec> specs = {{"none", "circular"},        {"none", "hemispherical"}, {"cohesion", "circular"},
+                                      {"shape", "circular"},       {"compaction", "circular"}, {"floor", "circular"},
+                                      {"wall", "circular"},        {"inertia", "circular"}};
+  const fs::path out = fs::path(out_dir) / "dem";
+  fs::create_directories(out / "pairs");
+  nlohmann::json key = nlohmann::json::array();
+  int k = 0;
+  for (const auto& sp : specs) {
+    ++k;
+    dem::Scenario sim = dem::Scenario::preset(sp.foot, "quartz-sand-3");
+    sim.numerics.threads = threads;
+    sim.bed.seed = seed + 2 * static_cast<std::uint64_t>(k);
+    dem::Scenario real = sim;
+    real.bed.seed = sim.bed.seed + 1;
+    nlohmann::json truth;
+    if (sp.effect == "cohesion") {
+      real.physics.cohesion = dem::CohesionModel::kSjkr;
+      real.sand.particle_particle.cohesion_energy_density_J_m3 = 3e5;
+      real.sand.particle_foot.cohesion_energy_density_J_m3 = 3e5;
+      truth["sjkr_J_m3"] = 3e5;
+    } else if (sp.effect == "shape") {
+      sim.shape = dem::ShapeMix::kSpheres;
+      truth["sim"] = "spheres";
+      truth["real"] = "irregular mix";
+    } else if (sp.effect == "compaction") {
+      real.bed.compacted = true;
+      truth["compaction_pressure_Pa"] = real.bed.compaction_pressure_Pa;
+    } else if (sp.effect == "floor") {
+      real.bed.bed_depth_m = sim.intrusion.max_depth_m + 0.006;
+      truth["bed_depth_m"] = real.bed.bed_depth_m;
+    } else if (sp.effect == "wall") {
+      const double w = 1.4 * 0.25 * geometry::Foot::paper(sp.foot).extent_x_m();
+      real.bed.box_x_m = real.bed.box_y_m = w;
+      truth["box_m"] = w;
+    } else if (sp.effect == "inertia") {
+      real.intrusion.speed_m_per_s = 20.0 * sim.intrusion.speed_m_per_s;
+      truth["speed_m_per_s"] = real.intrusion.speed_m_per_s;
+    }
+    std::ostringstream id;
+    id << "dem_" << std::setw(2) << std::setfill('0') << (k * 7919 % 97);
+    Curve cs = dem::run_intrusion(sim), cr = dem::run_intrusion(real);
+    io::write_curve_csv((out / "pairs" / (id.str() + "_sim.csv")).string(), cs);
+    io::write_curve_csv((out / "pairs" / (id.str() + "_real.csv")).string(), cr);
+    key.push_back({{"case", id.str()}, {"effect", sp.effect}, {"foot", sp.foot}, {"foot_scale", sim.intrusion.foot_scale},
+                   {"truth", truth}});
+  }
+  io::write_file_atomic((out / "answer_key.json").string(),
+                        nlohmann::json({{"generator", "terrafit conceal --dem"}, {"seed", seed}, {"cases", key}}).dump(1) + "\n");
+  return static_cast<int>(specs.size());
+#else
+  (void)out_dir;
+  (void)seed;
+  (void)threads;
+  throw InputError("conceal --dem: this build has no DEM module");
+#endif
 }
 
 // ---- Bench --------------------------------------------------------------------------------------------------

@@ -14,9 +14,17 @@ const bool registered = register_command(
       auto o = std::make_shared<diagnosis::ConcealOptions>();
       sub.add_option("--out", o->out_dir, "output folder")->capture_default_str();
       sub.add_option("--seed", o->seed, "random seed")->capture_default_str();
-      return Runner([o] {
+      auto dem = std::make_shared<bool>(false);
+      auto threads = std::make_shared<int>(1);
+      sub.add_flag("--dem", *dem, "also run the DEM-made pairs into <out>/dem (slow: minutes per pair)");
+      sub.add_option("--threads", *threads, "OpenMP threads of the DEM runs")->capture_default_str();
+      return Runner([o, dem, threads] {
         const int n = diagnosis::generate_concealed_suite(*o);
         std::cout << "wrote " << n << " pairs and answer_key.json to " << o->out_dir << "\n";
+        if (*dem) {
+          const int m = diagnosis::generate_dem_pairs(o->out_dir, o->seed, *threads);
+          std::cout << "wrote " << m << " DEM-made pairs to " << o->out_dir << "/dem\n";
+        }
         return kExitOk;
       });
     });
