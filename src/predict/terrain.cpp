@@ -76,6 +76,18 @@ std::string source_dir_name(const std::string& dir) {
   return p.filename().string();
 }
 
+std::vector<std::string> fit_warnings(const json& fit, const std::string& where) {
+  std::vector<std::string> out;
+  if (!fit.contains("warnings")) return out;
+  const json& w = fit.at("warnings");
+  if (!w.is_array()) throw InputError(where + ".fit: 'warnings' must be an array of strings");
+  for (const json& x : w) {
+    if (!x.is_string()) throw InputError(where + ".fit: 'warnings' must be an array of strings");
+    out.push_back(x.get<std::string>());
+  }
+  return out;
+}
+
 }  // namespace
 
 TerrainLibrary TerrainLibrary::parse(std::string_view json_text, const std::string& name,
@@ -121,7 +133,8 @@ TerrainLibrary TerrainLibrary::parse(std::string_view json_text, const std::stri
                                         e.contains("source_file") && e.at("source_file").is_string()
                                             ? e.at("source_file").get<std::string>()
                                             : std::string(),
-                                        num("r2"), num("rmse"), static_cast<int>(num("n_points")), pred});
+                                        num("r2"), num("rmse"), static_cast<int>(num("n_points")), pred,
+                                        fit_warnings(fit, where)});
   }
   for (std::size_t i = 0; i < lib.entries_.size(); ++i)
     for (std::size_t k = 0; k < i; ++k)

@@ -59,6 +59,9 @@ TEST(PredictCli, TerrainLoadAnswersFromTheBundledLibrary) {
   EXPECT_NEAR(j.at("depth_interval_m")[1].get<double>(), z.high, 1e-15);
   EXPECT_FALSE(j.at("extrapolated").get<bool>());
   EXPECT_EQ(j.at("medium"), "quartz-sand-2");
+  // This fit's residuals are autocorrelated (the area law a Z^b only approximates the exact A(Z)): said aloud.
+  EXPECT_FALSE(j.at("fit_warnings").empty());
+  EXPECT_NE(r.err.find("autocorrelated"), std::string::npos) << r.err;
 }
 
 TEST(PredictCli, DepthQueryGivesLoadIntervalAndFlagsExtrapolation) {

@@ -94,19 +94,31 @@ int run_predict(const PredictCliOptions& o) {
   if (!o.fit.empty() && !o.terrain.empty()) throw InputError("give either --fit FIT.json or --terrain NAME, not both");
   std::optional<predict::Predictor> pred;
   std::string source, medium;
+  std::vector<std::string> fit_warnings;
   if (!o.fit.empty()) {
+    const std::string text = io::read_file(o.fit);
     if (o.foot.empty()) {
-      pred = predict::Predictor::from_json_file(o.fit, po);
+      pred = predict::Predictor::from_json_text(text, o.fit, po);
     } else {
-      const calibration::FitResult fit = calibration::FitResult::from_json([&] {
-        try {
-          return json::parse(io::read_file(o.fit));
-        } catch (const json::parse_error& e) {
-          throw InputError(o.fit + ": not valid JSON: " + e.what());
-        }
-      }());
+      json j;
+      try {
+        j = json::parse(text);
+      } catch (const json::parse_error& e) {
+        throw InputError(o.fit + ": not valid JSON: " + e.what());
+      }
+      calibration::FitResult fit;
+      try {
+        fit = calibration::FitResult::from_json(j);
+      } catch (const InputError& e) {
+        throw InputError(o.fit + ": " + e.what());
+      }
       pred = predict::Predictor::from_fit(fit, geometry::Foot::paper(o.foot), po);
     }
+    // The fit's own warnings (already validated as a document above).
+    const json j = json::parse(text);
+    if (j.contains("warnings") && j.at("warnings").is_array())
+      for (const json& w : j.at("warnings"))
+        if (w.is_string()) fit_warnings.push_back(w.get<std::string>());
     source = o.fit;
   } else {
     if (o.terrain.empty())
@@ -119,6 +131,7 @@ int run_predict(const PredictCliOptions& o) {
     const predict::TerrainEntry& e = lib.find(o.terrain, o.foot);
     pred = e.predictor;
     medium = e.medium;
+    fit_warnings = e.warnings;
     source = lib.path();
   }
   const predict::Predictor& p = *pred;
@@ -158,6 +171,8 @@ int run_predict(const PredictCliOptions& o) {
               {"description", p.describe()}, {"confidence", level}, {"interval_kind", o.interval},
               {"fitted_depth_range_m", {mp.depth_min_m, num_or_null(mp.depth_max_m)}}};
   if (!medium.empty()) out["medium"] = medium;
+  out["fit_warnings"] = fit_warnings;
+  for (const std::string& w : fit_warnings) std::cerr << "terrafit: note: the fit warns: " << w << "\n";
   json preds = json::array();
   bool any_extrapolated = false, any_failed = false;
   auto note = [&](const predict::Prediction& r) {

@@ -20,6 +20,7 @@ struct TerrainEntry {
   double rmse = kNaN;        // fit's root-mean-square residual, in the fitted quantity's unit (N or Pa)
   int n_points = 0;          // points fitted
   Predictor predictor;
+  std::vector<std::string> warnings;  // the fit's warnings (e.g. autocorrelated residuals: intervals too narrow)
 };
 
 class TerrainLibrary {
