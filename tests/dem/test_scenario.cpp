@@ -1,6 +1,7 @@
 // Scenario validation, JSON, time-step refusal, reproducibility and a tiny intrusion.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -8,6 +9,7 @@
 #include "terrafit/dem/bed.h"
 #include "terrafit/dem/scenario.h"
 #include "terrafit/error.h"
+#include "terrafit/io/csv.h"
 
 using namespace terrafit::dem;
 
@@ -114,6 +116,15 @@ TEST(Intrusion, SameSeedGivesABitIdenticalCurveAndASavedBedIsReused) {
   EXPECT_GT(a.curve.force_N.back(), a.curve.force_N[1]);
   EXPECT_EQ(a.curve.meta.source, "dem");
   EXPECT_EQ(a.curve.meta.foot, "circular");
+  // The curve CSV is what `terrafit fit` reads: write it and read it back.
+  const std::string csv = (std::filesystem::temp_directory_path() / "terrafit_test_dem_curve.csv").string();
+  terrafit::io::write_curve_csv(csv, a.curve);
+  const terrafit::Recording rec = terrafit::io::read_curve_csv(csv);
+  ASSERT_EQ(rec.combined.size(), a.curve.size());
+  for (std::size_t k = 0; k < a.curve.size(); ++k) EXPECT_NEAR(rec.combined.force_N[k], a.curve.force_N[k], 1e-6 * (1 + std::abs(a.curve.force_N[k])));
+  EXPECT_EQ(rec.combined.meta.source, "dem");
+  EXPECT_EQ(rec.combined.meta.medium, "quartz-sand-2");
+  std::filesystem::remove(csv);
   // Reuse of the saved bed: same bodies; the saved bed drops residual velocities, so the curves agree
   // closely but not bit for bit.
   Scenario again = tiny(1);
@@ -143,5 +154,22 @@ TEST(Intrusion, BadBedFileIsAnInputError) {
     std::fclose(f);
   }
   EXPECT_THROW(load_bed(path), terrafit::InputError);
+  std::filesystem::remove(path);
+}
+
+TEST(Vtk, SnapshotHasOnePointPerSphereWithVelocities) {
+  SystemOptions o;
+  o.dt = 1e-6;
+  System sys(o);
+  sys.add_sphere(1e-3, Vec3(0.01, 0.01, 0.01), Vec3(0.5, 0, 0));
+  sys.add_body(clump_template(ParticleShape::kStrip), 3e-3, Vec3(0.02, 0.01, 0.01), Quat::Identity(), Vec3::Zero(),
+               Vec3(0, 0, 10.0));
+  const std::string path = (std::filesystem::temp_directory_path() / "terrafit_test_snapshot.vtp").string();
+  write_vtk_snapshot(path, sys);
+  const std::string text = terrafit::io::read_file(path);
+  EXPECT_NE(text.find("NumberOfPoints=\"4\""), std::string::npos);
+  EXPECT_NE(text.find("Name=\"velocity\""), std::string::npos);
+  EXPECT_NE(text.find("0.5 0 0"), std::string::npos);  // the sphere's velocity
+  EXPECT_NE(text.find("</VTKFile>"), std::string::npos);
   std::filesystem::remove(path);
 }

@@ -1,6 +1,7 @@
 // Clump mass properties, energy conservation, neighbour search, foot geometry and bed packing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -216,4 +217,41 @@ TEST(Parallel, TwoThreadRunsAreBitIdentical) {
   double worst = 0.0;
   for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, (a[k].position - c[k].position).norm());
   EXPECT_LT(worst, 1e-3);
+}
+
+// A column of spheres released on a floor without side walls spreads into a heap; rolling resistance keeps
+// it steeper (the angle of repose rises with rolling friction).
+TEST(Repose, HeapIsSteeperWithRollingFriction) {
+  auto heap_angle = [](double mu_r) {
+    SystemOptions o;
+    o.particle = {2650.0, 5.0e6, 0.3};
+    o.wall_material = o.particle;
+    o.pp = {0.3, 0.5, mu_r, 0.0};
+    o.pw = o.pp;
+    o.dt = 0.2 * rayleigh_time(0.8e-3, o.particle);
+    o.skin = 0.3e-3;
+    System sys(o);
+    sys.walls().sides = false;
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> j(-0.1e-3, 0.1e-3), rr(0.8e-3, 1.0e-3);
+    for (int i = 0; i < 400; ++i)
+      sys.add_sphere(rr(rng), Vec3(0.0021 * (i % 5) + j(rng), 0.0021 * ((i / 5) % 5) + j(rng), 0.001 + 0.0021 * (i / 25)));
+    sys.run(static_cast<std::size_t>(0.35 / sys.dt()));
+    double cx = 0, cy = 0;
+    for (std::size_t s = 0; s < sys.n_spheres(); ++s) { cx += sys.sphere_position(s).x(); cy += sys.sphere_position(s).y(); }
+    cx /= sys.n_spheres();
+    cy /= sys.n_spheres();
+    std::vector<double> rad;
+    double h = 0.0;
+    for (std::size_t s = 0; s < sys.n_spheres(); ++s) {
+      const Vec3 p = sys.sphere_position(s);
+      rad.push_back(std::hypot(p.x() - cx, p.y() - cy));
+      h = std::max(h, p.z() + sys.sphere_radius(s));
+    }
+    std::sort(rad.begin(), rad.end());
+    const double r95 = rad[static_cast<std::size_t>(0.95 * rad.size())];
+    return std::atan(h / r95) * 180.0 / kPi;
+  };
+  const double a0 = heap_angle(0.0), a1 = heap_angle(0.3);
+  EXPECT_GT(a1, a0 + 5.0) << "angle without rolling friction " << a0 << " deg, with " << a1 << " deg";
 }
