@@ -6,5 +6,6 @@ if(TARGET terrafit_predict)
   # Where the bundled terrain library lives: the installed share/terrafit, then the source tree's data/.
   target_compile_definitions(terrafit_predict PRIVATE
     TERRAFIT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/terrafit"
-    TERRAFIT_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+    TERRAFIT_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+    TERRAFIT_BUILD_DIR="${PROJECT_BINARY_DIR}")
 endif()

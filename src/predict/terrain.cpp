@@ -21,6 +21,9 @@
 #ifndef TERRAFIT_SOURCE_DATA_DIR
 #define TERRAFIT_SOURCE_DATA_DIR ""
 #endif
+#ifndef TERRAFIT_BUILD_DIR
+#define TERRAFIT_BUILD_DIR ""
+#endif
 
 namespace terrafit::predict {
 
@@ -151,9 +154,15 @@ TerrainLibrary TerrainLibrary::load(const std::string& path, const PredictorOpti
 std::string TerrainLibrary::bundled_path() {
   std::vector<std::string> dirs;
   if (const char* env = std::getenv("TERRAFIT_DATA_DIR"); env && *env) dirs.emplace_back(env);
-  if (const std::string d = exe_dir(); !d.empty()) dirs.push_back(d + "/../share/terrafit");
+  const std::string exe = exe_dir();
+  // A program running from terrafit's own build tree uses the source tree's data, not an older install.
+  const std::string build = TERRAFIT_BUILD_DIR;
+  const bool in_build_tree = !build.empty() && exe.compare(0, build.size(), build) == 0 &&
+                             (exe.size() == build.size() || exe[build.size()] == '/');
+  if (!exe.empty()) dirs.push_back(exe + "/../share/terrafit");
+  if (in_build_tree && *TERRAFIT_SOURCE_DATA_DIR) dirs.emplace_back(TERRAFIT_SOURCE_DATA_DIR);
   if (*TERRAFIT_DATA_DIR) dirs.emplace_back(TERRAFIT_DATA_DIR);
-  if (*TERRAFIT_SOURCE_DATA_DIR) dirs.emplace_back(TERRAFIT_SOURCE_DATA_DIR);
+  if (!in_build_tree && *TERRAFIT_SOURCE_DATA_DIR) dirs.emplace_back(TERRAFIT_SOURCE_DATA_DIR);
   std::string tried;
   for (const std::string& d : dirs) {
     const fs::path p = fs::path(d) / kBundledName;

@@ -31,7 +31,8 @@ class TerrainLibrary {
                               const PredictorOptions& options = {});
   // The bundled library file. Searched in order: $TERRAFIT_DATA_DIR/terrain/han2020.json, <exe dir>/../share/
   // terrafit/terrain/han2020.json, the install prefix's share/terrafit (compile time), the source tree's
-  // data/ (compile time). Throws InputError listing the places searched if none exists.
+  // data/ (compile time; searched before the install prefix by programs running from terrafit's own build
+  // tree). Throws InputError listing the places searched if none exists.
   static std::string bundled_path();
   static TerrainLibrary load_bundled(const PredictorOptions& options = {}) {
     return load(bundled_path(), options);
