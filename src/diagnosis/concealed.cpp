@@ -300,7 +300,7 @@ int generate_concealed_suite(const ConcealOptions& o) {
   return static_cast<int>(specs.size());
 }
 
-int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threads) {
+int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threads, bool run_dem) {
 #ifdef TERRAFIT_DIAG_DEM
   struct DemSpec {
     std::string effect, foot;
@@ -345,9 +345,12 @@ int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threa
     }
     std::ostringstream id;
     id << "dem_" << std::setw(2) << std::setfill('0') << (k * 7919 % 97);
-    Curve cs = dem::run_intrusion(sim), cr = dem::run_intrusion(real);
-    io::write_curve_csv((out / "pairs" / (id.str() + "_sim.csv")).string(), cs);
-    io::write_curve_csv((out / "pairs" / (id.str() + "_real.csv")).string(), cr);
+    io::write_file_atomic((out / "pairs" / (id.str() + "_sim.scenario.json")).string(), dem::scenario_to_json_text(sim));
+    if (run_dem) {
+      Curve cs = dem::run_intrusion(sim), cr = dem::run_intrusion(real);
+      io::write_curve_csv((out / "pairs" / (id.str() + "_sim.csv")).string(), cs);
+      io::write_curve_csv((out / "pairs" / (id.str() + "_real.csv")).string(), cr);
+    }
     key.push_back({{"case", id.str()}, {"effect", sp.effect}, {"foot", sp.foot}, {"foot_scale", sim.intrusion.foot_scale},
                    {"truth", truth}});
   }
@@ -358,6 +361,7 @@ int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threa
   (void)out_dir;
   (void)seed;
   (void)threads;
+  (void)run_dem;
   throw InputError("conceal --dem: this build has no DEM module");
 #endif
 }

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "command.h"
+#include "terrafit/diagnosis/confirm.h"
 #include "terrafit/diagnosis/diagnosis.h"
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
@@ -16,6 +17,9 @@ struct DiagnoseCli {
   double foot_scale = -1.0;  // < 0 = from the curves' `# foot_scale` metadata, else 1
   double speed = -1, bed_depth = -1, container_width = -1;  // < 0 = not given
   bool quiet = false;
+  bool confirm = false;
+  std::string scenario;  // "" = SIM's path with .csv -> .scenario.json
+  int dem_threads = 1;
 };
 
 int run(const DiagnoseCli& o) {
@@ -44,11 +48,27 @@ int run(const DiagnoseCli& o) {
   const diagnosis::Diagnosis d = diagnosis::diagnose(sim.combined, real.combined, foot, opt);
   // Render everything first, then write: no partial output when something fails.
   std::string json_text, html_text;
-  if (!o.json.empty()) json_text = diagnosis::to_json(d).dump(2) + "\n";
+  nlohmann::json j = diagnosis::to_json(d);
+  std::string confirm_note;
+  if (o.confirm) {
+    diagnosis::ConfirmOptions co;
+    co.scenario_path = o.scenario;
+    if (co.scenario_path.empty()) {
+      co.scenario_path = o.sim;
+      const auto dot = co.scenario_path.rfind(".csv");
+      if (dot != std::string::npos) co.scenario_path.erase(dot);
+      co.scenario_path += ".scenario.json";
+    }
+    co.threads = o.dem_threads;
+    const diagnosis::ConfirmResult cr = diagnosis::confirm_in_dem(d, real.combined, co);
+    j["confirm"] = cr.to_json();
+    confirm_note = "confirm: " + cr.note + "\n";
+  }
+  if (!o.json.empty()) json_text = j.dump(2) + "\n";
   if (!o.report.empty()) html_text = diagnosis::render_html(d, "Mismatch diagnosis: " + o.real + " vs " + o.sim);
   if (!o.json.empty()) io::write_file_atomic(o.json, json_text);
   if (!o.report.empty()) io::write_file_atomic(o.report, html_text);
-  if (!o.quiet) std::cout << diagnosis::summary_text(d);
+  if (!o.quiet) std::cout << diagnosis::summary_text(d) << confirm_note;
   return kExitOk;
 }
 
@@ -66,6 +86,9 @@ const bool registered = register_command(
       sub.add_option("--json", o->json, "write the diagnosis as JSON here");
       sub.add_option("--report", o->report, "write the HTML report here");
       sub.add_flag("--quiet", o->quiet, "print nothing on success");
+      sub.add_flag("--confirm", o->confirm, "re-simulate the verdict's physics in the DEM (DEM-made SIM with its scenario JSON; slow)");
+      sub.add_option("--scenario", o->scenario, "SIM's scenario JSON for --confirm (default: SIM.scenario.json)");
+      sub.add_option("--dem-threads", o->dem_threads, "OpenMP threads of the --confirm DEM runs")->capture_default_str();
       return Runner([o] { return run(*o); });
     });
 

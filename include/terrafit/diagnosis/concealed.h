@@ -79,9 +79,10 @@ int generate_concealed_suite(const ConcealOptions& options);
 // DEM-made pairs (terrafit's own DEM, dem::run_intrusion) in <out>/dem: null pairs (another bed seed) and one
 // pair per effect the DEM can switch (cohesion: SJKR; shape: spheres vs the irregular mix; compaction: plate-
 // compacted bed; floor: shallower bed; wall: narrower box; inertia: 20x the speed). Answer key
-// <out>/dem/answer_key.json. Slow: ~40 s of CPU per run, 2 runs per pair. Returns the number of pairs.
-// Throws InputError when the library was built without the DEM.
-int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threads = 1);
+// <out>/dem/answer_key.json; each SIM's scenario as <case>_sim.scenario.json (for `diagnose --confirm`).
+// Slow: ~40 s of CPU per run, 2 runs per pair; `run_dem` = false writes only the scenarios and the key (a dry
+// run). Returns the number of pairs. Throws InputError when the library was built without the DEM.
+int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threads = 1, bool run_dem = true);
 
 struct BenchCase {
   std::string id;
