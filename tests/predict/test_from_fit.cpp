@@ -1,5 +1,8 @@
 // Predictor built from calibration results and their JSON; the terrain library.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
 
 #include <cmath>
 #include <filesystem>
@@ -208,6 +211,24 @@ TEST(TerrainLibrary, MalformedLibraryIsInputError) {
   j["entries"][0]["extra"] = 1;
   bad(j);
   EXPECT_THROW(TerrainLibrary::load("/nonexistent/lib.json"), InputError);
+}
+
+TEST(TerrainLibrary, DataDirEnvironmentVariableComesFirst) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("terrafit_data_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "terrain");
+  terrafit::io::write_file_atomic((dir / "terrain" / "han2020.json").string(), library_doc().dump());
+  ::setenv("TERRAFIT_DATA_DIR", dir.c_str(), 1);
+  const std::string found = TerrainLibrary::bundled_path();
+  EXPECT_EQ(TerrainLibrary::load_bundled().entries().size(), 1u);
+  // A folder without the file falls through to the checkout's data.
+  ::setenv("TERRAFIT_DATA_DIR", (dir / "terrain").c_str(), 1);
+  const std::string fallback = TerrainLibrary::bundled_path();
+  ::unsetenv("TERRAFIT_DATA_DIR");
+  EXPECT_EQ(found, (dir / "terrain" / "han2020.json").string());
+  EXPECT_EQ(fallback, TerrainLibrary::bundled_path());
+  EXPECT_EQ(TerrainLibrary::load(fallback).entries().size(), 12u);
+  fs::remove_all(dir);
 }
 
 TEST(TerrainLibrary, BundledLibraryHoldsTheFourFeetOnThreeSands) {
