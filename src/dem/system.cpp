@@ -322,7 +322,7 @@ void System::compute_forces() {
       return Vec3(bvx_[b] + wy * az - wz * ay, bvy_[b] + wz * ax - wx * az, bvz_[b] + wx * ay - wy * ax);
     };
     ContactOutput out;
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       const double xi = sx_[i], yi = sy_[i], zi = sz_[i], ri = sr_[i];
@@ -410,12 +410,12 @@ void System::compute_forces() {
       }
     }
     foot_parts[4 * t] = ffx; foot_parts[4 * t + 1] = ffy; foot_parts[4 * t + 2] = ffz; foot_parts[4 * t + 3] = fpz;
-#pragma omp barrier
+#pragma omp barrier  // the only synchronisation inside the region (plus its end)
     // Deterministic reduction: each body sums the thread accumulators in thread order.
     const double gx = opt_.gravity * std::sin(w.slope_deg * kPi / 180.0);
     const double gz = -opt_.gravity * std::cos(w.slope_deg * kPi / 180.0);
     const std::ptrdiff_t nbb = static_cast<std::ptrdiff_t>(nb);
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
     for (std::ptrdiff_t b = 0; b < nbb; ++b) {
       double s[6] = {0, 0, 0, 0, 0, 0};
       for (int k = 0; k < nt; ++k) {

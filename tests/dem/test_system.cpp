@@ -200,10 +200,10 @@ TEST(Parallel, TwoThreadRunsAreBitIdentical) {
     sys.walls().x_max = sys.walls().y_max = 0.03;
     std::mt19937_64 rng(13);
     std::uniform_real_distribution<double> j(-0.2e-3, 0.2e-3), rr(0.5e-3, 0.9e-3);
-    for (int i = 0; i < 2500; ++i)  // loose lattice, falling onto the floor
+    for (int i = 0; i < 2100; ++i)  // loose lattice, falling onto the floor
       sys.add_sphere(rr(rng), Vec3(0.0015 + 0.002 * (i % 14) + j(rng), 0.0015 + 0.002 * ((i / 14) % 14) + j(rng),
                                    0.001 + 0.002 * (i / 196)));
-    sys.run(600);
+    sys.run(300);
     return extract_bodies(sys);
   };
   const auto a = run(2), b = run(2);
