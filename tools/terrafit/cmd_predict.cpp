@@ -286,6 +286,16 @@ const bool registered = register_command(
                      "scatter)")
           ->capture_default_str();
       sub.add_option("--json", o->json_out, "write every number to this JSON file");
+      sub.footer(
+          "Units: loads in N, depths in m (printed in mm). Intervals: delta method from the fit's covariance.\n"
+          "Exit codes: 0 answered (extrapolations beyond the fitted depths are flagged and warned about),\n"
+          "1 the fit or an inversion did not converge, 2 bad input.\n"
+          "Examples:\n"
+          "  terrafit predict --terrain quartz-sand-2 --foot hemispherical --load 20\n"
+          "  terrafit predict --terrain quartz-sand-1 --foot circular --load-range 5:60:5 --json table.json\n"
+          "  terrafit predict --terrain quartz-sand-2 --foot circular --robot-mass 12 --feet 4 --sinkage-limit 0.015\n"
+          "  terrafit predict --fit fit.json --depth 0.02 --interval prediction\n"
+          "  terrafit terrain list");
       return Runner([o] { return run_predict(*o); });
     });
 

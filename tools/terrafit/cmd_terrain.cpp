@@ -58,6 +58,8 @@ const bool registered = register_command(
       build->add_option("--out", o->out, "library JSON to write, e.g. data/terrain/han2020.json")->required();
       build->add_option("--model", o->build.model, "force model: revised or pressure-sinkage")
           ->capture_default_str();
+      build->footer("Example:\n  terrafit terrain build test_data/han2020 --out data/terrain/han2020.json\n"
+                    "Exit codes: 0 written, 1 a fit did not converge, 2 bad input (nothing is written).");
       CLI::App* list = sub.add_subcommand("list", "List the media and feet a terrain library holds");
       list->add_option("--library", o->library, "library JSON (default: the bundled one)");
       return Runner([o, build] {
