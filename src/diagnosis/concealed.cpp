@@ -106,6 +106,23 @@ Curve simulate_analytic(const AnalyticScenario& s, int replicate) {
   return c;
 }
 
+Curve paper_constant_area_curve(geometry::FootShape shape, int sand) {
+  const auto row = models::han2020::table4(shape, sand);
+  if (!row) throw InputError("paper case: expected sand 1, 2 or 3, found " + std::to_string(sand));
+  const geometry::Foot foot = geometry::Foot::paper(shape);
+  Curve c;
+  for (int i = 1; i <= 240; ++i) {
+    const double z = 0.00025 * i;
+    c.depth_m.push_back(z);
+    c.force_N.push_back(models::constant_area_force(z, row->K_Pa(), row->n, foot.full_area_m2()));
+  }
+  c.meta.foot = foot.name();
+  c.meta.medium = "quartz-sand-" + std::to_string(sand);
+  c.meta.speed_m_per_s = 0.002;
+  c.meta.source = "constant-area Bernstein-Goriatchkin model F = K A_full Z^n, Han et al. 2020 Table 4 (K, n)";
+  return c;
+}
+
 bool ConcealOptions::IsValid(std::string* error) const {
   if (out_dir.empty()) {
     if (error) *error = "out_dir must not be empty";
@@ -244,10 +261,12 @@ int generate_concealed_suite(const ConcealOptions& o) {
     Curve sc = simulate_analytic(sim, 0);
     sc.meta.source = "terrafit concealed suite (analytic simulator)";
     sc.meta.extra["foot_scale"] = std::to_string(sp.scale);
-    const std::string stem = (out / "pairs" / id.str()).string();
-    io::write_curve_csv(stem + "_sim.csv", sc);
-    if (reps > 1) io::write_replicates_csv(stem + "_real.csv", rr);
-    else io::write_curve_csv(stem + "_real.csv", rr[0]);
+    const fs::path dir = out / "pairs" / id.str();
+    fs::create_directories(dir);
+    io::write_curve_csv((dir / "sim.csv").string(), sc);
+    if (reps > 1) io::write_replicates_csv((dir / "real.csv").string(), rr);
+    else io::write_curve_csv((dir / "real.csv").string(), rr[0]);
+    io::write_file_atomic((dir / "foot").string(), base.foot.name() + "\n");
     key.push_back({{"case", id.str()},
                    {"effect", sp.effect},
                    {"magnitude", sp.magnitude},
@@ -263,18 +282,8 @@ int generate_concealed_suite(const ConcealOptions& o) {
   // (a model curve, no noise), to be diagnosed against the bundled curved-foot curves test_data/han2020/.
   fs::create_directories(out / "paper");
   for (FootShape shape : {FootShape::kHemispherical, FootShape::kSemicylindrical}) {
-    const auto row = models::han2020::table4(shape, 2);
+    const Curve c = paper_constant_area_curve(shape, 2);
     const geometry::Foot foot = geometry::Foot::paper(shape);
-    Curve c;
-    for (int i = 1; i <= 240; ++i) {
-      const double z = 0.00025 * i;
-      c.depth_m.push_back(z);
-      c.force_N.push_back(models::constant_area_force(z, row->K_Pa(), row->n, foot.full_area_m2()));
-    }
-    c.meta.foot = foot.name();
-    c.meta.medium = "quartz-sand-2";
-    c.meta.speed_m_per_s = 0.002;
-    c.meta.source = "constant-area Bernstein-Goriatchkin model F = K A_full Z^n, Han et al. 2020 Table 4 (K, n)";
     io::write_curve_csv((out / "paper" / (foot.name() + "_quartz-sand-2_constant-area_sim.csv")).string(), c);
   }
   std::sort(key.begin(), key.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
@@ -288,7 +297,8 @@ int generate_concealed_suite(const ConcealOptions& o) {
          << "src/diagnosis/concealed.cpp). **Analytic simulator, not the DEM**: terrafit's DEM is too slow to make\n"
          << "~50 pairs in one generator run on two cores; the simulator's laws are physically derived and differ from\n"
          << "the diagnosis' fitting forms (docs/diagnosis.md).\n\n"
-         << "- `pairs/<case>_sim.csv`, `pairs/<case>_real.csv`: one SIM/REAL pair per case. REAL has one effect that\n"
+         << "- `pairs/<case>/sim.csv`, `pairs/<case>/real.csv`, `pairs/<case>/foot`: one SIM/REAL pair per case (and\n"
+         << "  the foot's name). REAL has one effect that\n"
          << "  SIM lacks, or none (null pairs: same physics, another noise realisation). Metadata: `# foot`,\n"
          << "  `# foot_scale`, `# speed_m_per_s` (what a lab would know). Some REAL files carry 3 replicates.\n"
          << "- `answer_key.json`: the truth per case. The diagnosis never reads it; only `terrafit diagnose-bench`\n"
@@ -345,11 +355,14 @@ int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threa
     }
     std::ostringstream id;
     id << "dem_" << std::setw(2) << std::setfill('0') << (k * 7919 % 97);
-    io::write_file_atomic((out / "pairs" / (id.str() + "_sim.scenario.json")).string(), dem::scenario_to_json_text(sim));
+    const fs::path dir = out / "pairs" / id.str();
+    fs::create_directories(dir);
+    io::write_file_atomic((dir / "sim.scenario.json").string(), dem::scenario_to_json_text(sim));
+    io::write_file_atomic((dir / "foot").string(), sp.foot + "\n");
     if (run_dem) {
       Curve cs = dem::run_intrusion(sim), cr = dem::run_intrusion(real);
-      io::write_curve_csv((out / "pairs" / (id.str() + "_sim.csv")).string(), cs);
-      io::write_curve_csv((out / "pairs" / (id.str() + "_real.csv")).string(), cr);
+      io::write_curve_csv((dir / "sim.csv").string(), cs);
+      io::write_curve_csv((dir / "real.csv").string(), cr);
     }
     key.push_back({{"case", id.str()}, {"effect", sp.effect}, {"foot", sp.foot}, {"foot_scale", sim.intrusion.foot_scale},
                    {"truth", truth}});

@@ -54,6 +54,19 @@ TEST(DiagnosisCli, PaperCaseWritesVerdictJsonAndReport) {
   EXPECT_NE(page.find("variable-area"), std::string::npos);
 }
 
+TEST(DiagnosisCli, PaperCaseFlagBuildsTheConstantAreaModelItself) {
+  const CliRun r = run("diagnose --paper-case --data-dir " + src("test_data") + " --foot semicylindrical");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("verdict: variable-area"), std::string::npos) << r.out;
+}
+
+TEST(DiagnosisCli, FootFromMetadataAndPairFolderLayout) {
+  const std::string pair = src("test_data/concealed/pairs/case_01");
+  const CliRun r = run("diagnose --sim " + pair + "/sim.csv --real " + pair + "/real.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("verdict: "), std::string::npos);
+}
+
 TEST(DiagnosisCli, MissingFileIsExitTwoWithoutOutput) {
   const fs::path json = tmp("missing.json");
   fs::remove(json);

@@ -280,8 +280,10 @@ TEST(DiagnosisConcealed, CheckedInSuiteMatchesItsGenerator) {
   const int n = generate_concealed_suite(o);
   EXPECT_GE(n, 50);
   EXPECT_EQ(io::read_file((tmp / "answer_key.json").string()), io::read_file(concealed_dir() + "/answer_key.json"));
-  EXPECT_EQ(io::read_file((tmp / "pairs" / "case_07_real.csv").string()),
-            io::read_file(concealed_dir() + "/pairs/case_07_real.csv"));
+  EXPECT_EQ(io::read_file((tmp / "pairs" / "case_07" / "real.csv").string()),
+            io::read_file(concealed_dir() + "/pairs/case_07/real.csv"));
+  EXPECT_EQ(io::read_file((tmp / "pairs" / "case_07" / "foot").string()),
+            io::read_file(concealed_dir() + "/pairs/case_07/foot"));
   fs::remove_all(tmp);
 }
 

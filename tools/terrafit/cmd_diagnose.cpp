@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "command.h"
+#include "terrafit/diagnosis/concealed.h"
 #include "terrafit/diagnosis/confirm.h"
 #include "terrafit/diagnosis/diagnosis.h"
 #include "terrafit/error.h"
@@ -18,6 +19,8 @@ struct DiagnoseCli {
   double speed = -1, bed_depth = -1, container_width = -1;  // < 0 = not given
   bool quiet = false;
   bool confirm = false;
+  bool paper_case = false;
+  std::string data_dir = "test_data";
   std::string scenario;  // "" = SIM's path with .csv -> .scenario.json
   int dem_threads = 1;
 };
@@ -29,8 +32,27 @@ int run(const DiagnoseCli& o) {
   if (o.container_width >= 0) opt.container_width_m = o.container_width;
   std::string err;
   if (!opt.IsValid(&err)) throw InputError("diagnose: " + err);
-  const Recording sim = io::read_curve_csv(o.sim);
-  const Recording real = io::read_curve_csv(o.real);
+  Recording sim, real;
+  std::string foot_name = o.foot;
+  if (o.paper_case) {
+    // The paper's own case: the constant-area B-G model (Table 4) against the bundled curved-foot curve.
+    if (foot_name.empty()) foot_name = "hemispherical";
+    const geometry::FootShape shape = geometry::foot_shape_from_string(foot_name);
+    sim.path = "constant-area model (Han et al. 2020 Table 4, sand 2)";
+    sim.combined = diagnosis::paper_constant_area_curve(shape, 2);
+    sim.replicates = {sim.combined};
+    const std::string rp = o.real.empty() ? o.data_dir + "/han2020/" + std::string(geometry::to_string(shape)) +
+                                                "_quartz-sand-2.csv"
+                                          : o.real;
+    real = io::read_curve_csv(rp);
+  } else {
+    if (o.sim.empty() || o.real.empty()) throw InputError("diagnose: expected --sim and --real (or --paper-case)");
+    sim = io::read_curve_csv(o.sim);
+    real = io::read_curve_csv(o.real);
+  }
+  if (foot_name.empty()) foot_name = real.combined.meta.foot.empty() ? sim.combined.meta.foot : real.combined.meta.foot;
+  if (foot_name.empty() && !real.replicates.empty()) foot_name = real.replicates.front().meta.foot;
+  if (foot_name.empty()) throw InputError("diagnose: expected --foot (the curves carry no '# foot' metadata)");
   double scale = o.foot_scale;
   if (scale < 0) {
     scale = 1.0;
@@ -44,7 +66,7 @@ int run(const DiagnoseCli& o) {
       }
   }
   if (!(scale > 0)) throw InputError("--foot-scale: expected a positive number, found " + std::to_string(scale));
-  const geometry::Foot foot = geometry::Foot::paper(o.foot, scale);
+  const geometry::Foot foot = geometry::Foot::paper(foot_name, scale);
   const diagnosis::Diagnosis d = diagnosis::diagnose(sim.combined, real.combined, foot, opt);
   // Render everything first, then write: no partial output when something fails.
   std::string json_text, html_text;
@@ -53,6 +75,8 @@ int run(const DiagnoseCli& o) {
   if (o.confirm) {
     diagnosis::ConfirmOptions co;
     co.scenario_path = o.scenario;
+    if (co.scenario_path.empty() && o.paper_case)
+      throw InputError("--confirm: the paper case has no DEM scenario");
     if (co.scenario_path.empty()) {
       co.scenario_path = o.sim;
       const auto dot = co.scenario_path.rfind(".csv");
@@ -65,7 +89,9 @@ int run(const DiagnoseCli& o) {
     confirm_note = "confirm: " + cr.note + "\n";
   }
   if (!o.json.empty()) json_text = j.dump(2) + "\n";
-  if (!o.report.empty()) html_text = diagnosis::render_html(d, "Mismatch diagnosis: " + o.real + " vs " + o.sim);
+  if (!o.report.empty())
+    html_text = diagnosis::render_html(d, "Mismatch diagnosis: " + (o.paper_case ? real.path : o.real) + " vs " +
+                                              (o.paper_case ? sim.path : o.sim));
   if (!o.json.empty()) io::write_file_atomic(o.json, json_text);
   if (!o.report.empty()) io::write_file_atomic(o.report, html_text);
   if (!o.quiet) std::cout << diagnosis::summary_text(d) << confirm_note;
@@ -76,9 +102,12 @@ const bool registered = register_command(
     "diagnose", "Locate and explain the mismatch between a simulated and a recorded force-depth curve",
     [](CLI::App& sub) {
       auto o = std::make_shared<DiagnoseCli>();
-      sub.add_option("--sim", o->sim, "simulated curve CSV (SIM)")->required();
-      sub.add_option("--real", o->real, "recorded curve CSV (REAL)")->required();
-      sub.add_option("--foot", o->foot, "foot: hemispherical, semicylindrical, rectangular, circular")->required();
+      sub.add_option("--sim", o->sim, "simulated curve CSV (SIM)");
+      sub.add_option("--real", o->real, "recorded curve CSV (REAL)");
+      sub.add_option("--foot", o->foot, "foot: hemispherical, semicylindrical, rectangular, circular (default: the curves' # foot)");
+      sub.add_flag("--paper-case", o->paper_case,
+                   "the paper's case: SIM = constant-area model (Table 4), REAL = test_data/han2020/<foot>_quartz-sand-2.csv");
+      sub.add_option("--data-dir", o->data_dir, "bundled data folder for --paper-case")->capture_default_str();
       sub.add_option("--foot-scale", o->foot_scale, "linear scale of the paper's foot (0.25 = the DEM feet); default: the curves' # foot_scale, else 1");
       sub.add_option("--speed", o->speed, "REAL's intrusion speed [m/s] (plausibility of inertia)");
       sub.add_option("--bed-depth", o->bed_depth, "REAL's bed depth, surface to floor [m] (plausibility of floor)");

@@ -67,19 +67,25 @@ double analytic_force(const AnalyticScenario& s, double z_recorded_m);
 // One curve (replicate) with noise from `seed` (+ replicate index), uniform recorded depths (0, max_depth].
 Curve simulate_analytic(const AnalyticScenario& s, int replicate = 0);
 
+// The paper's case SIM: the constant-area Bernstein-Goriatchkin model F = K A_full Z^n with Table 4's K, n for
+// this foot and sand (1-3), 0.25 mm steps to 60 mm, no noise (a model curve). Throws InputError for a sand
+// outside 1-3.
+Curve paper_constant_area_curve(geometry::FootShape foot, int sand = 2);
+
 struct ConcealOptions {
   std::string out_dir = "test_data/concealed";
   std::uint64_t seed = 20261212;
   bool IsValid(std::string* error) const;
 };
-// Writes <out>/pairs/<case>_sim.csv, <case>_real.csv, <out>/answer_key.json and <out>/README.md; returns the
-// number of pairs. Case ids are shuffled so that file order reveals nothing.
+// Writes <out>/pairs/<case>/{sim.csv, real.csv, foot}, <out>/answer_key.json, <out>/paper/ and <out>/README.md;
+// returns the number of pairs. Case ids are shuffled so that file order reveals nothing.
 int generate_concealed_suite(const ConcealOptions& options);
 
 // DEM-made pairs (terrafit's own DEM, dem::run_intrusion) in <out>/dem: null pairs (another bed seed) and one
 // pair per effect the DEM can switch (cohesion: SJKR; shape: spheres vs the irregular mix; compaction: plate-
 // compacted bed; floor: shallower bed; wall: narrower box; inertia: 20x the speed). Answer key
-// <out>/dem/answer_key.json; each SIM's scenario as <case>_sim.scenario.json (for `diagnose --confirm`).
+// <out>/dem/answer_key.json, pairs in <out>/dem/pairs/<case>/{sim.csv, real.csv, foot}; each SIM's scenario as
+// sim.scenario.json beside it (for `diagnose --confirm`).
 // Slow: ~40 s of CPU per run, 2 runs per pair; `run_dem` = false writes only the scenarios and the key (a dry
 // run). Returns the number of pairs. Throws InputError when the library was built without the DEM.
 int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threads = 1, bool run_dem = true);
