@@ -67,6 +67,8 @@ int run_simulate(const SimulateCliOptions& o, CLI::App& sub) {
     } else {
       s.bed_file.clear();
       s.output.save_bed = o.bed;
+      s.output.save_bed_format = std::filesystem::path(o.bed).extension() == ".json" ? dem::BedFileFormat::kJson
+                                                                                    : dem::BedFileFormat::kBinary;
     }
   }
   std::string why;
