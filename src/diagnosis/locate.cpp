@@ -240,7 +240,8 @@ NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double
   }
   // rho limited so that the correlation length stays below half the high-pass scale (longer correlations
   // cannot be told from signal).
-  const double rho_max = std::exp(-1.0 / (0.5 * static_cast<double>(hs)));
+  const double ell_max = high_pass ? 0.5 * static_cast<double>(hs) : std::max(1.0, static_cast<double>(n) / 8.0);
+  const double rho_max = std::exp(-1.0 / ell_max);
   double sample_var = 0.0;
   for (double x : r) sample_var += x * x;
   sample_var /= static_cast<double>(n);
