@@ -135,9 +135,10 @@ void System::drift() {
 #pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 20000)
   for (std::ptrdiff_t b = 0; b < nb; ++b) {
     bx_[b] += dt * bvx_[b]; by_[b] += dt * bvy_[b]; bz_[b] += dt * bvz_[b];
-    if (bcount_[b] == 1 && ixx_[b] == iyy_[b] && iyy_[b] == izz_[b]) {
-      // A sphere's orientation does not affect its contacts; keep it integrated all the same.
-    }
+    // A single centred sphere's orientation does not enter any contact: it is not integrated.
+    if (bcount_[b] == 1 && ixx_[b] == iyy_[b] && iyy_[b] == izz_[b] && sox_[bfirst_[b]] == 0.0 &&
+        soy_[bfirst_[b]] == 0.0 && soz_[bfirst_[b]] == 0.0)
+      continue;
     const double wx = bwx_[b], wy = bwy_[b], wz = bwz_[b];
     const double wn = std::sqrt(wx * wx + wy * wy + wz * wz);
     if (wn > 0.0) {
@@ -299,6 +300,7 @@ void System::compute_forces() {
   const ContactModels& models = opt_.models;
   const double dt = opt_.dt;
   const Walls w = walls_;
+  const double foot_hx = 0.5 * w.foot.extent_x_m(), foot_hy = 0.5 * w.foot.extent_y_m();
   std::vector<double> foot_parts(4 * nt, 0.0);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ns);
 
@@ -398,7 +400,7 @@ void System::compute_forces() {
       if (w.foot_on) {
         const Vec3 rel = Vec3(xi, yi, zi) - w.foot_origin;
         // Cheap reject: below the foot's lowest point by more than a radius, or outside its footprint box.
-        const double ex = 0.5 * w.foot.extent_x_m() + ri, ey = 0.5 * w.foot.extent_y_m() + ri;
+        const double ex = foot_hx + ri, ey = foot_hy + ri;
         if (rel.z() > -ri && std::abs(rel.x()) < ex && std::abs(rel.y()) < ey) {
           const FootClosest fc = foot_closest_point(w.foot, rel);
           const Vec3 f = wall_contact(6, ri - fc.distance, fc.normal, Vec3(0, 0, w.foot_vz),

@@ -106,6 +106,7 @@ class System {
   Vec3 body_position(std::size_t b) const { return {bx_[b], by_[b], bz_[b]}; }
   Vec3 body_velocity(std::size_t b) const { return {bvx_[b], bvy_[b], bvz_[b]}; }
   Vec3 body_omega(std::size_t b) const { return {bwx_[b], bwy_[b], bwz_[b]}; }
+  // Orientation (not integrated for single centred spheres, whose orientation enters no contact).
   Quat body_orientation(std::size_t b) const { return Quat(qw_[b], qx_[b], qy_[b], qz_[b]); }
   double body_mass(std::size_t b) const { return mass_[b]; }
   Vec3 body_inertia(std::size_t b) const { return {ixx_[b], iyy_[b], izz_[b]}; }
