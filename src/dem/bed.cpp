@@ -273,8 +273,8 @@ double measure_free_surface(const System& sys, double lx, double ly) {
 }
 
 double measure_packing_fraction(const System& sys, double lx, double ly, double surface_z) {
-  const double dmax = max_diameter(sys), dm = mean_diameter(sys);
-  const double m = 2.0 * dmax;
+  const double dm = mean_diameter(sys);
+  const double m = 2.0 * dm;
   const Vec3 lo(m, m, m), hi(lx - m, ly - m, surface_z - m);
   if (!(hi.x() > lo.x() && hi.y() > lo.y() && hi.z() > lo.z())) return 0.0;
   const double h = dm / 8.0;

@@ -14,7 +14,7 @@ namespace terrafit::dem {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::size_t kParallelMin = 2000;  // spheres
+constexpr std::size_t kParallelMin = 5000;  // spheres; below, barriers cost more than threads save
 
 inline Mat3 rotation(double w, double x, double y, double z) {
   return Quat(w, x, y, z).toRotationMatrix();

@@ -197,13 +197,13 @@ TEST(Parallel, TwoThreadRunsAreBitIdentical) {
     o.skin = 0.3e-3;
     o.threads = threads;
     System sys(o);
-    sys.walls().x_max = sys.walls().y_max = 0.03;
+    sys.walls().x_max = sys.walls().y_max = 0.05;
     std::mt19937_64 rng(13);
     std::uniform_real_distribution<double> j(-0.2e-3, 0.2e-3), rr(0.5e-3, 0.9e-3);
-    for (int i = 0; i < 2100; ++i)  // loose lattice, falling onto the floor
-      sys.add_sphere(rr(rng), Vec3(0.0015 + 0.002 * (i % 14) + j(rng), 0.0015 + 0.002 * ((i / 14) % 14) + j(rng),
-                                   0.001 + 0.002 * (i / 196)));
-    sys.run(300);
+    for (int i = 0; i < 5200; ++i)  // loose lattice, falling onto the floor (above the serial threshold)
+      sys.add_sphere(rr(rng), Vec3(0.0015 + 0.002 * (i % 24) + j(rng), 0.0015 + 0.002 * ((i / 24) % 24) + j(rng),
+                                   0.001 + 0.002 * (i / 576)));
+    sys.run(200);
     return extract_bodies(sys);
   };
   const auto a = run(2), b = run(2);

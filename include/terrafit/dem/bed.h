@@ -56,7 +56,7 @@ std::vector<BodyState> extract_bodies(const System& sys);
 // Free surface: the box's central region (2 largest grains from the walls) is cut into square columns of
 // width 2 mean diameters; the surface is the mean over columns of the highest sphere top in each [m].
 double measure_free_surface(const System& sys, double box_x, double box_y);
-// Solid fraction of the central bulk (2 largest grains from walls, floor and surface) by point sampling [-].
+// Solid fraction of the central bulk (2 mean diameters from walls, floor and surface) by point sampling [-].
 double measure_packing_fraction(const System& sys, double box_x, double box_y, double surface_z);
 
 // Mean kinetic energy per body divided by (mean body weight x mean diameter) [-].
