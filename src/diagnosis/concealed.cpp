@@ -343,10 +343,15 @@ int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threa
       real.bed.compacted = true;
       truth["compaction_pressure_Pa"] = real.bed.compaction_pressure_Pa;
     } else if (sp.effect == "floor") {
-      real.bed.bed_depth_m = sim.intrusion.max_depth_m + 0.006;
+      // The DEM keeps the foot at least two largest grains (~19 mm at the default coarse graining) off the
+      // floor; 20 mm below the deepest point is the shallowest bed it accepts.
+      real.bed.bed_depth_m = sim.intrusion.max_depth_m + 0.020;
       truth["bed_depth_m"] = real.bed.bed_depth_m;
     } else if (sp.effect == "wall") {
-      const double w = 1.4 * 0.25 * geometry::Foot::paper(sp.foot).extent_x_m();
+      // The narrowest box the DEM accepts: the foot plus two largest grains (and 3 mm).
+      double dmax = 0.0;
+      for (const auto& c : sim.sand.size_distribution) dmax = std::max(dmax, c.d_max_m * sim.sand.size_scale);
+      const double w = sim.intrusion.foot_scale * geometry::Foot::paper(sp.foot).extent_x_m() + 2.0 * dmax + 0.003;
       real.bed.box_x_m = real.bed.box_y_m = w;
       truth["box_m"] = w;
     } else if (sp.effect == "inertia") {
@@ -359,7 +364,8 @@ int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threa
     fs::create_directories(dir);
     io::write_file_atomic((dir / "sim.scenario.json").string(), dem::scenario_to_json_text(sim));
     io::write_file_atomic((dir / "foot").string(), sp.foot + "\n");
-    if (run_dem) {
+    // Resumable: a pair whose two curves already exist is kept (the runs are deterministic).
+    if (run_dem && !(fs::exists(dir / "sim.csv") && fs::exists(dir / "real.csv"))) {
       Curve cs = dem::run_intrusion(sim), cr = dem::run_intrusion(real);
       io::write_curve_csv((dir / "sim.csv").string(), cs);
       io::write_curve_csv((dir / "real.csv").string(), cr);

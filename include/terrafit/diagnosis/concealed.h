@@ -87,7 +87,8 @@ int generate_concealed_suite(const ConcealOptions& options);
 // <out>/dem/answer_key.json, pairs in <out>/dem/pairs/<case>/{sim.csv, real.csv, foot}; each SIM's scenario as
 // sim.scenario.json beside it (for `diagnose --confirm`).
 // Slow: ~40 s of CPU per run, 2 runs per pair; `run_dem` = false writes only the scenarios and the key (a dry
-// run). Returns the number of pairs. Throws InputError when the library was built without the DEM.
+// run); pairs whose curves already exist are kept (resumable). Returns the number of pairs. Throws InputError
+// when the library was built without the DEM.
 int generate_dem_pairs(const std::string& out_dir, std::uint64_t seed, int threads = 1, bool run_dem = true);
 
 struct BenchCase {
