@@ -8,34 +8,19 @@
 #include <sstream>
 
 #include "terrafit/calibration/fit.h"
+#include "cli_run.h"
 #include "terrafit/io/csv.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-CliRun run(const std::string& args) {
-  const fs::path dir = fs::temp_directory_path() / ("terrafit_cli_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string o = (dir / "out.txt").string(), e = (dir / "err.txt").string();
-  const std::string cmd = std::string(TERRAFIT_CLI) + " " + args + " > " + o + " 2> " + e;
-  const int status = std::system(cmd.c_str());
-  CliRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, terrafit::io::read_file(o), terrafit::io::read_file(e)};
-  return r;
-}
+using terrafit::test::CliRun;
+CliRun run(const std::string& args) { return terrafit::test::run_cli("cli", args); }
 
 std::string data(const std::string& name) { return std::string(TERRAFIT_SOURCE_DIR) + "/test_data/han2020/" + name; }
 
-fs::path tmp(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("terrafit_cli_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path tmp(const std::string& name) { return terrafit::test::scratch("cli", name); }
 
 }  // namespace
 

@@ -7,29 +7,16 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "cli_run.h"
 #include "terrafit/io/csv.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-fs::path tmp(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("terrafit_diag_cli_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
-
-CliRun run(const std::string& args) {
-  const std::string o = tmp("out.txt").string(), e = tmp("err.txt").string();
-  const std::string cmd = std::string(TERRAFIT_CLI) + " " + args + " > " + o + " 2> " + e;
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, terrafit::io::read_file(o), terrafit::io::read_file(e)};
-}
+using terrafit::test::CliRun;
+fs::path tmp(const std::string& name) { return terrafit::test::scratch("diag_cli", name); }
+CliRun run(const std::string& args) { return terrafit::test::run_cli("diag_cli", args); }
 
 std::string src(const std::string& rel) { return std::string(TERRAFIT_SOURCE_DIR) + "/" + rel; }
 
