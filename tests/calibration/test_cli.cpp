@@ -2,12 +2,14 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "terrafit/calibration/fit.h"
+#include "terrafit/geometry/foot.h"
 #include "cli_run.h"
 #include "terrafit/io/csv.h"
 
@@ -103,4 +105,32 @@ TEST(CalibrationCli, BekkerOnPavlovPlatesWhenAvailable) {
   EXPECT_EQ(t.code, 0) << t.err;
   EXPECT_NE(t.out.find("pressure-sinkage"), std::string::npos);
   EXPECT_EQ(run("fit " + path + " --foot circular --replicate no-such-trial").code, 2);
+}
+
+TEST(CalibrationCli, FootAndScaleDefaultToTheCurvesMetadata) {
+  // A quarter-scale circular foot, as `terrafit simulate` writes it: F = K A Z^n with A of the 1/4 foot.
+  const double area = terrafit::geometry::Foot::paper(terrafit::geometry::FootShape::kCircular, 0.25).full_area_m2();
+  std::string csv = "# foot: circular\n# foot_scale: 0.25\ndepth_m,force_N\n";
+  for (int i = 1; i <= 40; ++i) {
+    const double z = 0.00025 * i;
+    csv += std::to_string(z) + "," + std::to_string(2.0e5 * std::pow(z, 1.1) * area * (1.0 + 0.01 * ((i % 3) - 1))) + "\n";
+  }
+  const fs::path in = tmp("dem_like.csv"), json = tmp("dem_like.json");
+  { std::ofstream(in) << csv; }
+  CliRun r = run("fit " + in.string() + " --model pressure-sinkage --json " + json.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto f = terrafit::calibration::FitResult::from_json(nlohmann::json::parse(terrafit::io::read_file(json.string())));
+  EXPECT_DOUBLE_EQ(f.context.at("foot_scale").get<double>(), 0.25);
+  EXPECT_NEAR(f.value("K"), 2.0e5, 0.05 * 2.0e5);
+  EXPECT_NEAR(f.value("n"), 1.1, 0.02);
+  // An explicit --scale wins over the metadata; a file without '# foot:' needs --foot.
+  r = run("fit " + in.string() + " --scale 1 --json " + json.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto g = terrafit::calibration::FitResult::from_json(nlohmann::json::parse(terrafit::io::read_file(json.string())));
+  EXPECT_NEAR(g.value("K"), 2.0e5 / 16.0, 0.05 * 2.0e5 / 16.0);  // same force on a 16x larger area
+  const fs::path bare = tmp("no_foot.csv");
+  { std::ofstream(bare) << "depth_m,force_N\n0.001,1\n0.002,2\n0.003,3\n0.004,4\n"; }
+  r = run("fit " + bare.string() + " --model pressure-sinkage");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--foot NAME is required"), std::string::npos) << r.err;
 }

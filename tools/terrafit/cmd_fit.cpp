@@ -1,5 +1,6 @@
 // terrafit fit: calibrate one of the paper's models on a force-depth CSV and print the lmfit-style report.
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -21,7 +22,7 @@ struct FitArgs {
   std::string loss = "none";
   double loss_scale = 0.0;
   std::string zt;               // "" = foot thickness, "auto", or a depth in m
-  double scale = 1.0;
+  double scale = 0.0;           // 0 = the curve's "# foot_scale" metadata, else 1
   std::string plate_column;
   bool absolute_sigma = false;
   bool joint = false;
@@ -113,7 +114,7 @@ int run_fit(const FitArgs& a) {
       throw terrafit::InputError("--zt: expected 'auto' or a positive depth in m, found '" + a.zt + "'");
     mo.zt_m = v;
   }
-  if (!(a.scale > 0) || !std::isfinite(a.scale)) throw terrafit::InputError("--scale must be positive");
+  if (a.scale < 0 || !std::isfinite(a.scale)) throw terrafit::InputError("--scale must be positive");
   terrafit::io::ReadOptions ro;
   ro.min_depth_step_m = a.min_depth_step;
   const terrafit::Recording rec = terrafit::io::read_curve_csv(a.data, ro);
@@ -136,8 +137,24 @@ int run_fit(const FitArgs& a) {
     fit = tc::fit_bekker(rec.replicates, widths, mo);
     fit.context["plate_column"] = a.plate_column;
   } else {
-    if (a.foot.empty()) throw terrafit::InputError("--foot NAME is required for --model " + a.model);
-    const auto foot = terrafit::geometry::Foot::paper(a.foot, a.scale);
+    // The foot and its scale default to the curve's own metadata (`# foot:`, `# foot_scale:`), as DEM curves
+    // written by `terrafit simulate` carry them.
+    const std::string foot_name = a.foot.empty() ? rec.combined.meta.foot : a.foot;
+    if (foot_name.empty())
+      throw terrafit::InputError(a.data, 0, "", "--foot NAME is required for --model " + a.model +
+                                                    " (the file has no '# foot:' line)");
+    double scale = a.scale;
+    if (scale == 0.0) {
+      scale = 1.0;
+      if (auto it = rec.combined.meta.extra.find("foot_scale"); it != rec.combined.meta.extra.end()) {
+        char* end = nullptr;
+        scale = std::strtod(it->second.c_str(), &end);
+        if (end == it->second.c_str() || *end != '\0' || !(scale > 0) || !std::isfinite(scale))
+          throw terrafit::InputError(a.data, 0, "foot_scale",
+                                     "expected a positive scale in '# foot_scale:', found '" + it->second + "'");
+      }
+    }
+    const auto foot = terrafit::geometry::Foot::paper(foot_name, scale);
     const terrafit::Curve* curve = &rec.combined;
     if (!a.replicate.empty()) {
       curve = nullptr;
@@ -154,7 +171,7 @@ int run_fit(const FitArgs& a) {
     else
       fit = tc::fit_model(kind, *curve, foot, mo);
     if (!a.replicate.empty()) fit.context["replicate"] = a.replicate;
-    fit.context["foot_scale"] = a.scale;
+    fit.context["foot_scale"] = scale;
   }
   fit.context["data_file"] = a.data;
   fit.context["read_warnings"] = rec.warnings;
@@ -171,7 +188,8 @@ const bool registered = terrafit::cli::register_command(
     "fit", "Fit a model (pressure-sinkage, area, revised, bekker) to a force-depth CSV", [](CLI::App& sub) {
       auto a = std::make_shared<FitArgs>();
       sub.add_option("data", a->data, "curve CSV (units in the header, e.g. depth_mm, force_N)")->required();
-      sub.add_option("--foot", a->foot, "foot: hemispherical, semicylindrical, rectangular, circular");
+      sub.add_option("--foot", a->foot,
+                     "foot: hemispherical, semicylindrical, rectangular, circular (default: the file's '# foot:' line)");
       sub.add_option("--model", a->model, "pressure-sinkage | area | revised | bekker")
           ->capture_default_str();
       sub.add_option("--json", a->json, "also write the result as JSON (atomically; input of later commands)");
@@ -181,8 +199,8 @@ const bool registered = terrafit::cli::register_command(
       sub.add_option("--loss-scale", a->loss_scale, "robust loss scale in residual units (0 = from the MAD)");
       sub.add_option("--zt", a->zt, "revised model breakpoint: auto (profile + refine) or a depth in m "
                                     "(default: the foot's thickness)");
-      sub.add_option("--scale", a->scale, "linear scale of the paper foot (0.25 = the DEM feet)")
-          ->capture_default_str();
+      sub.add_option("--scale", a->scale,
+                     "linear scale of the paper foot (0.25 = the DEM feet; default: the file's '# foot_scale', else 1)");
       sub.add_option("--plate-column", a->plate_column,
                      "bekker: per-replicate plate size column (a '*diameter*' column is halved to the radius)");
       sub.add_flag("--joint", a->joint, "pressure-sinkage: fit all replicates jointly instead of their mean");
