@@ -471,15 +471,9 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
     std::string foot_name = rc.meta.foot.empty() ? sim.combined.meta.foot : rc.meta.foot;
     if (foot_name.empty()) foot_name = entry.foot;
     if (foot_name.empty()) throw InputError(rp.string() + ": expected '# foot:' metadata, found none");
-    double scale = entry.scale > 0 ? entry.scale : 1.0;
-    for (const CurveMetadata* m : {&sim.combined.meta, static_cast<const CurveMetadata*>(&rc.meta)})
-      if (auto it = m->extra.find("foot_scale"); it != m->extra.end()) {
-        try {
-          scale = std::stod(it->second);
-        } catch (const std::exception&) {
-          throw InputError(rp.string() + ": expected a number for '# foot_scale', found '" + it->second + "'");
-        }
-      }
+    const double scale = geometry::foot_scale_from_metadata(
+        rc.meta, geometry::foot_scale_from_metadata(sim.combined.meta, entry.scale > 0 ? entry.scale : 1.0, sp.string()),
+        rp.string());
     const geometry::Foot foot = geometry::Foot::paper(foot_name, scale);
     const Diagnosis d = diagnose(sim.combined, rc, foot, options);
     BenchCase bc;

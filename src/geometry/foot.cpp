@@ -2,6 +2,7 @@
 #include "terrafit/geometry/foot.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -182,6 +183,18 @@ double Foot::surface_height_m(double x, double y) const {
       return (x * x + y * y > radius_m * radius_m) ? kInf : 0.0;
   }
   return kInf;
+}
+
+double foot_scale_from_metadata(const CurveMetadata& meta, double fallback, const std::string& source) {
+  const auto it = meta.extra.find("foot_scale");
+  if (it == meta.extra.end()) return fallback;
+  const char* text = it->second.c_str();
+  char* end = nullptr;
+  const double scale = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !(scale > 0.0) || !std::isfinite(scale))
+    throw InputError(source, 0, "foot_scale",
+                     "expected a positive number in '# foot_scale:', found '" + it->second + "'");
+  return scale;
 }
 
 void Foot::validate() const {

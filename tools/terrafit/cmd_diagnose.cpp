@@ -53,18 +53,12 @@ int run(const DiagnoseCli& o) {
   if (foot_name.empty()) foot_name = real.combined.meta.foot.empty() ? sim.combined.meta.foot : real.combined.meta.foot;
   if (foot_name.empty() && !real.replicates.empty()) foot_name = real.replicates.front().meta.foot;
   if (foot_name.empty()) throw InputError("diagnose: expected --foot (the curves carry no '# foot' metadata)");
-  double scale = o.foot_scale;
-  if (scale < 0) {
-    scale = 1.0;
-    for (const Curve* c : {&sim.combined, &real.combined})
-      if (auto it = c->meta.extra.find("foot_scale"); it != c->meta.extra.end()) {
-        try {
-          scale = std::stod(it->second);
-        } catch (const std::exception&) {
-          throw InputError(o.real + ": expected a number for '# foot_scale', found '" + it->second + "'");
-        }
-      }
-  }
+  // REAL's metadata wins over SIM's: the scale is a fact of the test.
+  const double scale =
+      o.foot_scale >= 0 ? o.foot_scale
+                        : geometry::foot_scale_from_metadata(
+                              real.combined.meta, geometry::foot_scale_from_metadata(sim.combined.meta, 1.0, o.sim),
+                              o.real);
   if (!(scale > 0)) throw InputError("--foot-scale: expected a positive number, found " + std::to_string(scale));
   const geometry::Foot foot = geometry::Foot::paper(foot_name, scale);
   const diagnosis::Diagnosis d = diagnosis::diagnose(sim.combined, real.combined, foot, opt);

@@ -1,6 +1,5 @@
 // terrafit fit: calibrate one of the paper's models on a force-depth CSV and print the lmfit-style report.
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -143,17 +142,8 @@ int run_fit(const FitArgs& a) {
     if (foot_name.empty())
       throw terrafit::InputError(a.data, 0, "", "--foot NAME is required for --model " + a.model +
                                                     " (the file has no '# foot:' line)");
-    double scale = a.scale;
-    if (scale == 0.0) {
-      scale = 1.0;
-      if (auto it = rec.combined.meta.extra.find("foot_scale"); it != rec.combined.meta.extra.end()) {
-        char* end = nullptr;
-        scale = std::strtod(it->second.c_str(), &end);
-        if (end == it->second.c_str() || *end != '\0' || !(scale > 0) || !std::isfinite(scale))
-          throw terrafit::InputError(a.data, 0, "foot_scale",
-                                     "expected a positive scale in '# foot_scale:', found '" + it->second + "'");
-      }
-    }
+    const double scale =
+        a.scale > 0.0 ? a.scale : terrafit::geometry::foot_scale_from_metadata(rec.combined.meta, 1.0, a.data);
     const auto foot = terrafit::geometry::Foot::paper(foot_name, scale);
     const terrafit::Curve* curve = &rec.combined;
     if (!a.replicate.empty()) {

@@ -8,6 +8,8 @@
 #include <string>
 #include <string_view>
 
+#include "terrafit/io/curve.h"
+
 namespace terrafit::geometry {
 
 enum class FootShape { kHemispherical, kSemicylindrical, kRectangular, kCircular };
@@ -58,6 +60,11 @@ struct Foot {
   // Throws InputError if a dimension is not positive/finite.
   void validate() const;
 };
+
+// Linear scale of the paper foot a curve was recorded with, from its `# foot_scale:` metadata line (as
+// `terrafit simulate` writes it); `fallback` when the line is absent. Throws InputError naming `source` if the
+// value is not a positive number.
+double foot_scale_from_metadata(const CurveMetadata& meta, double fallback, const std::string& source);
 
 // Paper constants.
 inline constexpr double kPaperThickness_m = 0.035;
