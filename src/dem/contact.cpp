@@ -28,6 +28,7 @@ PairConstants make_pair_constants(const Material& a, const Material& b, const Pa
   c.mu = p.friction;
   c.mu_r = p.rolling_friction;
   c.k_coh = p.cohesion_energy_density_J_m3;
+  c.damp_t_over_n = std::sqrt(4.0 * c.g_star / c.e_star);
   return c;
 }
 

@@ -183,6 +183,7 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
               {"quasi_static", r.quasi_static},
               {"steps", r.steps},
               {"intrusion_steps", r.intrusion_steps},
+              {"neighbour_rebuilds", sys.neighbour_rebuilds()},
               {"wall_seconds", r.wall_seconds},
               {"cpu_seconds", r.cpu_seconds},
               {"intrusion_wall_seconds", r.intrusion_wall_seconds},

@@ -92,36 +92,59 @@ void System::set_body_omega(std::size_t b, const Vec3& w) {
   bwx_[b] = w.x(); bwy_[b] = w.y(); bwz_[b] = w.z();
 }
 
-void System::update_sphere_positions() {
-  const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(n_bodies());
-#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 20000)
-  for (std::ptrdiff_t b = 0; b < nb; ++b) {
-    const uint32_t f = bfirst_[b], c = bcount_[b];
-    if (c == 1 && sox_[f] == 0.0 && soy_[f] == 0.0 && soz_[f] == 0.0) {
-      sx_[f] = bx_[b]; sy_[f] = by_[b]; sz_[f] = bz_[b];
-      continue;
-    }
-    const Mat3 R = rotation(qw_[b], qx_[b], qy_[b], qz_[b]);
-    for (uint32_t s = f; s < f + c; ++s) {
-      const Vec3 w = R * Vec3(sox_[s], soy_[s], soz_[s]);
-      sx_[s] = bx_[b] + w.x(); sy_[s] = by_[b] + w.y(); sz_[s] = bz_[b] + w.z();
-    }
+void System::place_spheres(std::size_t b) {
+  const uint32_t f = bfirst_[b], c = bcount_[b];
+  if (c == 1 && sox_[f] == 0.0 && soy_[f] == 0.0 && soz_[f] == 0.0) {
+    sx_[f] = bx_[b]; sy_[f] = by_[b]; sz_[f] = bz_[b];
+    return;
+  }
+  const Mat3 R = rotation(qw_[b], qx_[b], qy_[b], qz_[b]);
+  for (uint32_t s = f; s < f + c; ++s) {
+    const Vec3 w = R * Vec3(sox_[s], soy_[s], soz_[s]);
+    sx_[s] = bx_[b] + w.x(); sy_[s] = by_[b] + w.y(); sz_[s] = bz_[b] + w.z();
   }
 }
 
-void System::half_kick() {
-  const double h = 0.5 * opt_.dt;
+void System::update_sphere_positions() {
   const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(n_bodies());
-#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 20000)
-  for (std::ptrdiff_t b = 0; b < nb; ++b) {
-    const double im = h / mass_[b];
-    bvx_[b] += im * bfx_[b]; bvy_[b] += im * bfy_[b]; bvz_[b] += im * bfz_[b];
-    blx_[b] += h * btx_[b]; bly_[b] += h * bty_[b]; blz_[b] += h * btz_[b];
-    if (ixx_[b] == iyy_[b] && iyy_[b] == izz_[b]) {
-      const double ii = 1.0 / ixx_[b];
-      bwx_[b] = blx_[b] * ii; bwy_[b] = bly_[b] * ii; bwz_[b] = blz_[b] * ii;
-    } else {
-      const Mat3 R = rotation(qw_[b], qx_[b], qy_[b], qz_[b]);
+  for (std::ptrdiff_t b = 0; b < nb; ++b) place_spheres(static_cast<std::size_t>(b));
+}
+
+// Half kick of body b by h = dt/2: v += h F/m, L += h T, w = R I^-1 R^T L.
+void System::kick_body(std::size_t b, double h) {
+  const double im = h / mass_[b];
+  bvx_[b] += im * bfx_[b]; bvy_[b] += im * bfy_[b]; bvz_[b] += im * bfz_[b];
+  blx_[b] += h * btx_[b]; bly_[b] += h * bty_[b]; blz_[b] += h * btz_[b];
+  if (ixx_[b] == iyy_[b] && iyy_[b] == izz_[b]) {
+    const double ii = 1.0 / ixx_[b];
+    bwx_[b] = blx_[b] * ii; bwy_[b] = bly_[b] * ii; bwz_[b] = blz_[b] * ii;
+  } else {
+    const Mat3 R = rotation(qw_[b], qx_[b], qy_[b], qz_[b]);
+    const Vec3 w = R * (R.transpose() * Vec3(blx_[b], bly_[b], blz_[b])).cwiseQuotient(
+                           Vec3(ixx_[b], iyy_[b], izz_[b]));
+    bwx_[b] = w.x(); bwy_[b] = w.y(); bwz_[b] = w.z();
+  }
+}
+
+// Drift of body b: x += v dt, q <- exact rotation by w dt.
+void System::drift_body(std::size_t b, double dt) {
+  bx_[b] += dt * bvx_[b]; by_[b] += dt * bvy_[b]; bz_[b] += dt * bvz_[b];
+  // A single centred sphere's orientation does not enter any contact: it is not integrated.
+  if (bcount_[b] == 1 && ixx_[b] == iyy_[b] && iyy_[b] == izz_[b] && sox_[bfirst_[b]] == 0.0 &&
+      soy_[bfirst_[b]] == 0.0 && soz_[bfirst_[b]] == 0.0)
+    return;
+  const double wx = bwx_[b], wy = bwy_[b], wz = bwz_[b];
+  const double wn = std::sqrt(wx * wx + wy * wy + wz * wz);
+  if (wn > 0.0) {
+    const double ang = wn * dt;
+    const double s = std::sin(0.5 * ang) / wn, c = std::cos(0.5 * ang);
+    const Quat dq(c, s * wx, s * wy, s * wz);
+    Quat q = dq * Quat(qw_[b], qx_[b], qy_[b], qz_[b]);
+    q.normalize();
+    qw_[b] = q.w(); qx_[b] = q.x(); qy_[b] = q.y(); qz_[b] = q.z();
+    if (!(ixx_[b] == iyy_[b] && iyy_[b] == izz_[b])) {
+      // Angular velocity from the (conserved during the drift) angular momentum at the new orientation.
+      const Mat3 R = q.toRotationMatrix();
       const Vec3 w = R * (R.transpose() * Vec3(blx_[b], bly_[b], blz_[b])).cwiseQuotient(
                              Vec3(ixx_[b], iyy_[b], izz_[b]));
       bwx_[b] = w.x(); bwy_[b] = w.y(); bwz_[b] = w.z();
@@ -129,47 +152,29 @@ void System::half_kick() {
   }
 }
 
-void System::drift() {
-  const double dt = opt_.dt;
+// First half of a velocity-Verlet step, fused into one parallel loop over bodies (each body's work is
+// independent): half kick, drift, sphere placement, and the skin test of its spheres. Returns whether any
+// sphere moved more than half the skin since the last neighbour rebuild.
+bool System::advance_positions() {
+  const double h = 0.5 * opt_.dt, dt = opt_.dt;
+  const double lim = 0.25 * opt_.skin * opt_.skin;
   const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(n_bodies());
-#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (nb > 20000)
-  for (std::ptrdiff_t b = 0; b < nb; ++b) {
-    bx_[b] += dt * bvx_[b]; by_[b] += dt * bvy_[b]; bz_[b] += dt * bvz_[b];
-    // A single centred sphere's orientation does not enter any contact: it is not integrated.
-    if (bcount_[b] == 1 && ixx_[b] == iyy_[b] && iyy_[b] == izz_[b] && sox_[bfirst_[b]] == 0.0 &&
-        soy_[bfirst_[b]] == 0.0 && soz_[bfirst_[b]] == 0.0)
-      continue;
-    const double wx = bwx_[b], wy = bwy_[b], wz = bwz_[b];
-    const double wn = std::sqrt(wx * wx + wy * wy + wz * wz);
-    if (wn > 0.0) {
-      const double ang = wn * dt;
-      const double s = std::sin(0.5 * ang) / wn, c = std::cos(0.5 * ang);
-      const Quat dq(c, s * wx, s * wy, s * wz);
-      Quat q = dq * Quat(qw_[b], qx_[b], qy_[b], qz_[b]);
-      q.normalize();
-      qw_[b] = q.w(); qx_[b] = q.x(); qy_[b] = q.y(); qz_[b] = q.z();
-      if (!(ixx_[b] == iyy_[b] && iyy_[b] == izz_[b])) {
-        // Angular velocity from the (conserved during the drift) angular momentum at the new orientation.
-        const Mat3 R = q.toRotationMatrix();
-        const Vec3 w = R * (R.transpose() * Vec3(blx_[b], bly_[b], blz_[b])).cwiseQuotient(
-                               Vec3(ixx_[b], iyy_[b], izz_[b]));
-        bwx_[b] = w.x(); bwy_[b] = w.y(); bwz_[b] = w.z();
-      }
+  const int nt = n_spheres() >= kParallelMin ? opt_.threads : 1;
+  int moved = 0;
+#pragma omp parallel for schedule(static) num_threads(nt) reduction(| : moved) if (nt > 1)
+  for (std::ptrdiff_t bb = 0; bb < nb; ++bb) {
+    const std::size_t b = static_cast<std::size_t>(bb);
+    kick_body(b, h);
+    drift_body(b, dt);
+    place_spheres(b);
+    for (uint32_t s = bfirst_[b]; s < bfirst_[b] + bcount_[b]; ++s) {
+      const double dx = sx_[s] - sx0_[s], dy = sy_[s] - sy0_[s], dz = sz_[s] - sz0_[s];
+      if (dx * dx + dy * dy + dz * dz > lim) moved = 1;
     }
   }
   walls_.plate_z += dt * walls_.plate_vz;
   walls_.foot_origin.z() += dt * walls_.foot_vz;
-}
-
-bool System::needs_rebuild() const {
-  if (!list_valid_) return true;
-  const double lim = 0.25 * opt_.skin * opt_.skin;
-  const std::size_t ns = n_spheres();
-  for (std::size_t s = 0; s < ns; ++s) {
-    const double dx = sx_[s] - sx0_[s], dy = sy_[s] - sy0_[s], dz = sz_[s] - sz0_[s];
-    if (dx * dx + dy * dy + dz * dz > lim) return true;
-  }
-  return false;
+  return moved != 0;
 }
 
 void System::rebuild_neighbours() {
@@ -292,7 +297,7 @@ std::vector<std::pair<std::size_t, std::size_t>> System::brute_force_pairs() con
   return out;
 }
 
-void System::compute_forces() {
+void System::compute_forces(bool kick) {
   const std::size_t nb = n_bodies(), ns = n_spheres();
   // Small systems run serially: thread start-up and barriers would cost more than they save.
   const int nt = ns >= kParallelMin ? opt_.threads : 1;
@@ -337,7 +342,7 @@ void System::compute_forces() {
         const double d2 = dx * dx + dy * dy + dz * dz;
         double* h = &nl_hist_[3 * p];
         if (d2 >= rs * rs) {
-          h[0] = h[1] = h[2] = 0.0;
+          if (h[0] != 0.0 || h[1] != 0.0 || h[2] != 0.0) h[0] = h[1] = h[2] = 0.0;  // no store when clean
           continue;
         }
         const double dist = std::sqrt(d2);
@@ -349,8 +354,10 @@ void System::compute_forces() {
         in.m_eff = mass_[bi] * mass_[bj] / (mass_[bi] + mass_[bj]);
         in.inv_inertia_sum = inv_i_min_[bi] + inv_i_min_[bj];
         in.dt = dt;
-        const double rdiff = ri - sr_[j];
-        in.contact_radius_sq = std::max(0.0, (d2 - rdiff * rdiff) * (rs * rs - d2) / (4.0 * d2));
+        if (models.cohesion != CohesionModel::kNone) {  // a^2 of the lens, only SJKR needs it
+          const double rdiff = ri - sr_[j];
+          in.contact_radius_sq = std::max(0.0, (d2 - rdiff * rdiff) * (rs * rs - d2) / (4.0 * d2));
+        }
         const Vec3 c = Vec3(xi, yi, zi) - in.n * (ri - 0.5 * in.overlap);
         in.v_rel = vel_at(bi, c) - vel_at(bj, c);
         in.w_rel = Vec3(bwx_[bi] - bwx_[bj], bwy_[bi] - bwy_[bj], bwz_[bi] - bwz_[bj]);
@@ -426,6 +433,7 @@ void System::compute_forces() {
       }
       bfx_[b] = s[0] + mass_[b] * gx; bfy_[b] = s[1]; bfz_[b] = s[2] + mass_[b] * gz;
       btx_[b] = s[3]; bty_[b] = s[4]; btz_[b] = s[5];
+      if (kick) kick_body(static_cast<std::size_t>(b), 0.5 * dt);  // second half kick, fused
     }
   }
   foot_force_.setZero();
@@ -443,13 +451,10 @@ void System::step() {
     update_sphere_positions();
     rebuild_neighbours();
   }
-  if (!forces_valid_) compute_forces();
-  half_kick();
-  drift();
-  update_sphere_positions();
-  if (needs_rebuild()) rebuild_neighbours();
-  compute_forces();
-  half_kick();
+  if (!forces_valid_) compute_forces(false);
+  // Two parallel regions per step: (kick, drift, place, skin test) and (forces, reduction, kick).
+  if (advance_positions()) rebuild_neighbours();
+  compute_forces(true);
   time_ += opt_.dt;
   ++steps_;
 }

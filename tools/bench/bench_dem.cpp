@@ -4,6 +4,7 @@
 // so that only the intrusion is timed. Compare with LIGGGHTS: tools/bench/dem-vs-liggghts (docs/dem.md).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -45,12 +46,18 @@ void BM_DemIntrusion(benchmark::State& state) {
   Walls& w = sys.walls();
   w.foot_on = true;
   w.foot = foot;
-  // Start with the foot 2 mm deep so every timed step has foot contacts.
-  w.foot_origin = Vec3(0.5 * b.box_x_m, 0.5 * b.box_y_m, b.free_surface_z_m - 0.002);
+  // Start just above the free surface, as the intrusion run does, and warm up until the foot is 1 mm deep,
+  // so that every timed step is a typical intrusion step (a foot started inside the bed would launch grains
+  // and time an unrepresentative burst of neighbour rebuilds).
+  w.foot_origin = Vec3(0.5 * b.box_x_m, 0.5 * b.box_y_m, b.free_surface_z_m + s.intrusion.start_gap_m);
   w.foot_vz = -s.intrusion.speed_m_per_s;
-  sys.run(50);
+  while (w.foot_origin.z() > b.free_surface_z_m - 0.001) sys.step();
   const std::size_t steps_per_iter = 200;
+  const std::size_t rebuilds0 = sys.neighbour_rebuilds();
   for (auto _ : state) sys.run(steps_per_iter);
+  state.counters["steps_per_rebuild"] =
+      static_cast<double>(steps_per_iter * state.iterations()) /
+      static_cast<double>(std::max<std::size_t>(1, sys.neighbour_rebuilds() - rebuilds0));
   const double pts = static_cast<double>(sys.n_spheres()) * steps_per_iter * state.iterations();
   state.counters["particle_timesteps_per_s"] = benchmark::Counter(pts, benchmark::Counter::kIsRate);
   state.counters["spheres"] = static_cast<double>(sys.n_spheres());

@@ -33,6 +33,7 @@ struct PairConstants {
   double mu = 0.0;       // Coulomb friction [-]
   double mu_r = 0.0;     // rolling friction [-]
   double k_coh = 0.0;    // SJKR cohesion energy density [J/m^3]
+  double damp_t_over_n = 0.0;  // sqrt(S_t / S_n) = sqrt(4 G* / E*): tangential from normal damping [-]
 };
 PairConstants make_pair_constants(const Material& a, const Material& b, const PairParameters& p);
 // beta(e) = ln e / sqrt(ln^2 e + pi^2); 0 for e >= 1.
@@ -63,7 +64,12 @@ struct ContactOutput {
 // Inline: it is the innermost call of the force loop.
 inline constexpr double kSqrt5Over6 = 0.91287092917527685576;
 inline constexpr double kPiContact = 3.14159265358979323846;
-inline void contact_force(const ContactModels& models, const PairConstants& pc, const ContactInput& in, Vec3& shear,
+#if defined(__GNUC__)
+#define TERRAFIT_DEM_HOT inline __attribute__((always_inline))
+#else
+#define TERRAFIT_DEM_HOT inline
+#endif
+TERRAFIT_DEM_HOT void contact_force(const ContactModels& models, const PairConstants& pc, const ContactInput& in, Vec3& shear,
                    ContactOutput* out) {
   out->force.setZero();
   out->torque.setZero();
@@ -80,13 +86,13 @@ inline void contact_force(const ContactModels& models, const PairConstants& pc, 
 
   // Normal: Hertz elastic + restitution damping. The sum is not clipped at zero (as in LIGGGHTS): with the
   // clip the rebound would be more elastic than the set restitution (e.g. 0.40 instead of 0.30).
-  double fn_el = 0.0, fn = 0.0, sn = 0.0;
+  double fn_el = 0.0, fn = 0.0, sn = 0.0, gn = 0.0;
   if (models.normal == NormalModel::kHertz) {
     sn = 2.0 * pc.e_star * sqrt_rd;
     fn_el = 2.0 / 3.0 * sn * delta;  // = 4/3 E* sqrt(R*) delta^1.5
     fn = fn_el;
     if (models.damping == DampingModel::kRestitution && pc.beta < 0.0) {
-      const double gn = -2.0 * kSqrt5Over6 * pc.beta * std::sqrt(sn * in.m_eff);
+      gn = -2.0 * kSqrt5Over6 * pc.beta * std::sqrt(sn * in.m_eff);
       fn -= gn * vn;
     }
   }
@@ -111,13 +117,13 @@ inline void contact_force(const ContactModels& models, const PairConstants& pc, 
     shear += vt * in.dt;
     const double st = 8.0 * pc.g_star * sqrt_rd;
     Vec3 ft = -st * shear;
-    double gt = 0.0;
-    if (models.damping == DampingModel::kRestitution && pc.beta < 0.0)
-      gt = -2.0 * kSqrt5Over6 * pc.beta * std::sqrt(st * in.m_eff);
+    // g_t = 2 sqrt(5/6) |beta| sqrt(S_t m*) = g_n sqrt(S_t/S_n) (one square root fewer per contact).
+    const double gt = gn * pc.damp_t_over_n;
     ft -= gt * vt;
     const double cap = pc.mu * fn_el;
-    const double ftn = ft.norm();
-    if (ftn > cap) {
+    const double ftn2 = ft.squaredNorm();
+    if (ftn2 > cap * cap) {
+      const double ftn = std::sqrt(ftn2);
       if (ftn > 0.0) {
         ft *= cap / ftn;
         shear = -(ft + gt * vt) / st;

@@ -147,10 +147,12 @@ class System {
 
  private:
   void update_sphere_positions();
-  void compute_forces();
-  bool needs_rebuild() const;
-  void half_kick();
-  void drift();
+  void place_spheres(std::size_t b);
+  void kick_body(std::size_t b, double h);
+  void drift_body(std::size_t b, double dt);
+  bool advance_positions();
+  // Contact forces into bf/bt (gravity included); with `kick`, each body's second half kick follows its sum.
+  void compute_forces(bool kick);
 
   SystemOptions opt_;
   Walls walls_;
