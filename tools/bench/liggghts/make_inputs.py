@@ -10,7 +10,6 @@ import argparse
 import json
 import math
 import os
-import shutil
 
 
 def stl_cylinder(cx, cy, z0, radius, height, n=96):
@@ -82,10 +81,17 @@ def main():
         "mur_pp": pp["rolling_friction"], "mur_ps": pf["rolling_friction"],
         "vz": -sc["intrusion"]["speed_m_per_s"], "nsteps": run["intrusion_steps"], "nave": a.nave,
     }
+    # The deck names LIGGGHTS's CDT rolling model; with terrafit's rolling model off it is left out of every
+    # pair and wall style (otherwise the particle-steel coefficient, 0.2 in the presets, would still act).
+    deck = open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "in.intrusion")).read()
+    if sc["physics"]["rolling"] == "none":
+        deck = deck.replace(" rolling_friction cdt", "")
+        v["mur_pp"] = v["mur_ps"] = 0.0
+    with open(os.path.join(a.out, "in.intrusion"), "w") as f:
+        f.write(deck)
     with open(os.path.join(a.out, "vars.in"), "w") as f:
         for k, val in v.items():
             f.write("variable %s equal %.17g\n" % (k, val) if not isinstance(val, int) else "variable %s equal %d\n" % (k, val))
-    shutil.copy(os.path.join(os.path.dirname(os.path.abspath(__file__)), "in.intrusion"), a.out)
     meta = {"z0": z0, "surface": run["free_surface_z_m"], "gap": gap, "speed": sc["intrusion"]["speed_m_per_s"],
             "dt": run["dt_s"], "nave": a.nave, "depth_step": sc["intrusion"]["depth_step_m"],
             "window": sc["intrusion"]["average_window_m"], "max_depth": sc["intrusion"]["max_depth_m"],
