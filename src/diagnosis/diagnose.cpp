@@ -86,10 +86,23 @@ double eval_composite(const Composite& c, const EffectContext& ctx, const double
 
 struct Problem {
   const Grid* grid;
-  const NoiseModel* noise;
+  const NoiseModel* noise;      // noise of D = REAL - SIM_smooth, i.e. of the `none` residual
   const EffectContext* ctx;
   BaseFn sim;
+  // SIM's share f_i of the noise variance of D at each grid point, and the SD of SIM_smooth's own noise,
+  // sqrt(f_i) sigma_i, on the grid (linearly interpolated in depth by sim_noise()).
+  std::vector<double> sim_share;
+  std::vector<double> sim_sd_grid;
   double n_eff = 1.0;           // effective number of independent points, n / tau
+  double sim_noise(double z) const {
+    const auto& zz = grid->z_m;
+    if (z <= 0 || sim_sd_grid.empty()) return 0.0;
+    if (z <= zz.front()) return sim_sd_grid.front();
+    if (z >= zz.back()) return sim_sd_grid.back();
+    const std::size_t i = static_cast<std::size_t>(std::upper_bound(zz.begin(), zz.end(), z) - zz.begin());
+    const double t = (z - zz[i - 1]) / (zz[i] - zz[i - 1]);
+    return sim_sd_grid[i - 1] + t * (sim_sd_grid[i] - sim_sd_grid[i - 1]);
+  }
 };
 
 std::vector<double> model_on_grid(const Problem& pb, const Composite& c, const double* p) {
@@ -100,9 +113,37 @@ std::vector<double> model_on_grid(const Problem& pb, const Composite& c, const d
   return f;
 }
 
-// Standardised residual (REAL - model) / sigma at grid point i.
-double std_resid(const Problem& pb, std::size_t i, double fi) {
-  return (pb.grid->real_N[i] - fi) / pb.noise->sigma_N[i];
+// Effective noise SD of REAL - M(SIM) at every grid point (the "effective variance" of fits with errors in
+// both variables: Clutton-Brock 1967, Technometrics 9, 261; Orear 1982, Am. J. Phys. 50, 912). SIM is a noisy
+// curve too, and a correction passes SIM's noise on with its own gain: a shape factor s multiplies it by s,
+// an additive term leaves it alone, a datum shift reads it at another depth. Var = (1 - f) sigma^2 + g^2 with
+// g the change of M when SIM is perturbed by its own noise SD (computed by perturbing the base curve; exact
+// for the corrections that are affine in S). For `none` this is sigma^2 itself. Without it, every correction
+// that scales SIM up is charged for amplified SIM noise and loses against an additive one of the same shape.
+std::vector<double> effective_sd(const Problem& pb, const Composite& c, const double* p, const std::vector<double>& f) {
+  const auto& z = pb.grid->z_m;
+  const std::size_t n = z.size();
+  const auto& sig = pb.noise->sigma_N;
+  std::vector<double> sd(n);
+  constexpr double eps = 1e-2;
+  const BaseFn pert = [&pb](double zz) { return pb.sim(zz) + eps * pb.sim_noise(zz); };
+  const std::size_t L = c.effects.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double share = pb.sim_share.empty() ? 0.0 : pb.sim_share[i];
+    double g = std::sqrt(share) * sig[i];
+    if (share > 0 && L > 0) {
+      const double fe = eval_composite(c, *pb.ctx, p, z[i], pert, L);
+      g = std::isfinite(fe) && std::isfinite(f[i]) ? (fe - f[i]) / eps : g;
+    }
+    const double v = (1.0 - share) * sig[i] * sig[i] + g * g;
+    sd[i] = std::sqrt(std::max(v, 1e-6 * sig[i] * sig[i]));
+  }
+  return sd;
+}
+
+// Standardised residual (REAL - model) / sd at grid point i.
+double std_resid(const Problem& pb, std::size_t i, double fi, const std::vector<double>& sd) {
+  return (pb.grid->real_N[i] - fi) / sd[i];
 }
 
 // AICc with the effective sample size of AR(1) noise (Bretherton et al. 1999): the log-likelihood of n
@@ -125,7 +166,7 @@ struct RawFit {
 
 // Fits the composite to the points in `use` (indices), starting from `start`.
 RawFit fit_on(const Problem& pb, const Composite& c, const std::vector<std::size_t>& use, std::vector<double> start,
-              int max_iterations) {
+              const std::vector<double>& sd, int max_iterations) {
   RawFit out;
   out.p = start;
   if (c.specs.empty()) {
@@ -139,7 +180,7 @@ RawFit fit_on(const Problem& pb, const Composite& c, const std::vector<std::size
   for (std::size_t i : use) {
     data.x.push_back(static_cast<double>(i));
     data.y.push_back(pb.grid->real_N[i]);
-    data.sigma.push_back(pb.noise->sigma_N[i]);
+    data.sigma.push_back(sd[i]);
   }
   const EffectContext& ctx = *pb.ctx;
   const BaseFn& sim = pb.sim;
@@ -173,10 +214,11 @@ RawFit fit_on(const Problem& pb, const Composite& c, const std::vector<std::size
   return out;
 }
 
-double rss_std_at(const Problem& pb, const std::vector<double>& f, const std::vector<std::size_t>* only) {
+double rss_std_at(const Problem& pb, const std::vector<double>& f, const std::vector<double>& sd,
+                  const std::vector<std::size_t>* only) {
   double rss = 0;
   auto add = [&](std::size_t i) {
-    const double w = std_resid(pb, i, f[i]);
+    const double w = std_resid(pb, i, f[i], sd);
     rss += w * w;
   };
   if (only) {
@@ -200,7 +242,7 @@ std::vector<double> best_start(const Problem& pb, const Composite& c) {
     bool finite = true;
     for (double v : f) finite = finite && std::isfinite(v);
     if (finite) {
-      const double r = rss_std_at(pb, f, nullptr);
+      const double r = rss_std_at(pb, f, pb.noise->sigma_N, nullptr);
       if (r < best) {
         best = r;
         arg = p;
@@ -249,7 +291,13 @@ std::string fmt(double v, int prec = 3) {
   return os.str();
 }
 
-void check_plausibility(CandidateFit& c, const EffectContext& ctx, const DiagnoseOptions& o, double speed) {
+// Intrusion speeds of the two tests [m/s] (NaN = unknown).
+struct Speeds {
+  double real = std::numeric_limits<double>::quiet_NaN();
+  double sim = std::numeric_limits<double>::quiet_NaN();
+};
+
+void check_plausibility(CandidateFit& c, const EffectContext& ctx, const DiagnoseOptions& o, const Speeds& speed) {
   auto bad = [&](const std::string& why) {
     c.plausible = false;
     c.notes.push_back("implausible: " + why);
@@ -299,12 +347,19 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
       }
       case Effect::kInertia: {
         const Parameter* q = find_param(c, "q_i");
-        if (std::isnan(speed)) {
+        // Inertia can only explain the part of the dynamic pressure that REAL has and SIM lacks:
+        // q_i = C_d rho (v_real^2 - v_sim^2), with v_sim = 0 when SIM's speed is unknown.
+        const double vs = std::isnan(speed.sim) ? 0.0 : speed.sim;
+        if (std::isnan(speed.real)) {
           c.notes.push_back("speed unknown: drag coefficient not checked");
+        } else if (!(speed.real > vs)) {
+          bad("REAL was not intruded faster than SIM (" + fmt(speed.real) + " vs " + fmt(vs) +
+              " m/s): no inertial difference");
         } else if (q) {
-          const double rv2 = o.bulk_density_kg_m3 * speed * speed;
+          const double rv2 = o.bulk_density_kg_m3 * (speed.real * speed.real - vs * vs);
           const double cd = q->value / rv2;
-          c.notes.push_back("C_d = q_i / (rho v^2) = " + fmt(cd) + " at v = " + fmt(speed) + " m/s");
+          c.notes.push_back("C_d = q_i / (rho (v_real^2 - v_sim^2)) = " + fmt(cd) + " at v = " + fmt(speed.real) +
+                            " m/s" + (vs > 0 ? " (SIM " + fmt(vs) + " m/s)" : std::string()));
           if (cd > 20.0) bad("needs a drag coefficient of " + fmt(cd) + " at the recorded speed (plausible: <= 20)");
         }
         break;
@@ -341,7 +396,7 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
 }
 
 CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& effects, const DiagnoseOptions& o,
-                                double speed) {
+                                const Speeds& speed) {
   const Composite c = make_composite(effects, *pb.ctx);
   CandidateFit out;
   out.effects = effects;
@@ -350,16 +405,34 @@ CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& ef
   std::vector<std::size_t> all(n);
   std::iota(all.begin(), all.end(), 0);
   std::vector<double> p = best_start(pb, c);
-  RawFit rf = fit_on(pb, c, all, p, o.max_iterations);
+  RawFit rf = fit_on(pb, c, all, p, pb.noise->sigma_N, o.max_iterations);
+  p = rf.p;
+  auto finite_model = [&](const std::vector<double>& q) {
+    auto f = model_on_grid(pb, c, q.data());
+    for (double& v : f)
+      if (!std::isfinite(v)) v = 0.0;
+    return f;
+  };
+  out.fitted_N = finite_model(p);
+  out.sd_N = effective_sd(pb, c, p.data(), out.fitted_N);
+  // Iteratively reweighted: refit once with the effective variance when it differs from sigma (by > 1 %).
+  bool differs = false;
+  for (std::size_t i = 0; i < n; ++i)
+    differs = differs || std::fabs(out.sd_N[i] / pb.noise->sigma_N[i] - 1.0) > 0.01;
+  if (rf.ok && differs && !c.specs.empty()) {
+    RawFit rf2 = fit_on(pb, c, all, p, out.sd_N, o.max_iterations);
+    if (rf2.ok) {
+      rf = std::move(rf2);
+      p = rf.p;
+      out.fitted_N = finite_model(p);
+      out.sd_N = effective_sd(pb, c, p.data(), out.fitted_N);
+    }
+  }
   out.converged = rf.ok && (c.specs.empty() || rf.fit.statistics.converged ||
                             rf.fit.statistics.message.find("olerance") != std::string::npos);
   if (!rf.ok) out.notes.push_back("fit failed: " + rf.message);
-  p = rf.p;
-  out.fitted_N = model_on_grid(pb, c, p.data());
-  for (double& v : out.fitted_N)
-    if (!std::isfinite(v)) v = 0.0;
   out.k = static_cast<int>(c.specs.size());
-  out.rss_std = rss_std_at(pb, out.fitted_N, nullptr);
+  out.rss_std = rss_std_at(pb, out.fitted_N, out.sd_N, nullptr);
   out.aicc = aicc_of(out.rss_std, n, pb.n_eff, out.k);
   std::vector<double> res(n), expl(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -391,6 +464,57 @@ CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& ef
   return out;
 }
 
+// Whether candidate a contains candidate b as a special or limiting case: a pair contains its singles,
+// compaction contains shape (delta = 0), floor contains shape (H, lambda -> infinity at fixed (H - z)/lambda).
+bool nests(const CandidateFit& a, const CandidateFit& b) {
+  if (b.effects.empty() || a.effects.size() < b.effects.size()) return false;
+  if (a.effects.size() > b.effects.size()) {
+    for (Effect e : b.effects)
+      if (std::find(a.effects.begin(), a.effects.end(), e) == a.effects.end()) return false;
+    return true;
+  }
+  if (a.effects.size() != 1) return false;
+  const Effect x = a.effects[0], y = b.effects[0];
+  return y == Effect::kShape && (x == Effect::kCompaction || x == Effect::kFloor);
+}
+
+// Whether a's blocked out-of-sample error is lower than b's by more than its standard error (the paired
+// difference over the depth blocks; the one-standard-error rule, Hastie, Tibshirani & Friedman 2009, 7.10).
+bool cv_clearly_better(const CandidateFit& a, const CandidateFit& b) {
+  const std::size_t K = a.cv_block_scores.size();
+  if (K < 2 || b.cv_block_scores.size() != K) return false;
+  double m = 0, s2 = 0;
+  for (std::size_t j = 0; j < K; ++j) m += a.cv_block_scores[j] - b.cv_block_scores[j];
+  m /= static_cast<double>(K);
+  for (std::size_t j = 0; j < K; ++j) s2 += std::pow(a.cv_block_scores[j] - b.cv_block_scores[j] - m, 2);
+  const double se = std::sqrt(s2 / static_cast<double>(K - 1) / static_cast<double>(K));
+  return m < -se;
+}
+
+// The candidate named first among near-ties of the AICc-best (|dAICc| < tie):
+//  1. uninformative parameters (Burnham & Anderson 2002, 2.6; Arnold 2010, J. Wildl. Manage. 74, 1175): a
+//     candidate that contains a simpler one and does not beat it by dAICc >= tie gives way to the simpler one;
+//  2. between candidates that do not nest, the blocked out-of-sample error decides when it disagrees with AICc
+//     by more than its standard error.
+const CandidateFit* select_among_near_ties(const std::vector<const CandidateFit*>& plaus, const CandidateFit* best,
+                                           double tie) {
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const CandidateFit* c : plaus)
+      if (c != best && nests(*best, *c) && c->aicc - best->aicc < tie) {
+        best = c;
+        changed = true;
+        break;
+      }
+  }
+  const CandidateFit* pick = best;
+  for (const CandidateFit* c : plaus) {
+    if (c == best || std::fabs(c->aicc - best->aicc) >= tie || nests(*c, *best) || nests(*best, *c)) continue;
+    if (cv_clearly_better(*c, *best) && (pick == best || c->cv_score < pick->cv_score)) pick = c;
+  }
+  return pick;
+}
+
 void blocked_cv(const Problem& pb, CandidateFit& cand, const DiagnoseOptions& o) {
   const Composite c = make_composite(cand.effects, *pb.ctx);
   const std::size_t n = pb.grid->size();
@@ -401,6 +525,7 @@ void blocked_cv(const Problem& pb, CandidateFit& cand, const DiagnoseOptions& o)
     p0[j] = (cand.parameters[j].value - c.specs[j].offset) / c.specs[j].scale;
   double sw = 0, sr = 0;
   std::size_t cnt = 0;
+  cand.cv_block_scores.assign(static_cast<std::size_t>(K), 0.0);
   for (int b = 0; b < K; ++b) {
     const std::size_t a = n * static_cast<std::size_t>(b) / static_cast<std::size_t>(K);
     const std::size_t e = n * static_cast<std::size_t>(b + 1) / static_cast<std::size_t>(K);
@@ -408,20 +533,30 @@ void blocked_cv(const Problem& pb, CandidateFit& cand, const DiagnoseOptions& o)
     for (std::size_t i = 0; i < n; ++i) (i >= a && i < e ? test : train).push_back(i);
     std::vector<double> p = p0;
     if (!c.specs.empty()) {
-      RawFit rf = fit_on(pb, c, train, p0, o.max_iterations);
+      RawFit rf = fit_on(pb, c, train, p0, cand.sd_N, o.max_iterations);
       if (rf.ok) p = rf.p;
     }
     const auto f = model_on_grid(pb, c, p.data());
+    double block = 0;
     for (std::size_t i : test) {
-      const double w = std_resid(pb, i, f[i]);
+      const double w = std_resid(pb, i, f[i], cand.sd_N);
       const double r = pb.grid->real_N[i] - f[i];
+      if (std::isfinite(w)) block += w * w;
       if (std::isfinite(w)) sw += w * w;
       if (std::isfinite(r)) sr += r * r;
       ++cnt;
     }
+    cand.cv_block_scores[static_cast<std::size_t>(b)] = block / static_cast<double>(std::max<std::size_t>(1, test.size()));
   }
   cand.cv_score = sw / static_cast<double>(std::max<std::size_t>(1, cnt));
   cand.cv_rmse_N = std::sqrt(sr / static_cast<double>(std::max<std::size_t>(1, cnt)));
+}
+
+// The noise of a candidate's residual: D's noise model with the candidate's effective SD.
+NoiseModel noise_of(const NoiseModel& base, const CandidateFit& c) {
+  NoiseModel m = base;
+  if (c.sd_N.size() == m.sigma_N.size()) m.sigma_N = c.sd_N;
+  return m;
 }
 
 std::string pct(double v, int prec = 2) { return fmt(v, prec); }
@@ -448,7 +583,7 @@ std::string explain_phrase(const CandidateFit& c, Effect e, double z_ref) {
   };
   switch (e) {
     case Effect::kCohesion: return "cohesion, a cohesive bearing stress c·N_c = " + pm(P("q_c"), 1e-3, "kPa") + " acting on the cross-section (depth factor 1 + " + fmt(P("beta_c").value, 2) + " z/B)";
-    case Effect::kOverburden: return "an overburden (buoyancy-like) term of " + pm(P("g_v"), 1e-3, "kN/m³") + " times the displaced volume";
+    case Effect::kOverburden: return "an overburden (buoyancy-like) term of " + pm(P("g_v"), 1e-3, "kN/m³") + " times the displaced volume (depth factor 1 + 0.28 z/B)";
     case Effect::kFloor: return "rigid floor at " + pm(P("H"), 1e3, "mm") + " below the surface (decay length " + pm(P("lambda"), 1e3, "mm") + ")";
     case Effect::kWall: return "side-wall confinement from " + pm(P("z_w"), 1e3, "mm") + " down (stiffening " + pm(P("kappa"), 0.1, "%/mm") + ")";
     case Effect::kShape: return "particle shape / interlocking: resistance × " + pm(P("s"), 1.0, "") + " at all depths";
@@ -540,6 +675,10 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     d.speed_m_per_s = real.meta.speed_m_per_s;
     d.warnings.push_back("speed taken from REAL's metadata: " + fmt(d.speed_m_per_s) + " m/s");
   }
+  if (sim.meta.speed_m_per_s > 0) d.sim_speed_m_per_s = sim.meta.speed_m_per_s;
+  Speeds speeds;
+  speeds.real = d.speed_m_per_s;
+  speeds.sim = d.sim_speed_m_per_s;
 
   // SIM as a function of depth: no force above the surface, monotone cubic on the grid, linear beyond.
   std::vector<double> zs = d.grid.z_m, fs = d.grid.sim_smooth_N;
@@ -555,13 +694,37 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   pb.ctx = &ctx;
   pb.sim = [&sim_interp](double z) { return z <= 0 ? 0.0 : sim_interp(z); };
   pb.n_eff = std::max(3.0, static_cast<double>(n) / d.noise.tau());
+  // Split of D's noise between the curves: both are records of the same kind of granular force fluctuation
+  // (same white/correlated structure assumed), their levels differ; the level of each is read from its own
+  // point-to-point fluctuation (or from the replicate SDs when both curves carry them).
+  {
+    std::vector<double> pr, ps;
+    if (!d.grid.real_sd_N.empty() && !d.grid.sim_sd_N.empty()) {
+      pr = d.grid.real_sd_N;
+      ps = d.grid.sim_sd_N;
+    } else {
+      pr = local_second_difference_scale(d.grid.real_N);
+      ps = local_second_difference_scale(d.grid.sim_N);
+    }
+    pb.sim_share.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = pr[i] * pr[i], b = ps[i] * ps[i];
+      pb.sim_share[i] = a + b > 0 ? std::clamp(b / (a + b), 0.0, 1.0) : 0.5;
+    }
+  }
+  d.sim_noise_share = pb.sim_share;
+  auto update_sim_sd = [&] {
+    pb.sim_sd_grid.resize(n);
+    for (std::size_t i = 0; i < n; ++i) pb.sim_sd_grid[i] = std::sqrt(pb.sim_share[i]) * d.noise.sigma_N[i];
+  };
+  update_sim_sd();
 
   // Singles.
   std::vector<Effect> effects = options.effects.empty() ? catalogue() : options.effects;
   std::vector<CandidateFit> cands;
-  cands.push_back(evaluate_candidate(pb, {}, options, d.speed_m_per_s));
+  cands.push_back(evaluate_candidate(pb, {}, options, speeds));
   for (Effect e : effects)
-    if (applies_to(e, foot)) cands.push_back(evaluate_candidate(pb, {e}, options, d.speed_m_per_s));
+    if (applies_to(e, foot)) cands.push_back(evaluate_candidate(pb, {e}, options, speeds));
   // Noise refinement (feasible GLS in spirit): the residual of the best single candidate by the first AICc
   // contains the whole noise, including fluctuations correlated over longer depths than the high-pass keeps;
   // its variogram gives the level and correlation used for every decision. When `none` is best the
@@ -575,11 +738,19 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     const double tau_old = d.noise.tau();
     NoiseModel refined = estimate_noise(res, known, /*high_pass=*/false);
     refined.method += " of the residual of '" + b0->id + "'";
+    // That residual's noise is b0's effective variance; the noise of D (`none`) follows by the same ratio,
+    // and so does every candidate's effective variance.
+    std::vector<double> ratio(n);
+    for (std::size_t i = 0; i < n; ++i) ratio[i] = refined.sigma_N[i] / b0->sd_N[i];
+    for (std::size_t i = 0; i < n; ++i) refined.sigma_N[i] = d.noise.sigma_N[i] * ratio[i];
+    for (auto& c : cands)
+      for (std::size_t i = 0; i < n; ++i) c.sd_N[i] *= ratio[i];
     d.noise = refined;
+    update_sim_sd();
     pb.n_eff = std::max(3.0, static_cast<double>(n) / d.noise.tau());
     const double inflate = std::sqrt(d.noise.tau() / tau_old);
     for (auto& c : cands) {
-      c.rss_std = rss_std_at(pb, c.fitted_N, nullptr);
+      c.rss_std = rss_std_at(pb, c.fitted_N, c.sd_N, nullptr);
       c.aicc = aicc_of(c.rss_std, n, pb.n_eff, c.k);
       for (auto& q : c.parameters) {
         q.stderr_ *= inflate;
@@ -615,7 +786,7 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     if (!c.effects.empty() && c.plausible) plaus.push_back(&c);
   // Ambiguous with the AICc-best: about equal evidence (|dAICc| < 2), or not strongly separated
   // (< min_delta_aicc) while the two corrected curves differ by less than the noise (this data cannot tell them
-  // apart). Among the near-ties (|dAICc| < 2) the blocked out-of-sample error decides which is named first.
+  // apart). Among the near-ties (|dAICc| < 2) select_among_near_ties decides which is named first.
   auto indistinguishable = [&](const CandidateFit* a, const CandidateFit* b) {
     const double dd = std::fabs(a->aicc - b->aicc);
     std::vector<double> diff(n);
@@ -628,10 +799,7 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     group.push_back(best);
     for (const CandidateFit* c : plaus)
       if (c != plaus[0] && indistinguishable(c, plaus[0])) group.push_back(c);
-    for (const CandidateFit* c : group)
-      if (c->aicc - plaus[0]->aicc < options.ambiguity_delta_aicc && std::isfinite(c->cv_score) &&
-          std::isfinite(best->cv_score) && c->cv_score < best->cv_score)
-        best = c;
+    best = select_among_near_ties(plaus, best, options.ambiguity_delta_aicc);
   }
   const double rms_sim = rms(d.grid.sim_smooth_N);
   const double visible = std::max(options.explained_rms_ratio * rms_sigma, options.min_relative_effect * rms_sim);
@@ -656,8 +824,9 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     if (options.try_pairs) {
       std::vector<double> res(n);
       for (std::size_t i = 0; i < n; ++i) res[i] = d.grid.real_N[i] - best->fitted_N[i];
-      const auto segs = segment_residual(res, d.noise, options.segmentation);
-      const auto after = locate_intervals(d.grid, res, d.noise, segs);
+      const NoiseModel nb = noise_of(d.noise, *best);
+      const auto segs = segment_residual(res, nb, options.segmentation);
+      const auto after = locate_intervals(d.grid, res, nb, segs);
       if (!after.empty()) {
         std::vector<CandidateFit> pairs;
         int tried = 0;
@@ -668,7 +837,7 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
           // Depth-measurement effects act last (on REAL's recorded depth).
           auto outer = [](Effect e) { return e == Effect::kDatum || e == Effect::kCompliance; };
           if (outer(pe[0]) && !outer(pe[1])) std::swap(pe[0], pe[1]);
-          pairs.push_back(evaluate_candidate(pb, pe, options, d.speed_m_per_s));
+          pairs.push_back(evaluate_candidate(pb, pe, options, speeds));
         }
         const CandidateFit* bp = nullptr;
         // A pair must beat the single effect by the same evidence and visibility rules as a single beats none.
@@ -713,8 +882,9 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     d.rmse_after_N = chosen->rmse_N;
     std::vector<double> res(n);
     for (std::size_t i = 0; i < n; ++i) res[i] = d.grid.real_N[i] - chosen->fitted_N[i];
-    const auto segs = segment_residual(res, d.noise, options.segmentation);
-    d.intervals_after = locate_intervals(d.grid, res, d.noise, segs);
+    const NoiseModel nc = noise_of(d.noise, *chosen);
+    const auto segs = segment_residual(res, nc, options.segmentation);
+    d.intervals_after = locate_intervals(d.grid, res, nc, segs);
   }
   // Text.
   std::ostringstream t;

@@ -47,7 +47,7 @@ const EffectInfo& info(Effect e) {
   static const EffectInfo table[] = {
       {"none", "M = S", "no systematic difference beyond the noise"},
       {"cohesion / capillary bonds", "M = S + q_c A(z) (1 + beta_c z / B), q_c = c N_c", "extra force proportional to the cross-section, strongest relative effect near the surface"},
-      {"overburden / buoyancy-like (Archimedes) term", "M = S + g_v V(z), g_v = rho g N", "extra force proportional to the displaced volume"},
+      {"overburden / buoyancy-like (Archimedes) term", "M = S + g_v V(z) (1 + 0.276 z / B), g_v = rho g N", "extra force proportional to the displaced volume"},
       {"rigid container floor", "M = S / (1 - exp(-(H - z) / lambda))", "stiffening that grows roughly exponentially as the foot nears the floor"},
       {"side-wall confinement", "M = S (1 + kappa w ln(1 + exp((z - z_w) / w)))", "extra resistance growing once the failure zone reaches the walls at depth z_w"},
       {"particle shape / interlocking / rolling resistance", "M = s S", "a depth-uniform scale-up of the resistance"},
@@ -128,6 +128,14 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
 
 namespace {
 
+// Brinch Hansen's depth factor of the N_q term, d_q = 1 + 2 tan(phi) (1 - sin(phi))^2 D/B, at phi = 32 deg
+// (the catalogue's reference friction angle, as for N_c and the wall reach): 0.276 D/B. It varies little with
+// phi (0.29 at 30 deg, 0.21 at 40 deg).
+const double kOverburdenDepthFactor = [] {
+  const double phi = 32.0 * 3.14159265358979323846 / 180.0;
+  return 2.0 * std::tan(phi) * std::pow(1.0 - std::sin(phi), 2);
+}();
+
 double softplus(double x) { return x > 30 ? x : std::log1p(std::exp(x)); }
 
 // F = S(z - C F): safeguarded Newton on g(F) = F - S(z - C F) inside [0, S(z)] (g is increasing when S is).
@@ -160,7 +168,8 @@ double apply(Effect e, const EffectContext& c, const double* p, double z, const 
     case Effect::kNone: return base(z);
     case Effect::kCohesion:
       return base(z) + p[0] * (c.force_ref_N / c.area_full_m2) * c.area(z) * (1.0 + p[1] * z / B);
-    case Effect::kOverburden: return base(z) + p[0] * (c.force_ref_N / c.volume_hi_m3) * c.volume(z);
+    case Effect::kOverburden:
+      return base(z) + p[0] * (c.force_ref_N / c.volume_hi_m3) * c.volume(z) * (1.0 + kOverburdenDepthFactor * z / B);
     case Effect::kFloor: {
       const double H = c.z_hi + p[0] * B, lambda = p[1] * B;
       const double x = std::max((H - z) / lambda, 1e-6);

@@ -171,6 +171,22 @@ double second_difference_sigma(const std::vector<double>& y, std::size_t lag) {
   return 1.4826 * median_of(d) / std::sqrt(6.0);
 }
 
+std::vector<double> local_second_difference_scale(const std::vector<double>& y) {
+  const std::size_t n = y.size();
+  std::vector<double> out(n, 0.0);
+  if (n < 3) return out;
+  std::vector<double> dd(n, 0.0);
+  for (std::size_t i = 1; i + 1 < n; ++i) dd[i] = std::fabs(y[i + 1] - 2.0 * y[i] + y[i - 1]);
+  dd[0] = dd[1];
+  dd[n - 1] = dd[n - 2];
+  const std::size_t w = std::max<std::size_t>(10, n / 12);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i > w ? i - w : 0, b = std::min(n, i + w + 1);
+    out[i] = median_of(std::vector<double>(dd.begin() + static_cast<long>(a), dd.begin() + static_cast<long>(b)));
+  }
+  return out;
+}
+
 double NoiseModel::rms_sigma_N() const {
   if (sigma_N.empty()) return 0.0;
   double s = 0.0;
@@ -185,20 +201,7 @@ NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double
   const bool have_known = known_sd.size() == n &&
                           std::any_of(known_sd.begin(), known_sd.end(), [](double v) { return v > 0; });
   // 1. Shape of the SD over depth.
-  std::vector<double> profile(n, 1.0);
-  if (have_known) {
-    profile = known_sd;
-  } else {
-    std::vector<double> dd(n, 0.0);
-    for (std::size_t i = 1; i + 1 < n; ++i) dd[i] = std::fabs(d[i + 1] - 2.0 * d[i] + d[i - 1]);
-    dd[0] = dd[1];
-    dd[n - 1] = dd[n - 2];
-    const std::size_t w = std::max<std::size_t>(10, n / 12);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t a = i > w ? i - w : 0, b = std::min(n, i + w + 1);
-      profile[i] = median_of(std::vector<double>(dd.begin() + static_cast<long>(a), dd.begin() + static_cast<long>(b)));
-    }
-  }
+  std::vector<double> profile = have_known ? known_sd : local_second_difference_scale(d);
   // Smooth the profile and keep it away from zero (a zero SD would make any residual infinitely significant).
   {
     std::vector<double> sm(n);

@@ -27,6 +27,12 @@ nlohmann::json interval_json(const MismatchInterval& iv) {
           {"max_abs_N", iv.max_abs_N},   {"growth_pct", iv.growth_pct}, {"growth_sd_pct", iv.growth_sd_pct}};
 }
 
+double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
 std::string f(double v, int digits = 4) { return report::html::format_number(v, digits); }
 report::html::Cell nc(std::string t) { return report::html::Cell{std::move(t), report::html::Mark::kNone, true, {}}; }
 
@@ -52,7 +58,11 @@ nlohmann::json to_json(const Diagnosis& d) {
   for (const auto& iv : d.intervals_after) after.push_back(interval_json(iv));
   j["mismatch"] = {{"intervals", ivs},
                    {"intervals_after", after},
-                   {"noise", {{"rms_sigma_N", d.noise.rms_sigma_N()}, {"rho", d.noise.rho}, {"method", d.noise.method}}},
+                   {"noise", {{"rms_sigma_N", d.noise.rms_sigma_N()}, {"rho", d.noise.rho},
+                              {"white_fraction", d.noise.white_fraction}, {"tau", d.noise.tau()},
+                              {"n_eff", static_cast<double>(d.grid.size()) / d.noise.tau()},
+                              {"sim_share", mean_of(d.sim_noise_share)},
+                              {"method", d.noise.method}}},
                    {"segments", d.segments.size()},
                    {"grid_points", d.grid.size()},
                    {"depth_range_m", {d.grid.z_m.empty() ? 0.0 : d.grid.z_m.front(), d.grid.z_m.empty() ? 0.0 : d.grid.z_m.back()}}};
@@ -80,6 +90,7 @@ nlohmann::json to_json(const Diagnosis& d) {
   }
   j["candidates"] = cs;
   j["speed_m_per_s"] = num(d.speed_m_per_s);
+  j["sim_speed_m_per_s"] = num(d.sim_speed_m_per_s);
   j["seconds"] = d.seconds;
   j["warnings"] = d.warnings;
   return j;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <random>
 
@@ -43,6 +44,26 @@ AnalyticScenario circular_scenario(std::uint64_t seed) {
   s.noise.rel_white = 0.01;
   s.seed = seed;
   return s;
+}
+
+// SIM = 1e3 z [N] on 100 points down to 50 mm, and its effect context for `foot` (which must outlive it).
+double linear_sim(double z) { return z <= 0 ? 0.0 : 1e3 * z; }
+EffectContext linear_sim_context(const geometry::Foot& foot) {
+  std::vector<double> z, s;
+  for (int i = 1; i <= 100; ++i) {
+    z.push_back(5e-4 * i);
+    s.push_back(linear_sim(z.back()));
+  }
+  return make_context(foot, z, s);
+}
+
+// SIM from circular_scenario(seed), REAL from seed + 1 with `plant` applied to the scenario; diagnosed.
+Diagnosis diagnose_planted(std::uint64_t seed, const std::function<void(AnalyticScenario&)>& plant) {
+  AnalyticScenario s = circular_scenario(seed);
+  const Curve sim = simulate_analytic(s, 0);
+  s.seed = seed + 1;
+  plant(s);
+  return diagnose(sim, simulate_analytic(s, 0), s.foot);
 }
 
 std::string concealed_dir() { return std::string(TERRAFIT_SOURCE_DIR) + "/test_data/concealed"; }
@@ -131,13 +152,8 @@ TEST(DiagnosisSegmentation, StepInTheSecondHalfIsLocatedThere) {
 // ---- Effects ---------------------------------------------------------------------------------------------
 TEST(DiagnosisEffects, CorrectionsFollowTheirEquations) {
   const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kHemispherical);
-  std::vector<double> z, s;
-  for (int i = 1; i <= 100; ++i) {
-    z.push_back(5e-4 * i);
-    s.push_back(1e3 * z.back());
-  }
-  const EffectContext ctx = make_context(foot, z, s);
-  const BaseFn base = [](double zz) { return zz <= 0 ? 0.0 : 1e3 * zz; };
+  const EffectContext ctx = linear_sim_context(foot);
+  const BaseFn base = linear_sim;
   const double zq = 0.02;
   // cohesion: + q_c A(z), q_c = p * F_ref / A_full
   const double pc = 0.5;
@@ -305,4 +321,107 @@ TEST(DiagnosisConcealed, CiSubsetIsDiagnosedWithoutFalseAlarms) {
   EXPECT_EQ(r.false_alarm_rate, 0.0) << r.table();
   EXPECT_GE(r.top1, 0.8) << r.table();
   EXPECT_GE(r.rmse_reduction, 0.5) << r.table();
+}
+
+// ---- Effective variance, parsimony, metadata (docs/diagnosis.md, "Explain") ------------------------------
+TEST(DiagnosisEffects, OverburdenCarriesBrinchHansensDepthFactor) {
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kRectangular);
+  const EffectContext ctx = linear_sim_context(foot);
+  const BaseFn base = linear_sim;
+  const double zq = 0.03, p = 0.4;
+  // d_q = 1 + 2 tan(phi) (1 - sin(phi))^2 z / B at phi = 32 deg: 0.2762 z / B.
+  const double dq = 1.0 + 0.27624 * zq / ctx.width_m;
+  const double expected = 30.0 + p * ctx.force_ref_N / ctx.volume_hi_m3 * foot.displaced_volume_m3(zq) * dq;
+  EXPECT_NEAR(apply(Effect::kOverburden, ctx, &p, zq, base), expected, 1e-4 * expected);
+}
+
+TEST(Diagnosis, ScalingANoisySimPassesItsNoiseOnTimesTheFactor) {
+  const Diagnosis d = diagnose_planted(61, [](AnalyticScenario& s) { s.shape_factor = 1.3; });
+  const CandidateFit* shape = nullptr;
+  const CandidateFit* overburden = nullptr;
+  for (const auto& c : d.candidates) {
+    if (c.id == "shape") shape = &c;
+    if (c.id == "overburden") overburden = &c;
+  }
+  ASSERT_TRUE(shape && overburden);
+  ASSERT_EQ(d.sim_noise_share.size(), d.grid.size());
+  const double sf = shape->parameters[0].value;
+  EXPECT_NEAR(sf, 1.3, 0.03);
+  // Same relative noise on both curves, REAL 1.3x stronger: SIM carries 1 / (1 + 1.3^2) = 37 % of the variance.
+  const std::size_t i = d.grid.size() * 3 / 4;
+  EXPECT_NEAR(d.sim_noise_share[i], 1.0 / (1.0 + 1.3 * 1.3), 0.12);
+  // Var(REAL - s SIM) = (1 - f) sigma^2 + f s^2 sigma^2; an additive term leaves SIM's noise as it is.
+  const double f = d.sim_noise_share[i];
+  EXPECT_NEAR(shape->sd_N[i], d.noise.sigma_N[i] * std::sqrt(1.0 - f + f * sf * sf), 1e-3 * shape->sd_N[i]);
+  EXPECT_NEAR(overburden->sd_N[i], d.noise.sigma_N[i], 1e-6 * d.noise.sigma_N[i]);
+  EXPECT_EQ(d.verdict.effect, Effect::kShape) << d.verdict.text;
+}
+
+TEST(Diagnosis, UniformScaleUpIsShapeNotAnUnsupportedCompactionExponent) {
+  // compaction (delta = 0) and a distant floor contain shape; without dAICc >= 2 of support for their extra
+  // parameter they give way to it (Arnold 2010).
+  for (std::uint64_t seed : {71u, 73u, 75u}) {
+    const Diagnosis d = diagnose_planted(seed, [](AnalyticScenario& s) { s.shape_factor = 1.15; });
+    EXPECT_EQ(d.verdict.effect, Effect::kShape) << d.verdict.text;
+    for (const auto& c : d.candidates)
+      if (c.id == "compaction") {
+        EXPECT_GT(c.aicc, d.chosen()->aicc - 2.0) << d.verdict.text;
+      }
+  }
+}
+
+TEST(Diagnosis, InertiaNeedsRealIntrudedFasterThanSim) {
+  AnalyticScenario s = circular_scenario(81);
+  s.max_depth_m = 0.0125;
+  s.points = 250;
+  s.foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  Curve sim = simulate_analytic(s, 0);
+  s.seed = 82;
+  s.speed_m_per_s = 2.0;
+  s.drag_coefficient = 0.5;
+  s.transient_coefficient = 1.5;  // added-mass peak at first contact
+  s.transient_length_m = 8e-4;
+  const Curve real = simulate_analytic(s, 0);
+  auto inertia_of = [](const Diagnosis& d) {
+    for (const auto& c : d.candidates)
+      if (c.id == "inertia") return c;
+    return CandidateFit{};
+  };
+  const Diagnosis slow_sim = diagnose(sim, real, s.foot);  // SIM at 2 mm/s
+  EXPECT_DOUBLE_EQ(slow_sim.sim_speed_m_per_s, 0.002);
+  EXPECT_TRUE(inertia_of(slow_sim).plausible);
+  EXPECT_EQ(slow_sim.verdict.effect, Effect::kInertia) << slow_sim.verdict.text;
+  sim.meta.speed_m_per_s = 2.0;  // the same speed: the difference cannot be inertial
+  const Diagnosis same = diagnose(sim, real, s.foot);
+  const CandidateFit in = inertia_of(same);
+  EXPECT_FALSE(in.plausible);
+  bool noted = false;
+  for (const auto& n : in.notes) noted = noted || n.find("not intruded faster") != std::string::npos;
+  EXPECT_TRUE(noted);
+  EXPECT_NE(same.verdict.effect, Effect::kInertia) << same.verdict.text;
+}
+
+TEST(Diagnosis, SparseJumpyReplicatedNullPairIsNone) {
+  // DEM-like curves: 20 samples, force jumps of +/- 30 % (heavy-tailed), three replicate beds each.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  std::mt19937_64 rng(91);
+  std::student_t_distribution<double> t(3.0);
+  auto curve = [&] {
+    std::vector<Curve> reps;
+    for (int r = 0; r < 3; ++r) {
+      Curve c;
+      for (int i = 1; i <= 20; ++i) {
+        const double z = 5e-4 * i;
+        c.depth_m.push_back(z);
+        c.force_N.push_back(std::max(0.0, 3e3 * z * (1.0 + 0.3 * std::clamp(t(rng), -3.0, 3.0) / std::sqrt(3.0))));
+      }
+      reps.push_back(c);
+    }
+    return combine_replicates(reps);
+  };
+  for (int k = 0; k < 4; ++k) {
+    const Curve sim = curve(), real = curve();
+    const Diagnosis d = diagnose(sim, real, foot);
+    EXPECT_EQ(d.verdict.effect, Effect::kNone) << d.verdict.text;
+  }
 }

@@ -2,9 +2,10 @@
 // physical effect left out of SIM explains it, and how much better does the corrected model fit?
 //   1. Locate  (locate.h): common grid, noise model, penalised segmentation of REAL - SIM.
 //   2. Explain: every candidate effect of the catalogue (effects.h) fitted to REAL as a correction of the
-//      smoothed SIM with the calibration engine (calibration::fit_generic, weights 1/sigma^2), compared by
-//      AICc with the effective sample size n / tau of AR(1) noise;
-//      ranked by AICc and by blocked out-of-sample error over depth blocks; plausibility and metadata checks.
+//      smoothed SIM with the calibration engine (calibration::fit_generic, weights 1 / effective variance:
+//      REAL's noise plus SIM's noise passed on through the correction), compared by AICc with the effective
+//      sample size n / tau of AR(1) noise; near-ties resolved by parsimony (uninformative parameters) and by
+//      blocked out-of-sample error over depth blocks; plausibility and metadata checks.
 //   3. Say it: a verdict sentence, ambiguity (dAICc < 2) with the measurement that would separate them, or
 //      `none` when nothing beats the noise.
 //   4. Show it: JSON (to_json) and a self-contained HTML report (render_html).
@@ -68,10 +69,14 @@ struct CandidateFit {
   double explained_rms_N = 0.0;                // RMS(corrected - SIM) [N]
   double cv_score = std::numeric_limits<double>::quiet_NaN();   // mean standardised^2 error on held-out blocks
   double cv_rmse_N = std::numeric_limits<double>::quiet_NaN();  // RMS held-out error [N]
+  std::vector<double> cv_block_scores;         // mean standardised^2 error of each held-out block [-]
   bool converged = false;
   bool plausible = true;
   std::vector<std::string> notes;              // plausibility / metadata checks (why implausible, caveats)
   std::vector<double> fitted_N;                // corrected SIM on the grid [N]
+  // Effective noise SD of REAL - corrected at each grid point [N]: REAL's noise plus SIM's noise passed on
+  // through the correction (a factor s scales it by s; docs/diagnosis.md, "effective variance").
+  std::vector<double> sd_N;
 };
 
 struct Verdict {
@@ -90,13 +95,17 @@ struct Diagnosis {
   Grid grid;
   NoiseModel noise;
   std::vector<double> difference_N;            // REAL - SIM on the grid [N]
+  // SIM's share of the noise variance of REAL - SIM at each grid point [-] (from each curve's own
+  // point-to-point fluctuation, or both curves' replicate SDs); it sets the effective variances.
+  std::vector<double> sim_noise_share;
   std::vector<Segment> segments;
   std::vector<MismatchInterval> intervals;     // located mismatch (before correction)
   std::vector<MismatchInterval> intervals_after;  // still located after the chosen correction
   std::vector<CandidateFit> candidates;        // sorted by AICc (best first); none included
   Verdict verdict;
   double rmse_before_N = 0.0, rmse_after_N = 0.0;
-  double speed_m_per_s = std::numeric_limits<double>::quiet_NaN();  // as used for the checks
+  double speed_m_per_s = std::numeric_limits<double>::quiet_NaN();  // REAL's speed as used for the checks
+  double sim_speed_m_per_s = std::numeric_limits<double>::quiet_NaN();  // SIM's (its `# speed_m_per_s`)
   double seconds = 0.0;                        // wall time of diagnose() [s]
   std::vector<std::string> warnings;
   const CandidateFit* chosen() const;          // candidate of the verdict (none's entry for none)

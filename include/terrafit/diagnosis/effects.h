@@ -6,7 +6,7 @@
 //
 //   none          M = S
 //   cohesion      M = S + q_c A(z) (1 + beta_c z / B)           q_c = c N_c  [Pa] >= 0, beta_c [-] in [0, 2]
-//   overburden    M = S + g_v V(z)                              g_v = rho g N [N/m^3] >= 0
+//   overburden    M = S + g_v V(z) (1 + 0.276 z / B)            g_v = rho g N [N/m^3] >= 0 (Brinch Hansen d_q, phi = 32 deg)
 //   floor         M = S / (1 - exp(-(H - z) / lambda))          H [m] > z_hi, lambda [m] > 0
 //   wall          M = S (1 + kappa w ln(1 + exp((z - z_w)/w)))  z_w [m] onset, kappa [1/m] >= 0, w = 3 % range
 //   shape         M = s S                                       s [-]

@@ -83,6 +83,11 @@ NoiseModel estimate_noise(const std::vector<double>& difference_N, const std::ve
 // Robust SD of white noise from second differences at `lag`: 1.4826 MAD(y_{i+2h} - 2 y_{i+h} + y_i) / sqrt(6).
 double second_difference_sigma(const std::vector<double>& y, std::size_t lag = 1);
 
+// Local robust scale of a series' point-to-point fluctuation: moving-window (+/- max(10, n/12) points) median of
+// |second differences| (Gasser, Sroka & Jennen-Steinmetz 1986). Proportional to the white-noise SD; used for
+// the noise profile over depth and for the share of each curve in the noise of their difference.
+std::vector<double> local_second_difference_scale(const std::vector<double>& y);
+
 // One segment of the residual: [begin, end) grid indices with a fitted straight line u = level + slope (i - mid).
 struct Segment {
   std::size_t begin = 0, end = 0;
