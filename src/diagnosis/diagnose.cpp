@@ -93,6 +93,7 @@ struct Problem {
   // sqrt(f_i) sigma_i, on the grid (linearly interpolated in depth by sim_noise()).
   std::vector<double> sim_share;
   std::vector<double> sim_sd_grid;
+  bool effective_variance = false;  // DiagnoseOptions::effective_variance
   double n_eff = 1.0;           // effective number of independent points, n / tau
   double sim_noise(double z) const {
     const auto& zz = grid->z_m;
@@ -129,7 +130,7 @@ std::vector<double> effective_sd(const Problem& pb, const Composite& c, const do
   const BaseFn pert = [&pb](double zz) { return pb.sim(zz) + eps * pb.sim_noise(zz); };
   const std::size_t L = c.effects.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const double share = pb.sim_share.empty() ? 0.0 : pb.sim_share[i];
+    const double share = (pb.sim_share.empty() || !pb.effective_variance) ? 0.0 : pb.sim_share[i];
     double g = std::sqrt(share) * sig[i];
     if (share > 0 && L > 0) {
       const double fe = eval_composite(c, *pb.ctx, p, z[i], pert, L);
@@ -656,7 +657,8 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   const std::size_t n = d.grid.size();
   // SIM's own noise is smoothed away first: corrections that shift SIM in depth (datum, compliance) would
   // otherwise gain spurious fit by interpolating (averaging) SIM's point noise.
-  d.grid.sim_smooth_N = smooth_local_quadratic(d.grid.sim_N, std::max<std::size_t>(3, n / 60));
+  const std::size_t sim_half_width = std::max<std::size_t>(3, n / 60);
+  d.grid.sim_smooth_N = smooth_local_quadratic(d.grid.sim_N, sim_half_width);
   d.difference_N.resize(n);
   for (std::size_t i = 0; i < n; ++i) d.difference_N[i] = d.grid.real_N[i] - d.grid.sim_smooth_N[i];
   std::vector<double> known;
@@ -694,6 +696,7 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   pb.ctx = &ctx;
   pb.sim = [&sim_interp](double z) { return z <= 0 ? 0.0 : sim_interp(z); };
   pb.n_eff = std::max(3.0, static_cast<double>(n) / d.noise.tau());
+  pb.effective_variance = options.effective_variance;
   // Split of D's noise between the curves: both are records of the same kind of granular force fluctuation
   // (same white/correlated structure assumed), their levels differ; the level of each is read from its own
   // point-to-point fluctuation (or from the replicate SDs when both curves carry them).
@@ -706,9 +709,30 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
       pr = local_second_difference_scale(d.grid.real_N);
       ps = local_second_difference_scale(d.grid.sim_N);
     }
+    // SIM enters D smoothed: its noise variance is reduced by the smoother's factor under the noise model
+    // (white share w, AR(1) rho of the first-pass estimate): r = w sum(k^2) + (1 - w) sum_jl k_j k_l rho^|j-l|,
+    // k the smoother's equivalent kernel at an interior point.
+    double r = 1.0;
+    {
+      std::vector<double> impulse(std::min<std::size_t>(n, 4 * sim_half_width + 1), 0.0);
+      const std::size_t mid = impulse.size() / 2;
+      std::vector<double> k(impulse.size());
+      for (std::size_t j = 0; j < impulse.size(); ++j) {
+        std::fill(impulse.begin(), impulse.end(), 0.0);
+        impulse[j] = 1.0;
+        k[j] = smooth_local_quadratic(impulse, sim_half_width)[mid];
+      }
+      double white = 0, corr = 0;
+      for (std::size_t j = 0; j < k.size(); ++j) {
+        white += k[j] * k[j];
+        for (std::size_t l = 0; l < k.size(); ++l)
+          corr += k[j] * k[l] * std::pow(d.noise.rho, std::fabs(static_cast<double>(j) - static_cast<double>(l)));
+      }
+      r = std::clamp(d.noise.white_fraction * white + (1.0 - d.noise.white_fraction) * corr, 0.0, 1.0);
+    }
     pb.sim_share.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      const double a = pr[i] * pr[i], b = ps[i] * ps[i];
+      const double a = pr[i] * pr[i], b = r * ps[i] * ps[i];
       pb.sim_share[i] = a + b > 0 ? std::clamp(b / (a + b), 0.0, 1.0) : 0.5;
     }
   }

@@ -58,12 +58,13 @@ EffectContext linear_sim_context(const geometry::Foot& foot) {
 }
 
 // SIM from circular_scenario(seed), REAL from seed + 1 with `plant` applied to the scenario; diagnosed.
-Diagnosis diagnose_planted(std::uint64_t seed, const std::function<void(AnalyticScenario&)>& plant) {
+Diagnosis diagnose_planted(std::uint64_t seed, const std::function<void(AnalyticScenario&)>& plant,
+                           const DiagnoseOptions& o = {}) {
   AnalyticScenario s = circular_scenario(seed);
   const Curve sim = simulate_analytic(s, 0);
   s.seed = seed + 1;
   plant(s);
-  return diagnose(sim, simulate_analytic(s, 0), s.foot);
+  return diagnose(sim, simulate_analytic(s, 0), s.foot, o);
 }
 
 std::string concealed_dir() { return std::string(TERRAFIT_SOURCE_DIR) + "/test_data/concealed"; }
@@ -336,7 +337,9 @@ TEST(DiagnosisEffects, OverburdenCarriesBrinchHansensDepthFactor) {
 }
 
 TEST(Diagnosis, ScalingANoisySimPassesItsNoiseOnTimesTheFactor) {
-  const Diagnosis d = diagnose_planted(61, [](AnalyticScenario& s) { s.shape_factor = 1.3; });
+  DiagnoseOptions o;
+  o.effective_variance = true;
+  const Diagnosis d = diagnose_planted(61, [](AnalyticScenario& s) { s.shape_factor = 1.3; }, o);
   const CandidateFit* shape = nullptr;
   const CandidateFit* overburden = nullptr;
   for (const auto& c : d.candidates) {
@@ -347,9 +350,11 @@ TEST(Diagnosis, ScalingANoisySimPassesItsNoiseOnTimesTheFactor) {
   ASSERT_EQ(d.sim_noise_share.size(), d.grid.size());
   const double sf = shape->parameters[0].value;
   EXPECT_NEAR(sf, 1.3, 0.03);
-  // Same relative noise on both curves, REAL 1.3x stronger: SIM carries 1 / (1 + 1.3^2) = 37 % of the variance.
+  // Same relative noise on both curves, REAL 1.3x stronger: raw SIM would carry 1 / (1 + 1.3^2) = 37 % of the
+  // variance; SIM enters smoothed, which removes part of its noise, so its share is lower.
   const std::size_t i = d.grid.size() * 3 / 4;
-  EXPECT_NEAR(d.sim_noise_share[i], 1.0 / (1.0 + 1.3 * 1.3), 0.12);
+  EXPECT_GT(d.sim_noise_share[i], 0.1);
+  EXPECT_LT(d.sim_noise_share[i], 0.42);
   // Var(REAL - s SIM) = (1 - f) sigma^2 + f s^2 sigma^2; an additive term leaves SIM's noise as it is.
   const double f = d.sim_noise_share[i];
   EXPECT_NEAR(shape->sd_N[i], d.noise.sigma_N[i] * std::sqrt(1.0 - f + f * sf * sf), 1e-3 * shape->sd_N[i]);
@@ -361,7 +366,9 @@ TEST(Diagnosis, UniformScaleUpIsShapeNotAnUnsupportedCompactionExponent) {
   // compaction (delta = 0) and a distant floor contain shape; without dAICc >= 2 of support for their extra
   // parameter they give way to it (Arnold 2010).
   for (std::uint64_t seed : {71u, 73u, 75u}) {
-    const Diagnosis d = diagnose_planted(seed, [](AnalyticScenario& s) { s.shape_factor = 1.15; });
+    DiagnoseOptions o;  // only the nested family, so that the rule itself is tested
+    o.effects = {Effect::kShape, Effect::kCompaction, Effect::kFloor};
+    const Diagnosis d = diagnose_planted(seed, [](AnalyticScenario& s) { s.shape_factor = 1.15; }, o);
     EXPECT_EQ(d.verdict.effect, Effect::kShape) << d.verdict.text;
     for (const auto& c : d.candidates)
       if (c.id == "compaction") {

@@ -2,8 +2,8 @@
 // physical effect left out of SIM explains it, and how much better does the corrected model fit?
 //   1. Locate  (locate.h): common grid, noise model, penalised segmentation of REAL - SIM.
 //   2. Explain: every candidate effect of the catalogue (effects.h) fitted to REAL as a correction of the
-//      smoothed SIM with the calibration engine (calibration::fit_generic, weights 1 / effective variance:
-//      REAL's noise plus SIM's noise passed on through the correction), compared by AICc with the effective
+//      smoothed SIM with the calibration engine (calibration::fit_generic, weights 1/sigma^2; optionally the
+//      effective variance of errors in both curves), compared by AICc with the effective
 //      sample size n / tau of AR(1) noise; near-ties resolved by parsimony (uninformative parameters) and by
 //      blocked out-of-sample error over depth blocks; plausibility and metadata checks.
 //   3. Say it: a verdict sentence, ambiguity (dAICc < 2) with the measurement that would separate them, or
@@ -49,6 +49,11 @@ struct DiagnoseOptions {
   int cv_blocks = 5;                   // contiguous depth blocks for the out-of-sample error [-]
   int cv_top = 4;                      // blocked CV is computed for this many best candidates (and none)
   bool try_pairs = true;               // fit pairs of effects when the best single one leaves a located mismatch
+  // Weight each candidate by its effective variance: REAL's noise plus SIM's noise passed on through the
+  // correction (a factor s scales it by s). Principled for errors in both curves, but off by default: on five
+  // seeds of the analytic suite it over-corrected (overburden pairs named shape; 87.6-88.2 % vs 90.0 % top-1,
+  // docs/diagnosis.md, "Effective variance").
+  bool effective_variance = false;
   int max_iterations = 100;            // Levenberg-Marquardt iterations per fit
   // Effects to try (empty = the whole catalogue; variable-area is skipped for flat feet).
   std::vector<Effect> effects;
@@ -74,8 +79,8 @@ struct CandidateFit {
   bool plausible = true;
   std::vector<std::string> notes;              // plausibility / metadata checks (why implausible, caveats)
   std::vector<double> fitted_N;                // corrected SIM on the grid [N]
-  // Effective noise SD of REAL - corrected at each grid point [N]: REAL's noise plus SIM's noise passed on
-  // through the correction (a factor s scales it by s; docs/diagnosis.md, "effective variance").
+  // Noise SD of REAL - corrected at each grid point [N]: the noise of REAL - SIM, or with
+  // DiagnoseOptions::effective_variance REAL's noise plus SIM's noise passed on through the correction.
   std::vector<double> sd_N;
 };
 
