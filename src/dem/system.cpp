@@ -307,7 +307,20 @@ void System::compute_forces(bool kick) {
   const Walls w = walls_;
   const double foot_hx = 0.5 * w.foot.extent_x_m(), foot_hy = 0.5 * w.foot.extent_y_m();
   std::vector<double> foot_parts(4 * nt, 0.0);
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ns);
+  if (split_nt_ != nt || split_list_ != rebuilds_ || split_.size() != static_cast<std::size_t>(nt) + 1) {
+    constexpr std::size_t kSphereCost = 2;  // walls + foot test, in units of one list pair
+    const std::size_t total = nl_start_[ns] + kSphereCost * ns;
+    split_.assign(static_cast<std::size_t>(nt) + 1, ns);
+    split_[0] = 0;
+    std::size_t i = 0;
+    for (int t = 1; t < nt; ++t) {
+      const std::size_t target = total * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+      while (i < ns && nl_start_[i] + kSphereCost * i < target) ++i;
+      split_[t] = i;
+    }
+    split_nt_ = nt;
+    split_list_ = rebuilds_;
+  }
 
 #pragma omp parallel num_threads(nt)
   {
@@ -329,9 +342,10 @@ void System::compute_forces(bool kick) {
       return Vec3(bvx_[b] + wy * az - wz * ay, bvy_[b] + wz * ax - wx * az, bvz_[b] + wx * ay - wy * ax);
     };
     ContactOutput out;
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
+    // Each thread takes a contiguous range of spheres holding an equal share of the work (list pairs plus
+    // a constant per sphere for walls and foot), fixed per neighbour list: deterministic, and balanced where
+    // an equal count of spheres is not (the free surface has fewer neighbours than the bulk).
+    for (std::size_t i = split_[t]; i < split_[t + 1]; ++i) {
       const double xi = sx_[i], yi = sy_[i], zi = sz_[i], ri = sr_[i];
       const uint32_t bi = sbody_[i];
       // Sphere-sphere.

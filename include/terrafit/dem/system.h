@@ -179,8 +179,12 @@ class System {
   // Wall histories: 7 slots per sphere (floor, x0, x1, y0, y1, plate, foot), 3 components each.
   static constexpr int kWallSlots = 7;
   std::vector<double> wall_hist_;
-  // Per-thread force accumulators (threads > 1).
+  // Per-thread force accumulators (threads > 1) and each thread's sphere range [split_[t], split_[t+1]),
+  // recomputed when the neighbour list or the thread count changes.
   std::vector<std::vector<double>> thread_acc_;
+  std::vector<std::size_t> split_;
+  int split_nt_ = 0;
+  std::size_t split_list_ = static_cast<std::size_t>(-1);
   Vec3 foot_force_ = Vec3::Zero();
   double plate_force_z_ = 0.0;
   bool forces_valid_ = false;
