@@ -1,6 +1,10 @@
 # Mismatch-diagnosis tests (fast: < 20 s together; the full concealed bench is a CLI command).
 if(TARGET terrafit::diagnosis)
   terrafit_add_test(diagnosis SOURCES test_diagnosis.cpp LIBS terrafit::diagnosis terrafit::calibration terrafit::io)
+  if(TARGET terrafit::dem)  # DEM-made concealed pairs and --confirm (test_concealed_dem.cpp, ~15 s)
+    terrafit_add_test(concealed_dem SOURCES test_concealed_dem.cpp LIBS terrafit::diagnosis terrafit::dem terrafit::io)
+    target_compile_definitions(test_concealed_dem PRIVATE TERRAFIT_TEST_HAS_DEM=1)
+  endif()
   if(TARGET terrafit_cli AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.cpp)
     terrafit_add_test(diagnosis_cli SOURCES test_cli.cpp LIBS terrafit::io)
     target_compile_definitions(test_diagnosis_cli PRIVATE TERRAFIT_CLI="$<TARGET_FILE:terrafit_cli>")

@@ -12,20 +12,42 @@ const bool registered = register_command(
     "conceal", "Generate the concealed mismatch-diagnosis suite (SIM/REAL pairs and a separate answer key)",
     [](CLI::App& sub) {
       auto o = std::make_shared<diagnosis::ConcealOptions>();
+      auto d = std::make_shared<diagnosis::DemSuiteOptions>();
       sub.add_option("--out", o->out_dir, "output folder")->capture_default_str();
       sub.add_option("--seed", o->seed, "random seed")->capture_default_str();
       auto dem = std::make_shared<bool>(false);
-      auto threads = std::make_shared<int>(1);
-      sub.add_flag("--dem", *dem, "also run the DEM-made pairs into <out>/dem (slow: minutes per pair)");
-      sub.add_option("--threads", *threads, "OpenMP threads of the DEM runs")->capture_default_str();
+      auto dem_only = std::make_shared<bool>(false);
+      sub.add_flag("--dem", *dem,
+                   "also run the DEM-made pairs into <out>/dem (slow: ~40 min of CPU in all; resumable, existing pairs "
+                   "are kept; docs/concealed-dem.md)");
+      sub.add_flag("--dem-only", *dem_only, "with --dem: skip the analytic suite");
+      sub.add_option("--threads", d->threads, "OpenMP threads of each DEM run")->capture_default_str();
+      sub.add_option("--replicates", d->replicates, "bed seeds (replicates) per DEM curve")->capture_default_str();
+      sub.add_option("--work", d->work_dir, "folder for prepared beds and single DEM runs (default <out>/dem/work)");
+      sub.add_option("--shard", d->shard, "with --shards: run the bed groups g with g % shards == shard")
+          ->capture_default_str();
+      sub.add_option("--shards", d->shards, "split the DEM work between this many processes")->capture_default_str();
       auto dry = std::make_shared<bool>(false);
-      sub.add_flag("--dem-dry-run", *dry, "with --dem: write the DEM scenarios and key only, run nothing");
-      return Runner([o, dem, threads, dry] {
-        const int n = diagnosis::generate_concealed_suite(*o);
-        std::cout << "wrote " << n << " pairs and answer_key.json to " << o->out_dir << "\n";
+      sub.add_flag("--dem-dry-run", *dry, "with --dem: write the DEM key and pair folders only, run nothing");
+      sub.footer(
+          "Examples:\n"
+          "  terrafit conceal --out test_data/concealed\n"
+          "  terrafit conceal --out test_data/concealed --dem --dem-only                 # the DEM pairs, one process\n"
+          "  terrafit conceal --out test_data/concealed --dem --dem-only --shards 2 --shard 0 &\n"
+          "  terrafit conceal --out test_data/concealed --dem --dem-only --shards 2 --shard 1   # two processes");
+      return Runner([o, d, dem, dem_only, dry] {
+        if (!(*dem && *dem_only)) {
+          const int n = diagnosis::generate_concealed_suite(*o);
+          std::cout << "wrote " << n << " pairs and answer_key.json to " << o->out_dir << "\n";
+        }
         if (*dem) {
-          const int m = diagnosis::generate_dem_pairs(o->out_dir, o->seed, *threads, !*dry);
-          std::cout << "wrote " << m << " DEM-made pairs to " << o->out_dir << "/dem\n";
+          diagnosis::DemSuiteOptions opt = *d;
+          opt.out_dir = o->out_dir;
+          opt.seed = o->seed;
+          opt.run_dem = !*dry;
+          const int m = diagnosis::generate_dem_pairs(opt);
+          std::cout << "planned " << m << " DEM-made pairs in " << o->out_dir << "/dem (see " << o->out_dir
+                    << "/dem/README.md for how many are written)\n";
         }
         return kExitOk;
       });
