@@ -156,10 +156,25 @@ std::vector<Step> make_ladder(const Diagnosis& d, const dem::Scenario& base, con
       const double bmin = std::min(foot.extent_x_m(), foot.extent_y_m());
       // Failure-zone reach 4.8 (B/2 + z) for phi ~ 32 deg (docs/physics.md): width that puts the walls at z_w.
       const double w0 = bmax + 2.0 * 4.8 * (0.5 * bmin + (zw > 0 ? zw : 0.0));
-      for (double f : {1.0, 0.8, 1.25}) {
-        dem::Scenario s = base;
-        s.bed.box_x_m = s.bed.box_y_m = std::max(bmax + 2.0 * dmax + 1e-3, std::min(f * w0, base.bed.box_x_m));
-        add("container " + fmt(s.bed.box_x_m * 1e3) + " mm wide", s, false);
+      const double wmin = bmax + 2.0 * dmax + 1e-3;  // the DEM's narrowest box for this foot and sand
+      const double wsim = std::min(base.bed.box_x_m, base.bed.box_y_m);
+      if (0.8 * w0 < wsim) {
+        for (double f : {1.0, 0.8, 1.25}) {
+          if (f * w0 >= wsim) continue;
+          dem::Scenario s = base;
+          s.bed.box_x_m = s.bed.box_y_m = std::max(wmin, f * w0);
+          add("container " + fmt(s.bed.box_x_m * 1e3) + " mm wide", s, false);
+        }
+      } else {
+        // The reach puts the walls outside SIM's own box (SIM's walls are already inside the failure zone by
+        // that estimate): try narrower boxes than SIM's instead.
+        for (double f : {0.88, 0.8, 0.72}) {
+          dem::Scenario s = base;
+          s.bed.box_x_m = s.bed.box_y_m = std::max(wmin, f * wsim);
+          add("container " + fmt(s.bed.box_x_m * 1e3) + " mm wide (x" + fmt(f) + " SIM's; the 4.8 (B/2 + z) reach at z_w puts walls at " +
+                  fmt(w0 * 1e3) + " mm, outside SIM's box)",
+              s, false);
+        }
       }
       break;
     }

@@ -120,9 +120,11 @@ TEST(ConcealedDem, ConfirmLadderSwitchesCohesionOnGrainsNotTheFoot) {
   EXPECT_TRUE(confirm_ladder(d, p.runs.front().scenario_json, o).empty());
 }
 
-// A tiny confirm end to end (a few hundred spheres, ~10 s): SIM = base physics on two beds, REAL = strong
-// SJKR cohesion on two other beds; the verdict is set to cohesion and confirm_in_dem re-simulates its ladder on
-// SIM's two bed seeds (from run.replicate_bed_seeds) and must come closer to REAL than SIM.
+// A tiny confirm end to end (a few hundred spheres, ~3 s of CPU): SIM = base physics on two beds, REAL = SJKR
+// cohesion 1e5 J/m^3 (grains and walls) switched on for the intrusion of the same two beds. The verdict is set
+// to cohesion; confirm_in_dem re-simulates its ladder (1e4, 3e4, 1e5) on SIM's bed seeds (from
+// run.replicate_bed_seeds), preparing each bed once with SIM's physics: its 1e5 step must reproduce REAL (same
+// beds, same physics, same thread count: the same curve), whatever the DEM's details.
 TEST(ConcealedDem, TinyConfirmOfCohesionClosesTheGap) {
   dem::Scenario s = dem::Scenario::preset("circular", "quartz-sand-2");
   s.shape = dem::ShapeMix::kSpheres;
@@ -140,10 +142,13 @@ TEST(ConcealedDem, TinyConfirmOfCohesionClosesTheGap) {
   const fs::path dir = fs::temp_directory_path() / "terrafit_tiny_confirm";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  auto runs = [&](dem::Scenario x, std::vector<std::uint64_t> seeds) {
+  auto bed = [&](std::uint64_t sd) { return (dir / ("bed_" + std::to_string(sd) + ".bin")).string(); };
+  auto runs = [&](dem::Scenario x, std::vector<std::uint64_t> seeds, bool save) {
     std::vector<Curve> cs;
     for (auto sd : seeds) {
       x.bed.seed = sd;
+      if (save) x.output.save_bed = bed(sd);
+      else x.bed_file = bed(sd);
       cs.push_back(dem::run_intrusion(x));
       cs.back().replicate = std::to_string(cs.size());
     }
@@ -153,8 +158,8 @@ TEST(ConcealedDem, TinyConfirmOfCohesionClosesTheGap) {
   r.physics.cohesion = dem::CohesionModel::kSjkr;
   r.sand.particle_particle.cohesion_energy_density_J_m3 = 1e5;
   r.sand.particle_wall.cohesion_energy_density_J_m3 = 1e5;
-  io::write_replicates_csv((dir / "sim.csv").string(), runs(s, {11, 12}));
-  io::write_replicates_csv((dir / "real.csv").string(), runs(r, {21, 22}));
+  io::write_replicates_csv((dir / "sim.csv").string(), runs(s, {11, 12}, true));
+  io::write_replicates_csv((dir / "real.csv").string(), runs(r, {11, 12}, false));
   nlohmann::json j = nlohmann::json::parse(dem::scenario_to_json_text(s));
   j["run"] = {{"replicate_bed_seeds", {11, 12}}};
   io::write_file_atomic((dir / "sim.scenario.json").string(), j.dump(2));
@@ -172,7 +177,9 @@ TEST(ConcealedDem, TinyConfirmOfCohesionClosesTheGap) {
   ASSERT_EQ(c.runs.size(), 3u);
   ASSERT_GE(c.best, 0);
   for (const auto& run : c.runs) EXPECT_EQ(run.seeds, 2);
-  EXPECT_LT(c.runs[static_cast<std::size_t>(c.best)].rmse_N, c.rmse_sim_N) << c.note;
+  EXPECT_GT(c.rmse_sim_N, 0.0);
+  EXPECT_EQ(c.best, 2) << c.note;  // the 1e5 step
+  EXPECT_LT(c.runs[2].rmse_N, 1e-6 + 1e-3 * c.rmse_sim_N) << c.note;
   EXPECT_EQ(c.best_curve.n_replicates, 2);
   const auto js = c.to_json();
   EXPECT_TRUE(js["confirmable"].get<bool>());
