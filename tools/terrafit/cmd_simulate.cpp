@@ -144,7 +144,7 @@ const bool registered = register_command(
       sub.add_option("--vtk", o->vtk, "folder for VTK particle snapshots (ParaView: open particles.pvd)");
       sub.add_option("--bed", o->bed, "prepared bed file: reused if it exists, else prepared and saved there");
       sub.add_option("--seed", o->seed, "random seed of the bed");
-      sub.add_option("--threads", o->threads, "OpenMP threads (default 1; 0 = all cores; set OMP_WAIT_POLICY=PASSIVE on a shared machine)");
+      sub.add_option("--threads", o->threads, "OpenMP threads (default 1; 0 = all cores; use 2 only when the cores are free)");
       sub.add_flag("--progress", o->progress, "progress bar on stderr even when it is not a terminal");
       sub.add_flag("--no-progress", o->no_progress, "no progress bar");
       sub.add_flag("--print-scenario", o->print_scenario, "print the scenario JSON and exit");

@@ -145,8 +145,8 @@ struct NumericsOptions {
   double dt_stable_limit = 0.35;
   double dt_s = 0.0;               // requested step [s]; 0 = automatic (dt_safety * Rayleigh time)
   double skin_fraction = 0.3;      // neighbour-list skin as a fraction of the largest sphere radius [-]
-  // OpenMP threads; 0 = all cores. Default 1: on a shared machine OpenMP's spinning waits made a two-thread
-  // run 5-7x slower (docs/dem.md); ask for 2 (best with OMP_WAIT_POLICY=PASSIVE) when the cores are free.
+  // OpenMP threads; 0 = all cores. Default 1: when other processes hold the cores, a two-thread run waits at
+  // its two barriers per step and can be several times slower (docs/dem.md); ask for 2 when the cores are free.
   int threads = 1;
   double gravity_m_s2 = 9.81;      // [m/s^2], acts in -z
   bool IsValid(std::string* error) const;
