@@ -95,6 +95,9 @@ struct Problem {
   std::vector<double> sim_sd_grid;
   bool effective_variance = false;  // DiagnoseOptions::effective_variance
   double n_eff = 1.0;           // effective number of independent points, n / tau
+  // sigma known from replicates (NoiseModel::from_replicates): the criterion is chi^2 / tau + 2k.
+  bool known_level = false;
+  double tau = 1.0;             // variance inflation of the noise model [-]
   double sim_noise(double z) const {
     const auto& zz = grid->z_m;
     if (z <= 0 || sim_sd_grid.empty()) return 0.0;
@@ -156,6 +159,24 @@ double aicc_of(double rss, std::size_t n, double n_eff, int k) {
   if (n_eff - k - 1 > 0) a += 2.0 * k * (k + 1) / (n_eff - k - 1);
   else a += 2.0 * k * (k + 1);
   return a;
+}
+
+// The information criterion of a candidate. sigma estimated from the data (no replicates): AICc with the
+// effective sample size, the residual scale profiled out. sigma known from replicates: -2 ln L of correlated
+// Gaussian noise with known variance is, up to a constant, chi^2 / tau for n_eff = n / tau independent points,
+// and AIC = chi^2 / tau + 2k (known variance: no small-sample term, which comes from estimating the scale;
+// Burnham & Anderson 2002, 2.4 and 7.4; Mallows' C_p).
+double criterion(const Problem& pb, double rss, std::size_t n, int k) {
+  if (pb.known_level) return rss / std::max(pb.tau, 1.0) + 2.0 * k;
+  return aicc_of(rss, n, pb.n_eff, k);
+}
+
+// Upper tail of chi^2 with nu degrees of freedom at x (Wilson-Hilferty cube-root normal approximation).
+double chi2_upper_tail(double x, double nu) {
+  if (!(nu > 0) || !(x >= 0)) return std::numeric_limits<double>::quiet_NaN();
+  const double a = 2.0 / (9.0 * nu);
+  const double z = (std::cbrt(x / nu) - (1.0 - a)) / std::sqrt(a);
+  return 0.5 * std::erfc(z / std::sqrt(2.0));
 }
 
 struct RawFit {
@@ -434,7 +455,8 @@ CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& ef
   if (!rf.ok) out.notes.push_back("fit failed: " + rf.message);
   out.k = static_cast<int>(c.specs.size());
   out.rss_std = rss_std_at(pb, out.fitted_N, out.sd_N, nullptr);
-  out.aicc = aicc_of(out.rss_std, n, pb.n_eff, out.k);
+  out.aicc = criterion(pb, out.rss_std, n, out.k);
+  out.chi2_per_dof = out.rss_std / static_cast<double>(std::max<std::size_t>(1, n - static_cast<std::size_t>(out.k)));
   std::vector<double> res(n), expl(n);
   for (std::size_t i = 0; i < n; ++i) {
     res[i] = pb.grid->real_N[i] - out.fitted_N[i];
@@ -647,6 +669,19 @@ std::string separating_measurement(Effect a, Effect b) {
 }
 
 Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& foot, const DiagnoseOptions& options) {
+  return diagnose(sim, real, foot, options, ReplicateCurves{});
+}
+
+Diagnosis diagnose(const Recording& sim, const Recording& real, const geometry::Foot& foot,
+                   const DiagnoseOptions& options) {
+  Curve rc = real.combined, sc = sim.combined;
+  if (rc.meta.foot.empty() && !real.replicates.empty()) rc.meta = real.replicates.front().meta;
+  if (sc.meta.foot.empty() && !sim.replicates.empty()) sc.meta = sim.replicates.front().meta;
+  return diagnose(sc, rc, foot, options, ReplicateCurves{sim.replicates, real.replicates});
+}
+
+Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& foot, const DiagnoseOptions& options,
+                   const ReplicateCurves& replicates) {
   const auto t0 = std::chrono::steady_clock::now();
   std::string err;
   if (!options.IsValid(&err)) throw InputError("diagnose options: " + err);
@@ -670,6 +705,9 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
       known[i] = std::hypot(a, b);
     }
   }
+  // Replicate deviations of each curve on the grid (pure noise; used by the noise refinement below).
+  const ReplicateDeviations rep_real = replicate_deviations(replicates.real, d.grid.z_m);
+  const ReplicateDeviations rep_sim = replicate_deviations(replicates.sim, d.grid.z_m);
   // First noise estimate from the high-passed difference; refined below from the best candidate's residual.
   d.noise = estimate_noise(d.difference_N, known);
   d.speed_m_per_s = options.speed_m_per_s;
@@ -696,6 +734,7 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   pb.ctx = &ctx;
   pb.sim = [&sim_interp](double z) { return z <= 0 ? 0.0 : sim_interp(z); };
   pb.n_eff = std::max(3.0, static_cast<double>(n) / d.noise.tau());
+  pb.tau = d.noise.tau();
   pb.effective_variance = options.effective_variance;
   // Split of D's noise between the curves: both are records of the same kind of granular force fluctuation
   // (same white/correlated structure assumed), their levels differ; the level of each is read from its own
@@ -767,15 +806,36 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     std::vector<double> ratio(n);
     for (std::size_t i = 0; i < n; ++i) ratio[i] = refined.sigma_N[i] / b0->sd_N[i];
     for (std::size_t i = 0; i < n; ++i) refined.sigma_N[i] = d.noise.sigma_N[i] * ratio[i];
+    // Replicates: their deviations from each curve's mean are pure bed-to-bed noise, with no signal or model
+    // misfit in them. The SD of REAL - SIM is sqrt(SE_real^2 + SE_sim^2) (SE = replicate SD / sqrt(n_rep));
+    // without SIM replicates SIM's part is its share of the estimate above. White share and rho come from
+    // the pooled variogram of the replicate deviations.
+    if (rep_real.usable()) {
+      std::vector<double> sig(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double a = rep_real.se_N[i];
+        const double b = rep_sim.usable() ? rep_sim.se_N[i] : std::sqrt(pb.sim_share[i]) * refined.sigma_N[i];
+        sig[i] = std::hypot(a, b);
+      }
+      std::vector<const ReplicateDeviations*> devs{&rep_real};
+      if (rep_sim.usable()) devs.push_back(&rep_sim);
+      NoiseModel rn = replicate_noise(devs, sig);
+      if (!rep_sim.usable()) rn.method += "; SIM's part from its share of the residual variogram (SIM has no replicates)";
+      for (std::size_t i = 0; i < n; ++i) ratio[i] = rn.sigma_N[i] / d.noise.sigma_N[i];
+      refined = rn;
+      pb.known_level = true;
+    }
     for (auto& c : cands)
       for (std::size_t i = 0; i < n; ++i) c.sd_N[i] *= ratio[i];
     d.noise = refined;
     update_sim_sd();
     pb.n_eff = std::max(3.0, static_cast<double>(n) / d.noise.tau());
+    pb.tau = d.noise.tau();
     const double inflate = std::sqrt(d.noise.tau() / tau_old);
     for (auto& c : cands) {
       c.rss_std = rss_std_at(pb, c.fitted_N, c.sd_N, nullptr);
-      c.aicc = aicc_of(c.rss_std, n, pb.n_eff, c.k);
+      c.aicc = criterion(pb, c.rss_std, n, c.k);
+      c.chi2_per_dof = c.rss_std / static_cast<double>(std::max<std::size_t>(1, n - static_cast<std::size_t>(c.k)));
       for (auto& q : c.parameters) {
         q.stderr_ *= inflate;
         q.ci95_low = q.value - 1.96 * q.stderr_;
@@ -910,6 +970,14 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     const auto segs = segment_residual(res, nc, options.segmentation);
     d.intervals_after = locate_intervals(d.grid, res, nc, segs);
   }
+  // Lack of fit, judged only against a trustworthy sigma (replicates): chi^2 / tau of the chosen residual
+  // against chi^2 with n_eff - k degrees of freedom.
+  if (chosen && d.noise.from_replicates) {
+    const double nu = std::max(1.0, static_cast<double>(n) / d.noise.tau() - chosen->k);
+    v.chi2_per_dof = chosen->chi2_per_dof;
+    v.lack_of_fit_p = chi2_upper_tail(chosen->rss_std / d.noise.tau(), nu);
+    v.lack_of_fit = v.lack_of_fit_p < 0.01;
+  }
   // Text.
   std::ostringstream t;
   const std::string where = mismatch_sentence(d);
@@ -943,6 +1011,10 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     }
     if (!d.intervals_after.empty())
       t << " A mismatch remains located after the correction: the catalogue does not explain everything.";
+    if (v.lack_of_fit)
+      t << " Lack of fit: against the replicate noise the corrected curve still leaves χ²/dof = " << fmt(v.chi2_per_dof, 3)
+        << " (p = " << fmt(v.lack_of_fit_p, 2) << "): the form explains the bulk of the mismatch but not its full depth"
+        << " signature.";
   }
   v.text = t.str();
   d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -194,6 +194,69 @@ double NoiseModel::rms_sigma_N() const {
   return std::sqrt(s / static_cast<double>(sigma_N.size()));
 }
 
+// Fits gamma(h) = s_w^2 + s_c^2 (1 - rho^h) to variogram estimates v at lags (least squares on relative errors),
+// rho on a grid in [0, rho_max]. plateau >= 0 fixes s_w^2 + s_c^2 = plateau (only the split and rho are fitted).
+static void fit_variogram(const std::vector<double>& lags, const std::vector<double>& v, double plateau, double rho_max,
+                   double* w_out, double* c_out, double* rho_out) {
+  double best_cost = std::numeric_limits<double>::infinity(), best_w = 0.0, best_c = 0.0, best_rho = 0.0;
+  for (int k = 0; k <= 200; ++k) {
+    const double rho = rho_max * k / 200.0;
+    double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
+    std::vector<double> g(lags.size());
+    for (std::size_t j = 0; j < lags.size(); ++j) {
+      g[j] = 1.0 - std::pow(rho, lags[j]);
+      const double w = 1.0 / std::max(v[j] * v[j], 1e-300);
+      a11 += w;
+      a12 += w * g[j];
+      a22 += w * g[j] * g[j];
+      b1 += w * v[j];
+      b2 += w * g[j] * v[j];
+    }
+    double sw = 0, sc = 0;
+    const double det = a11 * a22 - a12 * a12;
+    if (det > 1e-300 * a11 * a22) {
+      sw = (b1 * a22 - b2 * a12) / det;
+      sc = (a11 * b2 - a12 * b1) / det;
+    }
+    if (!(sw >= 0) || !(sc >= 0) || !std::isfinite(sw) || !std::isfinite(sc)) {
+      // Boundary solutions: white only, or correlated only.
+      const double w_only = b1 / a11;
+      const double c_only = a22 > 0 ? b2 / a22 : 0.0;
+      double cw = 0, cc = 0;
+      for (std::size_t j = 0; j < lags.size(); ++j) {
+        cw += std::pow((v[j] - w_only) / v[j], 2);
+        cc += std::pow((v[j] - c_only * g[j]) / v[j], 2);
+      }
+      if (cw <= cc) { sw = w_only; sc = 0; } else { sw = 0; sc = c_only; }
+    }
+    if (plateau >= 0) {
+      // A model residual has mean ~0: its sample variance fixes the plateau s_w^2 + s_c^2 = mean(u^2);
+      // only the split and rho are fitted (extrapolating an unfinished variogram would overstate sigma).
+      double num = 0, den = 0;
+      for (std::size_t j = 0; j < lags.size(); ++j) {
+        const double w = 1.0 / std::max(v[j] * v[j], 1e-300);
+        // v = s2 (f + (1 - f) g) -> v - s2 g = s2 f (1 - g)
+        num += w * (v[j] - plateau * g[j]) * plateau * (1.0 - g[j]);
+        den += w * std::pow(plateau * (1.0 - g[j]), 2);
+      }
+      const double f = den > 0 ? std::clamp(num / den, 0.0, 1.0) : 1.0;
+      sw = plateau * f;
+      sc = plateau * (1.0 - f);
+    }
+    double cost = 0;
+    for (std::size_t j = 0; j < lags.size(); ++j) cost += std::pow((v[j] - sw - sc * g[j]) / v[j], 2);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_w = sw;
+      best_c = sc;
+      best_rho = rho;
+    }
+  }
+  *w_out = best_w;
+  *c_out = best_c;
+  *rho_out = best_rho;
+}
+
 NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double>& known_sd, bool high_pass) {
   const std::size_t n = d.size();
   if (n < 20) throw InputError("noise estimate: expected at least 20 points, found " + std::to_string(n));
@@ -248,60 +311,8 @@ NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double
   double sample_var = 0.0;
   for (double x : r) sample_var += x * x;
   sample_var /= static_cast<double>(n);
-  double best_cost = std::numeric_limits<double>::infinity(), best_w = 0.0, best_c = 0.0, best_rho = 0.0;
-  for (int k = 0; k <= 200; ++k) {
-    const double rho = rho_max * k / 200.0;
-    double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
-    std::vector<double> g(lags.size());
-    for (std::size_t j = 0; j < lags.size(); ++j) {
-      g[j] = 1.0 - std::pow(rho, lags[j]);
-      const double w = 1.0 / std::max(v[j] * v[j], 1e-300);
-      a11 += w;
-      a12 += w * g[j];
-      a22 += w * g[j] * g[j];
-      b1 += w * v[j];
-      b2 += w * g[j] * v[j];
-    }
-    double sw = 0, sc = 0;
-    const double det = a11 * a22 - a12 * a12;
-    if (det > 1e-300 * a11 * a22) {
-      sw = (b1 * a22 - b2 * a12) / det;
-      sc = (a11 * b2 - a12 * b1) / det;
-    }
-    if (!(sw >= 0) || !(sc >= 0) || !std::isfinite(sw) || !std::isfinite(sc)) {
-      // Boundary solutions: white only, or correlated only.
-      const double w_only = b1 / a11;
-      const double c_only = a22 > 0 ? b2 / a22 : 0.0;
-      double cw = 0, cc = 0;
-      for (std::size_t j = 0; j < lags.size(); ++j) {
-        cw += std::pow((v[j] - w_only) / v[j], 2);
-        cc += std::pow((v[j] - c_only * g[j]) / v[j], 2);
-      }
-      if (cw <= cc) { sw = w_only; sc = 0; } else { sw = 0; sc = c_only; }
-    }
-    if (!high_pass) {
-      // A model residual has mean ~0: its sample variance fixes the plateau s_w^2 + s_c^2 = mean(u^2);
-      // only the split and rho are fitted (extrapolating an unfinished variogram would overstate sigma).
-      double num = 0, den = 0;
-      for (std::size_t j = 0; j < lags.size(); ++j) {
-        const double w = 1.0 / std::max(v[j] * v[j], 1e-300);
-        // v = s2 (f + (1 - f) g) -> v - s2 g = s2 f (1 - g)
-        num += w * (v[j] - sample_var * g[j]) * sample_var * (1.0 - g[j]);
-        den += w * std::pow(sample_var * (1.0 - g[j]), 2);
-      }
-      const double f = den > 0 ? std::clamp(num / den, 0.0, 1.0) : 1.0;
-      sw = sample_var * f;
-      sc = sample_var * (1.0 - f);
-    }
-    double cost = 0;
-    for (std::size_t j = 0; j < lags.size(); ++j) cost += std::pow((v[j] - sw - sc * g[j]) / v[j], 2);
-    if (cost < best_cost) {
-      best_cost = cost;
-      best_w = sw;
-      best_c = sc;
-      best_rho = rho;
-    }
-  }
+  double best_w = 0.0, best_c = 0.0, best_rho = 0.0;
+  fit_variogram(lags, v, high_pass ? -1.0 : sample_var, rho_max, &best_w, &best_c, &best_rho);
   const double total = best_w + best_c;
   double s_u = std::sqrt(std::max(total, 0.0));
   if (have_known) s_u = std::max(s_u, 1.0);  // the replicate SD is a floor of the noise, never shrunk
@@ -319,6 +330,97 @@ NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double
   const std::string what = high_pass ? "white/AR(1) variogram of the high-passed difference"
                                      : "white/AR(1) variogram, plateau = sample variance";
   nm.method = have_known ? "replicate SD profile + " + what : what;
+  return nm;
+}
+
+// ---- Noise from replicates --------------------------------------------------------------------------------
+ReplicateDeviations replicate_deviations(const std::vector<Curve>& reps, const std::vector<double>& z) {
+  ReplicateDeviations out;
+  const std::size_t n = z.size();
+  std::vector<const Curve*> use;
+  for (const Curve& c : reps)
+    if (c.has_force() && c.size() >= 2) use.push_back(&c);
+  if (use.size() < 2 || n < 3) return out;
+  const std::size_t R = use.size();
+  std::vector<std::vector<double>> y(R, std::vector<double>(n));
+  for (std::size_t r = 0; r < R; ++r)
+    for (std::size_t i = 0; i < n; ++i) y[r][i] = interpolate_linear(use[r]->depth_m, use[r]->force_N, z[i]);
+  std::vector<double> var(n, 0.0);
+  std::vector<std::vector<double>> e(R, std::vector<double>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    double m = 0;
+    for (std::size_t r = 0; r < R; ++r) m += y[r][i];
+    m /= static_cast<double>(R);
+    for (std::size_t r = 0; r < R; ++r) {
+      e[r][i] = y[r][i] - m;
+      var[i] += e[r][i] * e[r][i];
+    }
+    var[i] /= static_cast<double>(R - 1);
+  }
+  // The SD at one depth from R replicates has only R - 1 degrees of freedom: average the variance over a
+  // moving window (+/- max(3, n/40) points, as the noise profile elsewhere) and keep it away from zero.
+  const std::size_t w = std::max<std::size_t>(3, n / 40);
+  std::vector<double> sm(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i > w ? i - w : 0, b = std::min(n, i + w + 1);
+    double s = 0;
+    for (std::size_t j = a; j < b; ++j) s += var[j];
+    sm[i] = std::sqrt(s / static_cast<double>(b - a));
+  }
+  const double floor = std::max(1e-12, 0.1 * median_of(sm));
+  out.replicates = static_cast<int>(R);
+  out.sd_N.resize(n);
+  out.se_N.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.sd_N[i] = std::max(sm[i], floor);
+    out.se_N[i] = out.sd_N[i] / std::sqrt(static_cast<double>(R));
+  }
+  const double k = std::sqrt(static_cast<double>(R) / static_cast<double>(R - 1));
+  out.u.assign(R, std::vector<double>(n));
+  for (std::size_t r = 0; r < R; ++r)
+    for (std::size_t i = 0; i < n; ++i) out.u[r][i] = k * e[r][i] / out.sd_N[i];
+  return out;
+}
+
+NoiseModel replicate_noise(const std::vector<const ReplicateDeviations*>& curves, const std::vector<double>& sigma_N) {
+  const std::size_t n = sigma_N.size();
+  NoiseModel nm;
+  nm.sigma_N = sigma_N;
+  nm.from_replicates = true;
+  std::vector<const std::vector<double>*> series;
+  for (const ReplicateDeviations* c : curves)
+    if (c && c->usable())
+      for (const auto& u : c->u)
+        if (u.size() == n) series.push_back(&u);
+  if (series.empty() || n < 20) throw InputError("replicate noise: expected replicate deviations on a grid of >= 20 points");
+  double sample_var = 0;
+  std::size_t cnt = 0;
+  for (const auto* u : series)
+    for (double x : *u) {
+      sample_var += x * x;
+      ++cnt;
+    }
+  sample_var /= static_cast<double>(cnt);
+  std::vector<double> lags, v;
+  const std::size_t max_lag = std::max<std::size_t>(3, n / 3);
+  for (std::size_t h = 1; h <= max_lag; h = std::max(h + 1, static_cast<std::size_t>(std::lround(h * 1.3)))) {
+    std::vector<double> sq;
+    for (const auto* u : series)
+      for (std::size_t i = 0; i + h < n; ++i) {
+        const double d = (*u)[i + h] - (*u)[i];
+        sq.push_back(0.5 * d * d);
+      }
+    if (sq.size() < 10) break;
+    lags.push_back(static_cast<double>(h));
+    v.push_back(median_of(sq) / 0.454936);  // median of chi^2_1 -> mean
+  }
+  const double rho_max = std::exp(-1.0 / std::max(1.0, static_cast<double>(n) / 4.0));
+  double w = 0, c = 0, rho = 0;
+  fit_variogram(lags, v, sample_var, rho_max, &w, &c, &rho);
+  nm.rho = rho;
+  nm.white_fraction = w + c > 0 ? w / (w + c) : 1.0;
+  nm.method = "replicate SD of each mean curve; white/AR(1) variogram of the within-curve replicate deviations (" +
+              std::to_string(series.size()) + " series)";
   return nm;
 }
 

@@ -52,6 +52,9 @@ nlohmann::json to_json(const Diagnosis& d) {
                   {"separating_measurement", d.verdict.separating_measurement},
                   {"delta_aicc_next", d.verdict.delta_aicc_next},
                   {"delta_aicc_none", d.verdict.delta_aicc_none},
+                  {"chi2_per_dof", num(d.verdict.chi2_per_dof)},
+                  {"lack_of_fit_p", num(d.verdict.lack_of_fit_p)},
+                  {"lack_of_fit", d.verdict.lack_of_fit},
                   {"text", d.verdict.text}};
   nlohmann::json ivs = nlohmann::json::array(), after = nlohmann::json::array();
   for (const auto& iv : d.intervals) ivs.push_back(interval_json(iv));
@@ -62,6 +65,7 @@ nlohmann::json to_json(const Diagnosis& d) {
                               {"white_fraction", d.noise.white_fraction}, {"tau", d.noise.tau()},
                               {"n_eff", static_cast<double>(d.grid.size()) / d.noise.tau()},
                               {"sim_share", mean_of(d.sim_noise_share)},
+                              {"from_replicates", d.noise.from_replicates},
                               {"method", d.noise.method}}},
                    {"segments", d.segments.size()},
                    {"grid_points", d.grid.size()},
@@ -80,6 +84,7 @@ nlohmann::json to_json(const Diagnosis& d) {
                   {"delta_aicc", c.delta_aicc},
                   {"delta_aicc_none", c.delta_aicc_none},
                   {"rmse_N", c.rmse_N},
+                  {"chi2_per_dof", c.chi2_per_dof},
                   {"explained_rms_N", c.explained_rms_N},
                   {"cv_score", num(c.cv_score)},
                   {"cv_rmse_N", num(c.cv_rmse_N)},

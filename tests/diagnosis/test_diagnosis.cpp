@@ -432,3 +432,133 @@ TEST(Diagnosis, SparseJumpyReplicatedNullPairIsNone) {
     EXPECT_EQ(d.verdict.effect, Effect::kNone) << d.verdict.text;
   }
 }
+
+// ---- Noise from replicates ---------------------------------------------------------------------------------
+namespace {
+
+// Three replicate beds of a DEM-like curve: `mean(z)` times (1 + rel_sd u), u of unit variance, 80 %
+// AR(1) with a correlation length of `ell` samples and 20 % white; 40 samples over 10 mm.
+std::vector<Curve> replicated_curve(const std::function<double(double)>& mean, double rel_sd, double ell,
+                                    std::uint64_t seed, std::size_t points = 40, double depth_m = 0.01) {
+  std::vector<Curve> reps;
+  for (int r = 0; r < 3; ++r) {
+    const std::vector<double> u = ar1_plus_white(points, ell, 0.2, seed * 7 + static_cast<std::uint64_t>(r));
+    Curve c;
+    for (std::size_t i = 0; i < points; ++i) {
+      const double z = depth_m * static_cast<double>(i + 1) / static_cast<double>(points);
+      c.depth_m.push_back(z);
+      c.force_N.push_back(mean(z) * (1.0 + rel_sd * u[i]));
+    }
+    reps.push_back(c);
+  }
+  return reps;
+}
+
+// A DEM-like quarter-scale force-depth law: ~20 N at 10 mm.
+double dem_like_force(double z) { return z <= 0 ? 0.0 : 3.2e3 * std::pow(z, 1.1) * 1.6; }
+
+Diagnosis diagnose_replicated(const std::vector<Curve>& sim, const std::vector<Curve>& real,
+                              const geometry::Foot& foot) {
+  return diagnose(combine_replicates(sim), combine_replicates(real), foot, {}, ReplicateCurves{sim, real});
+}
+
+}  // namespace
+
+TEST(DiagnosisNoise, ReplicateDeviationsRecoverTheSdOfTheMeanAndTheCorrelation) {
+  // 200 samples, 3 replicates, relative SD 10 % of a linear force, correlation length 4 samples.
+  const std::size_t n = 200;
+  const auto reps = replicated_curve([](double z) { return 1e3 * z; }, 0.10, 4.0, 5, n, 0.05);
+  std::vector<double> z(n);
+  for (std::size_t i = 0; i < n; ++i) z[i] = reps[0].depth_m[i];
+  const ReplicateDeviations dev = replicate_deviations(reps, z);
+  ASSERT_TRUE(dev.usable());
+  EXPECT_EQ(dev.replicates, 3);
+  // SE of the mean = 0.10 F / sqrt(3); averaged over the second half (F = 25..50 N) within 25 %.
+  double ratio = 0;
+  for (std::size_t i = n / 2; i < n; ++i) ratio += dev.se_N[i] / (0.10 * 1e3 * z[i] / std::sqrt(3.0));
+  ratio /= static_cast<double>(n - n / 2);
+  EXPECT_NEAR(ratio, 1.0, 0.25);
+  const NoiseModel nm = replicate_noise({&dev}, dev.se_N);
+  EXPECT_TRUE(nm.from_replicates);
+  // Correlation structure: tau = 0.2 + 0.8 (1 + rho)/(1 - rho) = 6.63 for rho = e^{-1/4}; the mean over 8
+  // draws within 35 % (measured: 4.0-6.8 per draw; standardising by an SD estimated from the same 3
+  // replicates biases it a little low).
+  const double tau_true = 0.2 + 0.8 * (1 + std::exp(-0.25)) / (1 - std::exp(-0.25));
+  double mean_tau = 0;
+  for (std::uint64_t sd = 5; sd < 13; ++sd) {
+    const auto rr = replicated_curve([](double zz) { return 1e3 * zz; }, 0.10, 4.0, sd, n, 0.05);
+    const ReplicateDeviations dd = replicate_deviations(rr, z);
+    mean_tau += replicate_noise({&dd}, dd.se_N).tau() / 8.0;
+  }
+  EXPECT_NEAR(mean_tau, tau_true, 0.35 * tau_true);
+  // A single curve carries no replicate information.
+  EXPECT_FALSE(replicate_deviations({reps[0]}, z).usable());
+}
+
+TEST(Diagnosis, ReplicatedNullPairWithCorrelatedNoiseStaysNone) {
+  // DEM-like null pairs: 12 % bed-to-bed scatter correlated over ~4 samples; the noise comes from the
+  // replicates (not from the difference), and nothing is named.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const auto sim = replicated_curve(dem_like_force, 0.12, 4.0, 100 + seed);
+    const auto real = replicated_curve(dem_like_force, 0.12, 4.0, 200 + seed);
+    const Diagnosis d = diagnose_replicated(sim, real, foot);
+    EXPECT_TRUE(d.noise.from_replicates);
+    EXPECT_EQ(d.verdict.effect, Effect::kNone) << "seed " << seed << ": " << d.verdict.text;
+    EXPECT_LT(d.seconds, 1.0);
+  }
+}
+
+TEST(Diagnosis, ReplicatedCohesionExcessIsNamedWhenTheReplicatesSayTheNoiseIsSmall) {
+  // REAL = SIM + a cohesion-like 20 % excess q A(z) (1 + 0.4 z/B) on a hemispherical foot, both with
+  // 3 % replicate scatter. The noise level must come from the replicates (SE ~ 0.03 F / sqrt(3) per curve).
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kHemispherical, 0.25);
+  const double B = std::min(foot.extent_x_m(), foot.extent_y_m());
+  const double zmid = 0.005;
+  const double f_mid = dem_like_force(zmid);
+  const double q = 0.2 * f_mid / (foot.cross_section_m2(zmid) * (1.0 + 0.4 * zmid / B));
+  auto real_mean = [&](double z) { return dem_like_force(z) + q * foot.cross_section_m2(z) * (1.0 + 0.4 * z / B); };
+  int named = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const auto sim = replicated_curve(dem_like_force, 0.03, 4.0, 300 + seed);
+    const auto real = replicated_curve(real_mean, 0.03, 4.0, 400 + seed);
+    const Diagnosis d = diagnose_replicated(sim, real, foot);
+    ASSERT_TRUE(d.noise.from_replicates);
+    // sigma of REAL - SIM at 10 mm: sqrt(2 (0.03 F / sqrt 3)^2) within 35 % (SD from 3 replicates, smoothed).
+    const double expect = std::sqrt(2.0) * 0.03 * dem_like_force(d.grid.z_m.back()) / std::sqrt(3.0);
+    EXPECT_NEAR(d.noise.sigma_N.back() / expect, 1.0, 0.35);
+    EXPECT_LE(d.verdict.delta_aicc_none, -10.0) << d.verdict.text;
+    if (d.verdict.effect == Effect::kCohesion) ++named;
+    else
+      EXPECT_NE(std::find(d.verdict.ambiguous_with.begin(), d.verdict.ambiguous_with.end(), Effect::kCohesion),
+                d.verdict.ambiguous_with.end())
+          << "seed " << seed << ": " << d.verdict.text;
+  }
+  EXPECT_GE(named, 2);
+}
+
+TEST(Diagnosis, ReplicatedMismatchTheCatalogueCannotFormIsNamedButReportedAsALackOfFit) {
+  // REAL = SIM x (1 + 0.6 bump(z)), a bump centred at 5 mm no single effect forms, with 3 % replicate noise:
+  // with a trustworthy sigma the best correction still leaves chi^2/dof >> 1, and the verdict says so.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  auto real_mean = [](double z) {
+    return dem_like_force(z) * (1.0 + 0.6 * std::exp(-std::pow((z - 0.005) / 0.0012, 2)));
+  };
+  const auto sim = replicated_curve(dem_like_force, 0.03, 4.0, 501);
+  const auto real = replicated_curve(real_mean, 0.03, 4.0, 502);
+  const Diagnosis d = diagnose_replicated(sim, real, foot);
+  ASSERT_TRUE(d.noise.from_replicates);
+  ASSERT_NE(d.chosen(), nullptr);
+  EXPECT_TRUE(std::isfinite(d.verdict.lack_of_fit_p));
+  // The bump is far above the noise: some correction beats none decisively ...
+  ASSERT_NE(d.verdict.effect, Effect::kNone) << d.verdict.text;
+  {
+    // ... but honestly flagged.
+    EXPECT_TRUE(d.verdict.lack_of_fit) << d.verdict.text;
+    EXPECT_GT(d.verdict.chi2_per_dof, 3.0);
+    EXPECT_NE(d.verdict.text.find("Lack of fit"), std::string::npos) << d.verdict.text;
+    const nlohmann::json j = to_json(d);
+    EXPECT_TRUE(j["verdict"]["lack_of_fit"].get<bool>());
+    EXPECT_TRUE(j["mismatch"]["noise"]["from_replicates"].get<bool>());
+  }
+}

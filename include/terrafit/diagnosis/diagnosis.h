@@ -71,6 +71,9 @@ struct CandidateFit {
   double delta_aicc = 0.0;                     // aicc - aicc(best) (0 for the best)
   double delta_aicc_none = 0.0;                // aicc - aicc(none) (negative = better than none)
   double rmse_N = 0.0;                         // RMS(REAL - corrected) [N]
+  // rss_std / (n - k): about 1 when the correction leaves only noise; with replicate noise (a trustworthy
+  // sigma) a value far above 1 is a lack of fit of the form, not noise [-].
+  double chi2_per_dof = 0.0;
   double explained_rms_N = 0.0;                // RMS(corrected - SIM) [N]
   double cv_score = std::numeric_limits<double>::quiet_NaN();   // mean standardised^2 error on held-out blocks
   double cv_rmse_N = std::numeric_limits<double>::quiet_NaN();  // RMS held-out error [N]
@@ -93,6 +96,11 @@ struct Verdict {
   double delta_aicc_next = 0.0;                // aicc(best) - aicc(next plausible candidate) (<= 0)
   double delta_aicc_none = 0.0;                // aicc(best) - aicc(none)
   std::string text;                            // the sentence a person acts on
+  // Lack of fit of the chosen correction, judged only when sigma comes from replicates (noise.from_replicates):
+  // chi^2 / tau of its residual against a chi^2 with n_eff - k degrees of freedom (Wilson-Hilferty).
+  double chi2_per_dof = std::numeric_limits<double>::quiet_NaN();
+  double lack_of_fit_p = std::numeric_limits<double>::quiet_NaN();  // p-value of that test (NaN = not judged)
+  bool lack_of_fit = false;                    // p < 0.01: the form does not reproduce the mismatch in full
 };
 
 struct Diagnosis {
@@ -116,8 +124,20 @@ struct Diagnosis {
   const CandidateFit* chosen() const;          // candidate of the verdict (none's entry for none)
 };
 
+// The individual replicates behind the mean curves (each may be empty or hold one curve = no replicates).
+// When REAL carries >= 2 replicates the noise comes from them (docs/diagnosis.md, 1.3): the SD of each mean
+// curve is SD / sqrt(n_rep), the correlation structure that of the replicates' deviations from their mean.
+struct ReplicateCurves {
+  std::vector<Curve> sim, real;
+};
+
 // Throws InputError for unusable curves or options; never aborts.
 Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& foot,
+                   const DiagnoseOptions& options = {});
+Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& foot, const DiagnoseOptions& options,
+                   const ReplicateCurves& replicates);
+// Convenience: the recordings' combined curves and their replicates.
+Diagnosis diagnose(const Recording& sim, const Recording& real, const geometry::Foot& foot,
                    const DiagnoseOptions& options = {});
 
 nlohmann::json to_json(const Diagnosis& d);

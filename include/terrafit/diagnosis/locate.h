@@ -70,6 +70,9 @@ struct NoiseModel {
   double rho = 0.0;                // lag-one autocorrelation of the correlated part per grid step [-]
   double white_fraction = 1.0;     // share of the variance that is white [-]
   std::string method;              // how it was estimated
+  // True when the level sigma_N comes from replicate deviations (pure bed-to-bed noise, no model misfit in
+  // it): the decisions then treat sigma as known (AIC = chi^2 / tau + 2k) and report the lack of fit.
+  bool from_replicates = false;
   // Variance inflation of a mean over many points: w + (1 - w)(1 + rho)/(1 - rho) [-].
   double tau() const { return white_fraction + (1.0 - white_fraction) * (1.0 + rho) / (1.0 - rho); }
   double rms_sigma_N() const;      // sqrt(mean sigma^2) [N]
@@ -79,6 +82,27 @@ struct NoiseModel {
 // smooth part is not removed and correlation lengths up to n / 8 points are resolved.
 NoiseModel estimate_noise(const std::vector<double>& difference_N, const std::vector<double>& known_sd_N = {},
                           bool high_pass = true);
+
+// Replicate deviations of one mean curve on the grid: each replicate interpolated linearly at z, minus the
+// mean of the replicates, times sqrt(R / (R - 1)) (a deviation from the mean of R has variance
+// (R - 1) / R sigma^2), divided by the single-replicate SD profile. They contain only bed-to-bed noise.
+struct ReplicateDeviations {
+  int replicates = 0;                       // R (>= 2 when usable)
+  std::vector<double> sd_N;                 // SD of one replicate at each grid point, smoothed over depth [N]
+  std::vector<double> se_N;                 // SD of the mean curve, sd_N / sqrt(R) [N]
+  std::vector<std::vector<double>> u;       // standardised deviations, one series per replicate [-]
+  bool usable() const { return replicates >= 2 && !se_N.empty(); }
+};
+// `replicates` may be empty or hold a single curve: the result is then not usable(). Replicates are read over
+// their own depth range and clamped outside it.
+ReplicateDeviations replicate_deviations(const std::vector<Curve>& replicates, const std::vector<double>& z_m);
+
+// Correlation structure of pure noise from pooled replicate deviations (of one or both curves): the
+// first-difference variogram of the standardised deviations, pooled over replicates and curves, fitted with
+// white + AR(1) and the plateau fixed to their sample variance (they have mean zero). Correlation lengths up
+// to n / 4 points are resolved (there is no signal in the deviations to confuse with a correlation). The
+// returned model carries `sigma_N` as given (the SD of REAL - SIM at each point) and from_replicates = true.
+NoiseModel replicate_noise(const std::vector<const ReplicateDeviations*>& curves, const std::vector<double>& sigma_N);
 
 // Robust SD of white noise from second differences at `lag`: 1.4826 MAD(y_{i+2h} - 2 y_{i+h} + y_i) / sqrt(6).
 double second_difference_sigma(const std::vector<double>& y, std::size_t lag = 1);
