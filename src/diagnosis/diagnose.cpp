@@ -98,6 +98,9 @@ struct Problem {
   // sigma known from replicates (NoiseModel::from_replicates): the criterion is chi^2 / tau + 2k.
   bool known_level = false;
   double tau = 1.0;             // variance inflation of the noise model [-]
+  // Overdispersion c-hat >= 1 of the known-sigma criterion (quasi-likelihood, QAIC): chi^2/dof of the
+  // best-fitting single candidate. 1 while not yet known.
+  double c_hat = 1.0;
   double sim_noise(double z) const {
     const auto& zz = grid->z_m;
     if (z <= 0 || sim_sd_grid.empty()) return 0.0;
@@ -167,7 +170,7 @@ double aicc_of(double rss, std::size_t n, double n_eff, int k) {
 // and AIC = chi^2 / tau + 2k (known variance: no small-sample term, which comes from estimating the scale;
 // Burnham & Anderson 2002, 2.4 and 7.4; Mallows' C_p).
 double criterion(const Problem& pb, double rss, std::size_t n, int k) {
-  if (pb.known_level) return rss / std::max(pb.tau, 1.0) + 2.0 * k;
+  if (pb.known_level) return rss / (std::max(pb.tau, 1.0) * std::max(pb.c_hat, 1.0)) + 2.0 * k;
   return aicc_of(rss, n, pb.n_eff, k);
 }
 
@@ -834,8 +837,20 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     const double inflate = std::sqrt(d.noise.tau() / tau_old);
     for (auto& c : cands) {
       c.rss_std = rss_std_at(pb, c.fitted_N, c.sd_N, nullptr);
-      c.aicc = criterion(pb, c.rss_std, n, c.k);
       c.chi2_per_dof = c.rss_std / static_cast<double>(std::max<std::size_t>(1, n - static_cast<std::size_t>(c.k)));
+    }
+    // With sigma known from replicates, misfit of every form shows as chi^2/dof > 1 of even the best one
+    // (overdispersion against the noise). Comparing forms by chi^2 would then overstate their differences
+    // by that factor: the quasi-likelihood criterion QAIC = chi^2 / (tau c-hat) + 2k with c-hat the chi^2/dof
+    // of the best-fitting (most general) candidate, at least 1 (Burnham & Anderson 2002, 6.2).
+    if (pb.known_level) {
+      double c_hat = std::numeric_limits<double>::infinity();
+      for (const auto& c : cands)
+        if (c.converged) c_hat = std::min(c_hat, c.chi2_per_dof);
+      pb.c_hat = std::isfinite(c_hat) ? std::max(1.0, c_hat) : 1.0;
+    }
+    for (auto& c : cands) {
+      c.aicc = criterion(pb, c.rss_std, n, c.k);
       for (auto& q : c.parameters) {
         q.stderr_ *= inflate;
         q.ci95_low = q.value - 1.96 * q.stderr_;
@@ -992,6 +1007,10 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
         t << " (best candidate " << top->id << ": ΔAICc = " << fmt(top->aicc - aicc_none, 3) << " against none, correction RMS "
           << fmt(top->explained_rms_N) << " N vs the visibility threshold " << fmt(visible) << " N = max(noise SD, "
           << fmt(100 * options.min_relative_effect, 2) << " % of SIM))";
+      if (top && d.noise.from_replicates)
+        t << ". Against the replicate noise the best candidate still leaves χ²/dof = " << fmt(top->chi2_per_dof, 3)
+          << " (overdispersion ĉ = " << fmt(pb.c_hat, 3) << " deflates every comparison): no form of the catalogue"
+          << " reproduces this mismatch's depth signature";
       t << ". Verdict: none";
     }
     t << "; RMSE " << fmt(d.rmse_before_N) << " N.";

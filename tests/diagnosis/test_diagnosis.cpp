@@ -537,9 +537,10 @@ TEST(Diagnosis, ReplicatedCohesionExcessIsNamedWhenTheReplicatesSayTheNoiseIsSma
   EXPECT_GE(named, 2);
 }
 
-TEST(Diagnosis, ReplicatedMismatchTheCatalogueCannotFormIsNamedButReportedAsALackOfFit) {
-  // REAL = SIM x (1 + 0.6 bump(z)), a bump centred at 5 mm no single effect forms, with 3 % replicate noise:
-  // with a trustworthy sigma the best correction still leaves chi^2/dof >> 1, and the verdict says so.
+TEST(Diagnosis, ReplicatedMismatchNoFormReproducesIsNotForcedOntoAnEffect) {
+  // REAL = SIM x (1 + 0.6 bump(z)), a bump centred at 5 mm that no effect forms, with 3 % replicate noise.
+  // With a trustworthy sigma every form leaves chi^2/dof >> 1; the overdispersion c-hat deflates the
+  // comparison (QAIC) and the verdict is none, saying why.
   const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
   auto real_mean = [](double z) {
     return dem_like_force(z) * (1.0 + 0.6 * std::exp(-std::pow((z - 0.005) / 0.0012, 2)));
@@ -548,17 +549,33 @@ TEST(Diagnosis, ReplicatedMismatchTheCatalogueCannotFormIsNamedButReportedAsALac
   const auto real = replicated_curve(real_mean, 0.03, 4.0, 502);
   const Diagnosis d = diagnose_replicated(sim, real, foot);
   ASSERT_TRUE(d.noise.from_replicates);
-  ASSERT_NE(d.chosen(), nullptr);
-  EXPECT_TRUE(std::isfinite(d.verdict.lack_of_fit_p));
-  // The bump is far above the noise: some correction beats none decisively ...
-  ASSERT_NE(d.verdict.effect, Effect::kNone) << d.verdict.text;
-  {
-    // ... but honestly flagged.
-    EXPECT_TRUE(d.verdict.lack_of_fit) << d.verdict.text;
-    EXPECT_GT(d.verdict.chi2_per_dof, 3.0);
-    EXPECT_NE(d.verdict.text.find("Lack of fit"), std::string::npos) << d.verdict.text;
-    const nlohmann::json j = to_json(d);
-    EXPECT_TRUE(j["verdict"]["lack_of_fit"].get<bool>());
-    EXPECT_TRUE(j["mismatch"]["noise"]["from_replicates"].get<bool>());
-  }
+  EXPECT_FALSE(d.intervals.empty());
+  EXPECT_EQ(d.verdict.effect, Effect::kNone) << d.verdict.text;
+  EXPECT_TRUE(d.verdict.lack_of_fit);
+  EXPECT_NE(d.verdict.text.find("χ²/dof"), std::string::npos) << d.verdict.text;
+}
+
+TEST(Diagnosis, ReplicatedScaleUpWithAResidualBumpIsNamedAndFlaggedAsALackOfFit) {
+  // REAL = 1.4 SIM x (1 + 0.2 bump(z)): a clear shape factor plus a feature no form has. The verdict names
+  // shape (it beats none decisively even after the overdispersion) and reports the lack of fit.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  auto real_mean = [](double z) {
+    return 1.4 * dem_like_force(z) * (1.0 + 0.2 * std::exp(-std::pow((z - 0.005) / 0.002, 2)));
+  };
+  const auto sim = replicated_curve(dem_like_force, 0.03, 4.0, 601);
+  const auto real = replicated_curve(real_mean, 0.03, 4.0, 602);
+  const Diagnosis d = diagnose_replicated(sim, real, foot);
+  ASSERT_TRUE(d.noise.from_replicates);
+  const bool shape_named = d.verdict.effect == Effect::kShape ||
+                           std::find(d.verdict.ambiguous_with.begin(), d.verdict.ambiguous_with.end(),
+                                     Effect::kShape) != d.verdict.ambiguous_with.end();
+  EXPECT_TRUE(shape_named) << d.verdict.text;
+  EXPECT_LE(d.verdict.delta_aicc_none, -10.0);
+  EXPECT_TRUE(d.verdict.lack_of_fit) << d.verdict.text;
+  EXPECT_GT(d.verdict.chi2_per_dof, 2.0);
+  EXPECT_NE(d.verdict.text.find("Lack of fit"), std::string::npos) << d.verdict.text;
+  const nlohmann::json j = to_json(d);
+  EXPECT_TRUE(j["verdict"]["lack_of_fit"].get<bool>());
+  EXPECT_TRUE(j["mismatch"]["noise"]["from_replicates"].get<bool>());
+  EXPECT_GT(j["verdict"]["chi2_per_dof"].get<double>(), 2.0);
 }
