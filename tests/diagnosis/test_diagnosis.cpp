@@ -579,3 +579,24 @@ TEST(Diagnosis, ReplicatedScaleUpWithAResidualBumpIsNamedAndFlaggedAsALackOfFit)
   EXPECT_TRUE(j["mismatch"]["noise"]["from_replicates"].get<bool>());
   EXPECT_GT(j["verdict"]["chi2_per_dof"].get<double>(), 2.0);
 }
+
+TEST(Diagnosis, DemPairsTakeTheirNoiseFromTheReplicates) {
+  // Two checked-in DEM-made pairs (3 bed replicates per curve, 40 samples over 10 mm) through the Recording
+  // overload: the null pair stays none, the large rolling-resistance pair is named shape; the noise is the
+  // replicates' (sub-newton), not the best candidate's misfit (4.4 N on dem_08 before).
+  const std::string dir = concealed_dir() + "/dem/pairs/";
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  {
+    const Diagnosis d = diagnose(io::read_curve_csv(dir + "dem_20/sim.csv"), io::read_curve_csv(dir + "dem_20/real.csv"), foot);
+    EXPECT_TRUE(d.noise.from_replicates);
+    EXPECT_EQ(d.verdict.effect, Effect::kNone) << d.verdict.text;
+  }
+  {
+    const Diagnosis d = diagnose(io::read_curve_csv(dir + "dem_14/sim.csv"), io::read_curve_csv(dir + "dem_14/real.csv"), foot);
+    EXPECT_TRUE(d.noise.from_replicates);
+    EXPECT_LT(d.noise.rms_sigma_N(), 1.0);
+    EXPECT_GT(static_cast<double>(d.grid.size()) / d.noise.tau(), 4.5);  // n_eff above the old ~4
+    EXPECT_EQ(d.verdict.effect, Effect::kShape) << d.verdict.text;
+    EXPECT_LT(d.rmse_after_N, 0.5 * d.rmse_before_N);
+  }
+}
