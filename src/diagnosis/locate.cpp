@@ -345,12 +345,13 @@ ReplicateDeviations replicate_deviations(const std::vector<Curve>& reps, const s
   std::vector<std::vector<double>> y(R, std::vector<double>(n));
   for (std::size_t r = 0; r < R; ++r)
     for (std::size_t i = 0; i < n; ++i) y[r][i] = interpolate_linear(use[r]->depth_m, use[r]->force_N, z[i]);
-  std::vector<double> var(n, 0.0);
+  std::vector<double> var(n, 0.0), level(n, 0.0);
   std::vector<std::vector<double>> e(R, std::vector<double>(n));
   for (std::size_t i = 0; i < n; ++i) {
     double m = 0;
     for (std::size_t r = 0; r < R; ++r) m += y[r][i];
     m /= static_cast<double>(R);
+    level[i] = std::fabs(m);
     for (std::size_t r = 0; r < R; ++r) {
       e[r][i] = y[r][i] - m;
       var[i] += e[r][i] * e[r][i];
@@ -367,7 +368,9 @@ ReplicateDeviations replicate_deviations(const std::vector<Curve>& reps, const s
     for (std::size_t j = a; j < b; ++j) s += var[j];
     sm[i] = std::sqrt(s / static_cast<double>(b - a));
   }
-  const double floor = std::max(1e-12, 0.1 * median_of(sm));
+  // Replicates that do not scatter (copies of one curve) carry no noise information: not usable.
+  if (!(median_of(sm) > 1e-9 * median_of(level))) return out;
+  const double floor = 0.1 * median_of(sm);
   out.replicates = static_cast<int>(R);
   out.sd_N.resize(n);
   out.se_N.resize(n);

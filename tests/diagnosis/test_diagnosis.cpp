@@ -491,8 +491,9 @@ TEST(DiagnosisNoise, ReplicateDeviationsRecoverTheSdOfTheMeanAndTheCorrelation) 
     mean_tau += replicate_noise({&dd}, dd.se_N).tau() / 8.0;
   }
   EXPECT_NEAR(mean_tau, tau_true, 0.35 * tau_true);
-  // A single curve carries no replicate information.
+  // A single curve, or copies of one curve, carry no replicate information.
   EXPECT_FALSE(replicate_deviations({reps[0]}, z).usable());
+  EXPECT_FALSE(replicate_deviations({reps[0], reps[0], reps[0]}, z).usable());
 }
 
 TEST(Diagnosis, ReplicatedNullPairWithCorrelatedNoiseStaysNone) {
