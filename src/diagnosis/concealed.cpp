@@ -847,7 +847,7 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
         rc.meta, geometry::foot_scale_from_metadata(sim.combined.meta, entry.scale > 0 ? entry.scale : 1.0, sp.string()),
         rp.string());
     const geometry::Foot foot = geometry::Foot::paper(foot_name, scale);
-    const Diagnosis d = diagnose(sim.combined, rc, foot, options);
+    const Diagnosis d = diagnose(sim.combined, rc, foot, options, ReplicateCurves{sim.replicates, real.replicates});
     BenchCase bc;
     bc.id = id;
     bc.truth = eff;
