@@ -156,10 +156,12 @@ TEST(DiagnosisEffects, CorrectionsFollowTheirEquations) {
   const EffectContext ctx = linear_sim_context(foot);
   const BaseFn base = linear_sim;
   const double zq = 0.02;
-  // cohesion: + q_c A(z), q_c = p * F_ref / A_full
-  const double pc = 0.5;
-  EXPECT_NEAR(apply(Effect::kCohesion, ctx, &pc, zq, base),
-              20.0 + 0.5 * ctx.force_ref_N / ctx.area_full_m2 * foot.cross_section_m2(zq), 1e-9);
+  // cohesion: + q_c A(z) (1 + beta_c z / B), q_c = p0 * F_ref / A_full, beta_c = p1 (two parameters: passing
+  // one value read past it)
+  const double pc[2] = {0.5, 0.4};
+  EXPECT_NEAR(apply(Effect::kCohesion, ctx, pc, zq, base),
+              20.0 + 0.5 * ctx.force_ref_N / ctx.area_full_m2 * foot.cross_section_m2(zq) * (1.0 + 0.4 * zq / ctx.width_m),
+              1e-9);
   // floor: S / (1 - exp(-(H - z)/lambda)), H = z_hi + p0 B, lambda = p1 B
   const double pf[2] = {0.1, 0.05};
   const double H = ctx.z_hi + 0.1 * ctx.width_m, lam = 0.05 * ctx.width_m;
