@@ -33,29 +33,17 @@ Pair make_pair(geometry::FootShape shape, const std::string& effect) {
   return p;
 }
 
-void BM_DiagnoseNullPair(benchmark::State& st) {
-  const Pair p = make_pair(geometry::FootShape::kCircular, "none");
+// One diagnosis of a pair with the given foot and concealed effect ("none" = null pair).
+void BM_Diagnose(benchmark::State& st, geometry::FootShape shape, const char* effect) {
+  const Pair p = make_pair(shape, effect);
   for (auto _ : st) benchmark::DoNotOptimize(diagnose(p.sim, p.real, p.foot));
 }
-BENCHMARK(BM_DiagnoseNullPair)->Unit(benchmark::kMillisecond);
-
-void BM_DiagnoseCohesionHemisphere(benchmark::State& st) {
-  const Pair p = make_pair(geometry::FootShape::kHemispherical, "cohesion");
-  for (auto _ : st) benchmark::DoNotOptimize(diagnose(p.sim, p.real, p.foot));
-}
-BENCHMARK(BM_DiagnoseCohesionHemisphere)->Unit(benchmark::kMillisecond);
-
-void BM_DiagnoseFloorCircular(benchmark::State& st) {
-  const Pair p = make_pair(geometry::FootShape::kCircular, "floor");
-  for (auto _ : st) benchmark::DoNotOptimize(diagnose(p.sim, p.real, p.foot));
-}
-BENCHMARK(BM_DiagnoseFloorCircular)->Unit(benchmark::kMillisecond);
-
-void BM_DiagnoseComplianceRectangular(benchmark::State& st) {
-  const Pair p = make_pair(geometry::FootShape::kRectangular, "compliance");
-  for (auto _ : st) benchmark::DoNotOptimize(diagnose(p.sim, p.real, p.foot));
-}
-BENCHMARK(BM_DiagnoseComplianceRectangular)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Diagnose, NullPair, geometry::FootShape::kCircular, "none")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Diagnose, CohesionHemisphere, geometry::FootShape::kHemispherical, "cohesion")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Diagnose, FloorCircular, geometry::FootShape::kCircular, "floor")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Diagnose, ComplianceRectangular, geometry::FootShape::kRectangular, "compliance")
+    ->Unit(benchmark::kMillisecond);
 
 // The locate step alone: grid, noise model, PELT segmentation.
 void BM_LocateOnly(benchmark::State& st) {

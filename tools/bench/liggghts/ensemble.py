@@ -16,7 +16,6 @@ Printed and written to WORK/ensemble.json:
 """
 import argparse
 import concurrent.futures as cf
-import csv
 import json
 import math
 import os
@@ -26,11 +25,6 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import compare  # noqa: E402
-
-
-def read_curve(path):
-    rows = [r for r in open(path) if not r.startswith("#")]
-    return [(float(r["depth_m"]), float(r["force_N"])) for r in csv.DictReader(rows)]
 
 
 def run_seed(args, seed):
@@ -49,7 +43,7 @@ def run_seed(args, seed):
         subprocess.run(["mpirun", "--allow-run-as-root", "-np", "1", "liggghts", "-in", "in.intrusion",
                         "-log", "log.lammps"], cwd=lig, check=True, stdout=out, stderr=subprocess.STDOUT)
     meta = json.load(open(os.path.join(lig, "meta.json")))
-    return read_curve(tf_csv), compare.liggghts_curve(os.path.join(lig, "force.txt"), meta)
+    return compare.read_terrafit(tf_csv), compare.liggghts_curve(os.path.join(lig, "force.txt"), meta)
 
 
 def mean_se(curves):
