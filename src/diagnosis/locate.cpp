@@ -171,6 +171,19 @@ double second_difference_sigma(const std::vector<double>& y, std::size_t lag) {
   return 1.4826 * median_of(d) / std::sqrt(6.0);
 }
 
+// Mean of y over the window i - w .. i + w (cut at the ends), for every i.
+static std::vector<double> moving_mean(const std::vector<double>& y, std::size_t w) {
+  const std::size_t n = y.size();
+  std::vector<double> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i > w ? i - w : 0, b = std::min(n, i + w + 1);
+    double s = 0.0;
+    for (std::size_t j = a; j < b; ++j) s += y[j];
+    out[i] = s / static_cast<double>(b - a);
+  }
+  return out;
+}
+
 std::vector<double> local_second_difference_scale(const std::vector<double>& y) {
   const std::size_t n = y.size();
   std::vector<double> out(n, 0.0);
@@ -267,14 +280,7 @@ NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double
   std::vector<double> profile = have_known ? known_sd : local_second_difference_scale(d);
   // Smooth the profile and keep it away from zero (a zero SD would make any residual infinitely significant).
   {
-    std::vector<double> sm(n);
-    const std::size_t w = std::max<std::size_t>(3, n / 40);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t a = i > w ? i - w : 0, b = std::min(n, i + w + 1);
-      double s = 0.0;
-      for (std::size_t j = a; j < b; ++j) s += profile[j];
-      sm[i] = s / static_cast<double>(b - a);
-    }
+    const std::vector<double> sm = moving_mean(profile, std::max<std::size_t>(3, n / 40));
     const double floor = 0.1 * median_of(sm);
     const double fallback = std::max(1e-12, floor);
     for (std::size_t i = 0; i < n; ++i) profile[i] = std::max(sm[i], fallback);
@@ -360,14 +366,8 @@ ReplicateDeviations replicate_deviations(const std::vector<Curve>& reps, const s
   }
   // The SD at one depth from R replicates has only R - 1 degrees of freedom: average the variance over a
   // moving window (+/- max(3, n/40) points, as the noise profile elsewhere) and keep it away from zero.
-  const std::size_t w = std::max<std::size_t>(3, n / 40);
-  std::vector<double> sm(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t a = i > w ? i - w : 0, b = std::min(n, i + w + 1);
-    double s = 0;
-    for (std::size_t j = a; j < b; ++j) s += var[j];
-    sm[i] = std::sqrt(s / static_cast<double>(b - a));
-  }
+  std::vector<double> sm = moving_mean(var, std::max<std::size_t>(3, n / 40));
+  for (double& x : sm) x = std::sqrt(x);
   // Replicates that do not scatter (copies of one curve) carry no noise information: not usable.
   if (!(median_of(sm) > 1e-9 * median_of(level))) return out;
   const double floor = 0.1 * median_of(sm);
