@@ -54,8 +54,12 @@ std::size_t System::add_body(const ClumpTemplate& t, double d, const Vec3& pos, 
   qw_.push_back(q.w()); qx_.push_back(q.x()); qy_.push_back(q.y()); qz_.push_back(q.z());
   for (auto* v : {&bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_}) v->push_back(0.0);
   mass_.push_back(m);
+  inv_mass_.push_back(1.0 / m);
   ixx_.push_back(inertia.x()); iyy_.push_back(inertia.y()); izz_.push_back(inertia.z());
   inv_i_min_.push_back(1.0 / inertia.minCoeff());
+  const bool iso = inertia.x() == inertia.y() && inertia.y() == inertia.z();
+  const bool centred = t.members.size() == 1 && t.members[0].offset.isZero(0.0);
+  bflags_.push_back(static_cast<uint8_t>((iso ? kIsotropic : 0) | (iso && centred ? kCentredSphere : 0)));
   bdiam_.push_back(d);
   shape_.push_back(static_cast<int>(t.shape));
   bfirst_.push_back(static_cast<uint32_t>(sr_.size()));
@@ -71,6 +75,7 @@ std::size_t System::add_body(const ClumpTemplate& t, double d, const Vec3& pos, 
     r_min_ = std::min(r_min_, r);
     sbody_.push_back(static_cast<uint32_t>(b));
     for (int k = 0; k < 3 * kWallSlots; ++k) wall_hist_.push_back(0.0);
+    wall_touch_.push_back(0);
   }
   list_valid_ = false;
   forces_valid_ = false;
@@ -112,13 +117,14 @@ void System::update_sphere_positions() {
 
 // Half kick of body b by h = dt/2: v += h F/m, L += h T, w = R I^-1 R^T L.
 void System::kick_body(std::size_t b, double h) {
-  const double im = h / mass_[b];
+  const double im = h * inv_mass_[b];
   bvx_[b] += im * bfx_[b]; bvy_[b] += im * bfy_[b]; bvz_[b] += im * bfz_[b];
-  blx_[b] += h * btx_[b]; bly_[b] += h * bty_[b]; blz_[b] += h * btz_[b];
-  if (ixx_[b] == iyy_[b] && iyy_[b] == izz_[b]) {
-    const double ii = 1.0 / ixx_[b];
-    bwx_[b] = blx_[b] * ii; bwy_[b] = bly_[b] * ii; bwz_[b] = blz_[b] * ii;
+  if (bflags_[b] & kIsotropic) {
+    // w = L / I in any orientation: w is advanced directly and L is not kept (see kinetic_energy).
+    const double ii = h * inv_i_min_[b];
+    bwx_[b] += ii * btx_[b]; bwy_[b] += ii * bty_[b]; bwz_[b] += ii * btz_[b];
   } else {
+    blx_[b] += h * btx_[b]; bly_[b] += h * bty_[b]; blz_[b] += h * btz_[b];
     const Mat3 R = rotation(qw_[b], qx_[b], qy_[b], qz_[b]);
     const Vec3 w = R * (R.transpose() * Vec3(blx_[b], bly_[b], blz_[b])).cwiseQuotient(
                            Vec3(ixx_[b], iyy_[b], izz_[b]));
@@ -130,9 +136,7 @@ void System::kick_body(std::size_t b, double h) {
 void System::drift_body(std::size_t b, double dt) {
   bx_[b] += dt * bvx_[b]; by_[b] += dt * bvy_[b]; bz_[b] += dt * bvz_[b];
   // A single centred sphere's orientation does not enter any contact: it is not integrated.
-  if (bcount_[b] == 1 && ixx_[b] == iyy_[b] && iyy_[b] == izz_[b] && sox_[bfirst_[b]] == 0.0 &&
-      soy_[bfirst_[b]] == 0.0 && soz_[bfirst_[b]] == 0.0)
-    return;
+  if (bflags_[b] & kCentredSphere) return;
   const double wx = bwx_[b], wy = bwy_[b], wz = bwz_[b];
   const double wn = std::sqrt(wx * wx + wy * wy + wz * wz);
   if (wn > 0.0) {
@@ -142,7 +146,7 @@ void System::drift_body(std::size_t b, double dt) {
     Quat q = dq * Quat(qw_[b], qx_[b], qy_[b], qz_[b]);
     q.normalize();
     qw_[b] = q.w(); qx_[b] = q.x(); qy_[b] = q.y(); qz_[b] = q.z();
-    if (!(ixx_[b] == iyy_[b] && iyy_[b] == izz_[b])) {
+    if (!(bflags_[b] & kIsotropic)) {
       // Angular velocity from the (conserved during the drift) angular momentum at the new orientation.
       const Mat3 R = q.toRotationMatrix();
       const Vec3 w = R * (R.transpose() * Vec3(blx_[b], bly_[b], blz_[b])).cwiseQuotient(
@@ -326,7 +330,7 @@ void System::compute_forces(bool kick) {
   {
     const int t = omp_get_thread_num();
     std::vector<double>& acc = thread_acc_[t];
-    acc.assign(6 * nb, 0.0);
+    if (acc.size() != 6 * nb) acc.assign(6 * nb, 0.0);  // zero here once; the reduction below re-zeroes it
     double ffx = 0.0, ffy = 0.0, ffz = 0.0, fpz = 0.0;
     auto apply = [&](uint32_t b, const Vec3& c, const Vec3& f, const Vec3& tq) {
       const double ax = c.x() - bx_[b], ay = c.y() - by_[b], az = c.z() - bz_[b];
@@ -359,13 +363,13 @@ void System::compute_forces(bool kick) {
           if (h[0] != 0.0 || h[1] != 0.0 || h[2] != 0.0) h[0] = h[1] = h[2] = 0.0;  // no store when clean
           continue;
         }
-        const double dist = std::sqrt(d2);
+        const double dist = std::sqrt(d2), inv_dist = 1.0 / dist;
         const uint32_t bj = sbody_[j];
         ContactInput in;
         in.overlap = rs - dist;
-        in.n = Vec3(dx, dy, dz) / dist;
+        in.n = Vec3(dx * inv_dist, dy * inv_dist, dz * inv_dist);
         in.r_eff = ri * sr_[j] / rs;
-        in.m_eff = mass_[bi] * mass_[bj] / (mass_[bi] + mass_[bj]);
+        in.m_eff = 1.0 / (inv_mass_[bi] + inv_mass_[bj]);
         in.inv_inertia_sum = inv_i_min_[bi] + inv_i_min_[bj];
         in.dt = dt;
         if (models.cohesion != CohesionModel::kNone) {  // a^2 of the lens, only SJKR needs it
@@ -381,15 +385,14 @@ void System::compute_forces(bool kick) {
         apply(bi, c, out.force, out.torque);
         apply(bj, c, -out.force, -out.torque);
       }
-      // Walls, plate and foot.
+      // Walls, plate and foot. A slot is evaluated only when the sphere overlaps it; a slot without overlap
+      // has its history cleared (once: wall_touch_ records which slots may hold one).
       double* wh = &wall_hist_[3 * kWallSlots * i];
+      uint8_t& touch = wall_touch_[i];
       auto wall_contact = [&](int slot, double overlap, const Vec3& nrm, const Vec3& wall_v, double r_eff,
                               const PairConstants& pc) -> Vec3 {
         double* h = wh + 3 * slot;
-        if (overlap <= 0.0) {
-          h[0] = h[1] = h[2] = 0.0;
-          return Vec3::Zero();
-        }
+        touch = static_cast<uint8_t>(touch | (1u << slot));
         ContactInput in;
         in.overlap = overlap;
         in.n = nrm;
@@ -406,30 +409,42 @@ void System::compute_forces(bool kick) {
         apply(bi, c, out.force, out.torque);
         return out.force;
       };
+      auto wall_free = [&](int slot) {
+        if (touch & (1u << slot)) {
+          double* h = wh + 3 * slot;
+          h[0] = h[1] = h[2] = 0.0;
+          touch = static_cast<uint8_t>(touch & ~(1u << slot));
+        }
+      };
+      auto plane = [&](int slot, double overlap, const Vec3& nrm, const Vec3& wall_v) -> Vec3 {
+        if (overlap > 0.0) return wall_contact(slot, overlap, nrm, wall_v, ri, pc_pw_);
+        wall_free(slot);
+        return Vec3::Zero();
+      };
       const Vec3 zero = Vec3::Zero();
-      if (w.floor) wall_contact(0, ri - zi, Vec3(0, 0, 1), zero, ri, pc_pw_);
+      if (w.floor) plane(0, ri - zi, Vec3(0, 0, 1), zero);
       if (w.sides) {
-        wall_contact(1, ri - xi, Vec3(1, 0, 0), zero, ri, pc_pw_);
-        wall_contact(2, ri - (w.x_max - xi), Vec3(-1, 0, 0), zero, ri, pc_pw_);
-        wall_contact(3, ri - yi, Vec3(0, 1, 0), zero, ri, pc_pw_);
-        wall_contact(4, ri - (w.y_max - yi), Vec3(0, -1, 0), zero, ri, pc_pw_);
+        plane(1, ri - xi, Vec3(1, 0, 0), zero);
+        plane(2, ri - (w.x_max - xi), Vec3(-1, 0, 0), zero);
+        plane(3, ri - yi, Vec3(0, 1, 0), zero);
+        plane(4, ri - (w.y_max - yi), Vec3(0, -1, 0), zero);
       }
-      if (w.plate) {
-        const Vec3 f = wall_contact(5, ri - (w.plate_z - zi), Vec3(0, 0, -1), Vec3(0, 0, w.plate_vz), ri, pc_pw_);
-        fpz -= f.z();
-      }
+      if (w.plate) fpz -= plane(5, ri - (w.plate_z - zi), Vec3(0, 0, -1), Vec3(0, 0, w.plate_vz)).z();
       if (w.foot_on) {
         const Vec3 rel = Vec3(xi, yi, zi) - w.foot_origin;
         // Cheap reject: below the foot's lowest point by more than a radius, or outside its footprint box.
         const double ex = foot_hx + ri, ey = foot_hy + ri;
+        bool hit = false;
         if (rel.z() > -ri && std::abs(rel.x()) < ex && std::abs(rel.y()) < ey) {
           const FootClosest fc = foot_closest_point(w.foot, rel);
-          const Vec3 f = wall_contact(6, ri - fc.distance, fc.normal, Vec3(0, 0, w.foot_vz),
-                                      foot_r_eff(ri, fc.curvature_radius), pc_pf_);
-          ffx -= f.x(); ffy -= f.y(); ffz -= f.z();
-        } else {
-          wh[18] = wh[19] = wh[20] = 0.0;
+          if (ri - fc.distance > 0.0) {
+            hit = true;
+            const Vec3 f = wall_contact(6, ri - fc.distance, fc.normal, Vec3(0, 0, w.foot_vz),
+                                        foot_r_eff(ri, fc.curvature_radius), pc_pf_);
+            ffx -= f.x(); ffy -= f.y(); ffz -= f.z();
+          }
         }
+        if (!hit) wall_free(6);
       }
     }
     foot_parts[4 * t] = ffx; foot_parts[4 * t + 1] = ffy; foot_parts[4 * t + 2] = ffz; foot_parts[4 * t + 3] = fpz;
@@ -442,8 +457,11 @@ void System::compute_forces(bool kick) {
     for (std::ptrdiff_t b = 0; b < nbb; ++b) {
       double s[6] = {0, 0, 0, 0, 0, 0};
       for (int k = 0; k < nt; ++k) {
-        const double* a = &thread_acc_[k][6 * b];
-        for (int c = 0; c < 6; ++c) s[c] += a[c];
+        double* a = &thread_acc_[k][6 * b];
+        for (int c = 0; c < 6; ++c) {
+          s[c] += a[c];
+          a[c] = 0.0;  // ready for the next step (saves a separate pass over the accumulators)
+        }
       }
       bfx_[b] = s[0] + mass_[b] * gx; bfy_[b] = s[1]; bfz_[b] = s[2] + mass_[b] * gz;
       btx_[b] = s[3]; bty_[b] = s[4]; btz_[b] = s[5];
@@ -477,7 +495,10 @@ double System::kinetic_energy() const {
   double e = 0.0;
   for (std::size_t b = 0; b < n_bodies(); ++b) {
     e += 0.5 * mass_[b] * (bvx_[b] * bvx_[b] + bvy_[b] * bvy_[b] + bvz_[b] * bvz_[b]);
-    e += 0.5 * (bwx_[b] * blx_[b] + bwy_[b] * bly_[b] + bwz_[b] * blz_[b]);
+    if (bflags_[b] & kIsotropic)  // L is not kept for isotropic bodies: 1/2 I w^2
+      e += 0.5 * ixx_[b] * (bwx_[b] * bwx_[b] + bwy_[b] * bwy_[b] + bwz_[b] * bwz_[b]);
+    else
+      e += 0.5 * (bwx_[b] * blx_[b] + bwy_[b] * bly_[b] + bwz_[b] * blz_[b]);
   }
   return e;
 }
@@ -532,9 +553,10 @@ void System::sort_spatially() {
   };
   for (auto* v : {&bx_, &by_, &bz_, &bvx_, &bvy_, &bvz_, &bwx_, &bwy_, &bwz_, &blx_, &bly_, &blz_, &qw_, &qx_,
                   &qy_, &qz_, &bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_, &mass_, &ixx_, &iyy_, &izz_, &bdiam_,
-                  &inv_i_min_})
+                  &inv_i_min_, &inv_mass_})
     perm(*v);
   perm(shape_);
+  perm(bflags_);
   // Spheres follow their bodies.
   std::vector<double> ox, oy, oz, rr;
   std::vector<uint32_t> sb, first(nb), cnt(nb);
@@ -549,6 +571,7 @@ void System::sort_spatially() {
   }
   sox_ = ox; soy_ = oy; soz_ = oz; sr_ = rr; sbody_ = sb; bfirst_ = first; bcount_ = cnt;
   std::fill(wall_hist_.begin(), wall_hist_.end(), 0.0);
+  std::fill(wall_touch_.begin(), wall_touch_.end(), uint8_t{0});
   nl_start_.clear();
   list_valid_ = false;
   forces_valid_ = false;

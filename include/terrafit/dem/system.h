@@ -165,8 +165,12 @@ class System {
   std::vector<double> blx_, bly_, blz_;                                  // angular momentum (world)
   std::vector<double> qw_, qx_, qy_, qz_;                                 // orientation
   std::vector<double> bfx_, bfy_, bfz_, btx_, bty_, btz_;                 // force, torque
-  std::vector<double> mass_, ixx_, iyy_, izz_, bdiam_, inv_i_min_;
+  std::vector<double> mass_, inv_mass_, ixx_, iyy_, izz_, bdiam_, inv_i_min_;
   std::vector<int> shape_;
+  // kIsotropic: I_xx = I_yy = I_zz, w is advanced directly and the angular momentum bl*_ is not kept;
+  // kCentredSphere: also one sphere at the centre, whose orientation enters no contact (not integrated).
+  static constexpr uint8_t kIsotropic = 1, kCentredSphere = 2;
+  std::vector<uint8_t> bflags_;
   std::vector<uint32_t> bfirst_, bcount_;                                 // member spheres
   // Spheres (SoA).
   std::vector<double> sx_, sy_, sz_, sr_, sox_, soy_, soz_;               // world centre, radius, body offset
@@ -179,6 +183,9 @@ class System {
   // Wall histories: 7 slots per sphere (floor, x0, x1, y0, y1, plate, foot), 3 components each.
   static constexpr int kWallSlots = 7;
   std::vector<double> wall_hist_;
+  // Bit k set = slot k's history may be non-zero (clear bit => all three components are zero), so that a
+  // sphere away from every wall reads and writes one byte per step instead of 7 x 3 doubles.
+  std::vector<uint8_t> wall_touch_;
   // Per-thread force accumulators (threads > 1) and each thread's sphere range [split_[t], split_[t+1]),
   // recomputed when the neighbour list or the thread count changes.
   std::vector<std::vector<double>> thread_acc_;
