@@ -331,6 +331,8 @@ bool DemSuiteOptions::IsValid(std::string* error) const {
   if (threads < 0) return fail("threads must be >= 0");
   if (shards < 1 || shard < 0 || shard >= shards) return fail("shard must lie in 0..shards-1 (shards >= 1)");
   if (replicates < 2 || replicates > 8) return fail("replicates must lie in 2..8 (the diagnosis needs a replicate SD)");
+  if (!magnitude.empty() && magnitude != "small" && magnitude != "large")
+    return fail("magnitude must be empty, \"small\" or \"large\"");
   return true;
 }
 
@@ -442,6 +444,7 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
 
   auto add_pair = [&](const std::string& effect, const std::string& foot, const std::string& mag, nlohmann::json truth,
                       std::vector<std::string> sim, std::vector<std::string> real) {
+    if (!o.magnitude.empty() && mag != "-" && mag != o.magnitude) return;  // runs/beds of skipped pairs never run
     DemPairSpec ps;
     ps.effect = effect;
     ps.foot = foot;

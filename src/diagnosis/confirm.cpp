@@ -155,7 +155,8 @@ std::vector<Step> make_ladder(const Diagnosis& d, const dem::Scenario& base, con
       const double bmax = std::max(foot.extent_x_m(), foot.extent_y_m());
       const double bmin = std::min(foot.extent_x_m(), foot.extent_y_m());
       // Failure-zone reach 4.8 (B/2 + z) for phi ~ 32 deg (docs/physics.md): width that puts the walls at z_w.
-      const double w0 = bmax + 2.0 * 4.8 * (0.5 * bmin + (zw > 0 ? zw : 0.0));
+      // z_w < 0 (walls within reach at first contact) down to -B/2 (walls at the rim).
+      const double w0 = bmax + 2.0 * 4.8 * std::max(0.0, 0.5 * bmin + zw);
       const double wmin = bmax + 2.0 * dmax + 1e-3;  // the DEM's narrowest box for this foot and sand
       const double wsim = std::min(base.bed.box_x_m, base.bed.box_y_m);
       if (0.8 * w0 < wsim) {

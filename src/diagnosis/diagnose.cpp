@@ -316,6 +316,10 @@ std::string fmt(double v, int prec = 3) {
   return os.str();
 }
 
+// Bounds of a rate-dependent stress q_i <= rho (C_d,max dv^2 + c_max dv) (docs/physics.md, inertia).
+constexpr double kMaxDragCoefficient = 20.0;  // [-]
+constexpr double kMaxViscousSpeed = 100.0;    // [m/s]
+
 // Intrusion speeds of the two tests [m/s] (NaN = unknown).
 struct Speeds {
   double real = std::numeric_limits<double>::quiet_NaN();
@@ -352,8 +356,10 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
           else if (std::fabs(H->value - o.bed_depth_m) > tol)
             bad("fitted floor depth " + fmt(H->value * 1e3) + " mm disagrees with the given bed depth " +
                 fmt(o.bed_depth_m * 1e3) + " mm");
-          else
+          else {
             c.notes.push_back("floor depth agrees with the given bed depth");
+            c.corroborated = true;
+          }
         }
         break;
       }
@@ -366,7 +372,10 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
           if (gap <= 0) c.notes.push_back("container narrower than the foot: wall check skipped");
           else if (onset > ctx.z_hi) bad("container too wide: the failure zone reaches the walls only at ~" +
                                          fmt(onset * 1e3) + " mm, below the deepest point");
-          else c.notes.push_back("walls expected from ~" + fmt(onset * 1e3) + " mm for the given width");
+          else {
+            c.notes.push_back("walls expected from ~" + fmt(onset * 1e3) + " mm for the given width");
+            c.corroborated = true;
+          }
         }
         break;
       }
@@ -381,11 +390,22 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
           bad("REAL was not intruded faster than SIM (" + fmt(speed.real) + " vs " + fmt(vs) +
               " m/s): no inertial difference");
         } else if (q) {
+          // A rate-dependent stress has an inertial part C_d rho (v^2 - v_sim^2) (C_d <= 20) and a viscous part
+          // rho c_v (v - v_sim) (contact damping, force ~ v), bounded by the acoustic-impedance stress rho c v of a
+          // velocity step (Joukowsky): c_v <= c_max = 100 m/s, the low end of the P-wave speed of loose dry sand
+          // near the surface (Bachrach, Dvorkin & Nur 2000, Geophysics 65, 559). docs/physics.md, inertia.
           const double rv2 = o.bulk_density_kg_m3 * (speed.real * speed.real - vs * vs);
-          const double cd = q->value / rv2;
-          c.notes.push_back("C_d = q_i / (rho (v_real^2 - v_sim^2)) = " + fmt(cd) + " at v = " + fmt(speed.real) +
-                            " m/s" + (vs > 0 ? " (SIM " + fmt(vs) + " m/s)" : std::string()));
-          if (cd > 20.0) bad("needs a drag coefficient of " + fmt(cd) + " at the recorded speed (plausible: <= 20)");
+          const double rv1 = o.bulk_density_kg_m3 * (speed.real - vs);
+          const double cd = q->value / rv2, cv = q->value / rv1;
+          c.notes.push_back("all inertial: C_d = q_i / (rho (v_real^2 - v_sim^2)) = " + fmt(cd) + "; all viscous: c_v = q_i / (rho (v_real - v_sim)) = " +
+                            fmt(cv) + " m/s; at v = " + fmt(speed.real) + " m/s" +
+                            (vs > 0 ? " (SIM " + fmt(vs) + " m/s)" : std::string()));
+          // REAL faster than SIM, both speeds known: a documented difference in the test conditions.
+          c.corroborated = !std::isnan(speed.sim) && speed.real > vs;
+          if (q->value > kMaxDragCoefficient * rv2 + kMaxViscousSpeed * rv1)
+            bad("needs a rate-dependent stress of " + fmt(q->value * 1e-3) + " kPa, more than " + fmt(kMaxDragCoefficient) +
+                " rho dv^2 + " + fmt(kMaxViscousSpeed) + " m/s rho dv = " +
+                fmt((kMaxDragCoefficient * rv2 + kMaxViscousSpeed * rv1) * 1e-3) + " kPa at the recorded speeds");
         }
         break;
       }
@@ -614,7 +634,7 @@ std::string explain_phrase(const CandidateFit& c, Effect e, double z_ref) {
     case Effect::kWall: return "side-wall confinement from " + pm(P("z_w"), 1e3, "mm") + " down (stiffening " + pm(P("kappa"), 0.1, "%/mm") + ")";
     case Effect::kShape: return "particle shape / interlocking: resistance × " + pm(P("s"), 1.0, "") + " at all depths";
     case Effect::kCompaction: return std::string(P("alpha").value >= 1 ? "a denser (compacted) bed" : "a looser bed") + ": resistance × " + pm(P("alpha"), 1.0, "") + " at " + mm(z_ref) + " mm, exponent n " + (P("delta").value >= 0 ? "+ " : "− ") + fmt(std::fabs(P("delta").value), 3) + (std::isfinite(P("delta").stderr_) ? " ± " + fmt(P("delta").stderr_, 2) : std::string());
-    case Effect::kInertia: return "inertial drag q_i = C_d·ρ·v² = " + pm(P("q_i"), 1e-3, "kPa") + " with a first-contact transient of " + pm(P("F_t"), 1.0, "N") + " decaying over " + pm(P("l_t"), 1e3, "mm");
+    case Effect::kInertia: return "a rate-dependent (inertial / viscous) stress q_i = " + pm(P("q_i"), 1e-3, "kPa") + " on the cross-section, built up over " + pm(P("l_m"), 1e3, "mm") + ", with a first-contact transient of " + pm(P("F_t"), 1.0, "N") + " decaying over " + pm(P("l_t"), 1e3, "mm");
     case Effect::kVariableArea: return "the foot's changing cross-section A(Z) left out of a constant-area model (area exponent m = " + pm(P("m"), 1.0, "") + "; the paper's revised model, Tables 5–6)";
     case Effect::kDatum: return "the depth datum misplaced by " + pm(P("delta_z"), 1e3, "mm");
     case Effect::kCompliance: return "rig compliance of " + pm(P("C"), 1e6, "µm/N") + " (stiffness " + fmt(1.0 / std::max(P("C").value, 1e-30), 3) + " N/m)";
@@ -899,6 +919,15 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     for (const CandidateFit* c : plaus)
       if (c != plaus[0] && indistinguishable(c, plaus[0])) group.push_back(c);
     best = select_among_near_ties(plaus, best, options.ambiguity_delta_aicc);
+    // Among candidates this data cannot tell apart, one whose cause the metadata documents (a known difference
+    // in the test conditions, CandidateFit::corroborated) is named first: the evidence of the curves is equal,
+    // the metadata is not. The others stay listed as ambiguous.
+    if (!best->corroborated)
+      for (const CandidateFit* c : group)
+        if (c->corroborated && c->effects.size() == 1) {
+          best = c;
+          break;
+        }
   }
   const double rms_sim = rms(d.grid.sim_smooth_N);
   const double visible = std::max(options.explained_rms_ratio * rms_sigma, options.min_relative_effect * rms_sim);

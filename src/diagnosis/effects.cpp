@@ -52,7 +52,7 @@ const EffectInfo& info(Effect e) {
       {"side-wall confinement", "M = S (1 + kappa w ln(1 + exp((z - z_w) / w)))", "extra resistance growing once the failure zone reaches the walls at depth z_w"},
       {"particle shape / interlocking / rolling resistance", "M = s S", "a depth-uniform scale-up of the resistance"},
       {"denser packing (compaction)", "M = alpha S (z / z_ref)^delta", "higher K and a changed exponent n: the gap grows (or shrinks) with depth"},
-      {"inertial drag at speed", "M = S + q_i A(z) + F_t exp(-z / l_t), q_i = C_d rho v^2", "extra force proportional to rho v^2 A(z) with a transient at first contact"},
+      {"inertia / rate dependence at speed", "M = S + q_i A(z) (1 - exp(-z / l_m)) + F_t exp(-z / l_t), q_i = C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim)", "extra force on the cross-section growing with speed (drag ~ v^2, contact damping ~ v), built up over a mobilisation depth, with a transient at first contact"},
       {"variable cross-section left out of a constant-area model", "M = S (A(z) / A_full)^m", "a constant-area model over-predicts a curved foot until it is fully immersed (Han et al. 2020, Tables 5-6)"},
       {"depth datum (surface) misplaced", "M(z) = S(z - delta_z)", "the whole curve shifted in depth"},
       {"rig compliance", "M(z) = F, F = S(z - C F)", "recorded depth includes a part proportional to the force"},
@@ -104,18 +104,26 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
       return {{"H", "m", "floor depth below the free surface", c.z_hi, B, 0.002, 5.0, {0.03, 0.15, 0.5}},
               {"lambda", "m", "decay length of the floor's influence", 0.0, B, 0.005, 3.0, {0.03, 0.1, 0.4}}};
     case Effect::kWall:
-      return {{"z_w", "m", "depth at which the failure zone reaches the walls", c.z_lo, range, 0.0, 0.95, {0.1, 0.4, 0.7}},
+      // z_w may lie above the data, down to -B/2 (walls at the foot's rim, zero gap): the failure zone's reach
+      // 4.8 (B/2 + z) meets walls closer than 2.4 B before first contact, and the walls confine from the surface on.
+      return {{"z_w", "m", "depth at which the failure zone reaches the walls (< 0: already at first contact)", c.z_lo, range,
+               std::min(0.0, (-0.5 * B - c.z_lo) / range), 0.95, {0.1, 0.4, 0.7}},
               {"kappa", "1/m", "relative stiffening per metre of depth beyond z_w", 0.0, 1.0 / range, 0.0, 50.0, {0.3, 1.0}}};
     case Effect::kShape:
       return {{"s", "-", "uniform resistance factor", 0.0, 1.0, 0.1, 10.0, {1.0}}};
     case Effect::kCompaction:
       return {{"alpha", "-", "resistance factor at z_ref", 0.0, 1.0, 0.1, 10.0, {1.0}},
               {"delta", "-", "change of the exponent n", 0.0, 1.0, -1.5, 1.5, {-0.2, 0.0, 0.2}}};
-    case Effect::kInertia:
-      return {{"q_i", "Pa", "inertial drag stress C_d rho v^2", 0.0, c.force_ref_N / c.area_full_m2, 0.0, 100.0, {0.05, 0.3}},
+    case Effect::kInertia: {
+      const double lmin = std::min(0.2, std::max(2.0 * c.dz, 0.005 * range) / range);
+      return {{"q_i", "Pa", "rate-dependent stress on the cross-section, C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim)", 0.0,
+               c.force_ref_N / c.area_full_m2, 0.0, 100.0, {0.05, 0.3}},
               {"F_t", "N", "first-contact transient amplitude", 0.0, c.force_ref_N, 0.0, 100.0, {0.1, 0.5}},
-              {"l_t", "m", "decay depth of the transient", 0.0, range,
-               std::min(0.2, std::max(2.0 * c.dz, 0.005 * range) / range), 0.3, {0.03, 0.1}}};
+              {"l_t", "m", "decay depth of the transient", 0.0, range, lmin, 0.3, {0.03, 0.1}},
+              // lower bound 0.2 grid steps: 1 - e^{-z/l_m} > 0.99 from the first point on (no build-up)
+              {"l_m", "m", "mobilisation depth over which the rate-dependent stress builds up", 0.0, range,
+               std::min(0.01, 0.2 * c.dz / range), 0.5, {std::min(0.01, 0.2 * c.dz / range), 0.1}}};
+    }
     case Effect::kVariableArea:
       return {{"m", "-", "exponent on A(z)/A_full (1 = exact variable cross-section)", 0.0, 1.0, 0.0, 2.0, {1.0, 0.5}}};
     case Effect::kDatum:
@@ -185,8 +193,12 @@ double apply(Effect e, const EffectContext& c, const double* p, double z, const 
       return p[0] * base(z) * std::pow(zz / c.z_ref, p[1]);
     }
     case Effect::kInertia: {
+      // Rate-dependent stress q_i on the cross-section, building up over the mobilisation depth l_m
+      // (1 - e^{-z/l_m}; l_m at its lower bound = present from first contact), plus the first-contact
+      // transient F_t e^{-z/l_t}. docs/physics.md, inertia.
       const double q = p[0] * (c.force_ref_N / c.area_full_m2), Ft = p[1] * c.force_ref_N, lt = p[2] * range;
-      return base(z) + q * c.area(z) + (z > 0 ? Ft * std::exp(-z / lt) : 0.0);
+      const double lm = p[3] * range;
+      return base(z) + (z > 0 ? q * c.area(z) * -std::expm1(-z / lm) + Ft * std::exp(-z / lt) : 0.0);
     }
     case Effect::kVariableArea: {
       const double r = c.area(z) / c.area_full_m2;

@@ -90,6 +90,7 @@ nlohmann::json to_json(const Diagnosis& d) {
                   {"cv_rmse_N", num(c.cv_rmse_N)},
                   {"converged", c.converged},
                   {"plausible", c.plausible},
+                  {"corroborated", c.corroborated},
                   {"notes", c.notes},
                   {"parameters", params_json(c.parameters)}});
   }

@@ -176,6 +176,23 @@ TEST(DiagnosisEffects, CorrectionsFollowTheirEquations) {
   const double pk = 0.2;
   const double C = 0.2 * (ctx.z_hi - ctx.z_lo) / ctx.force_max_N;
   EXPECT_NEAR(apply(Effect::kCompliance, ctx, &pk, zq, base), 1e3 * zq / (1.0 + 1e3 * C), 1e-9);
+  // inertia: + q_i A(z) (1 - e^{-z/l_m}) + F_t e^{-z/l_t}; q_i = p0 F_ref/A_full, F_t = p1 F_ref, l_t = p2 range,
+  // l_m = p3 range (four parameters)
+  const double range = ctx.z_hi - ctx.z_lo;
+  const double pi[4] = {0.3, 0.2, 0.05, 0.1};
+  const double qi = 0.3 * ctx.force_ref_N / ctx.area_full_m2;
+  EXPECT_NEAR(apply(Effect::kInertia, ctx, pi, zq, base),
+              20.0 + qi * foot.cross_section_m2(zq) * (1.0 - std::exp(-zq / (0.1 * range))) +
+                  0.2 * ctx.force_ref_N * std::exp(-zq / (0.05 * range)),
+              1e-9);
+  // wall: S (1 + kappa w softplus((z - z_w)/w)); z_w may lie above the surface down to -B/2 (walls within the
+  // failure zone's reach at first contact), where the factor at the surface already exceeds 1.
+  const auto wp = parameters(Effect::kWall, ctx);
+  EXPECT_NEAR(ctx.z_lo + wp[0].scale * wp[0].lo, -0.5 * ctx.width_m, 1e-12);
+  const double pw[2] = {wp[0].lo, 0.5};  // z_w = -B/2, kappa = 0.5 / range
+  const double zw = -0.5 * ctx.width_m, kappa = 0.5 / range, w = 0.03 * range;
+  EXPECT_NEAR(apply(Effect::kWall, ctx, pw, zq, base), 20.0 * (1.0 + kappa * w * std::log1p(std::exp((zq - zw) / w))), 1e-9);
+  EXPECT_GT(apply(Effect::kWall, ctx, pw, ctx.z_lo, base) / linear_sim(ctx.z_lo), 1.0 + 0.9 * kappa * 0.5 * ctx.width_m);
 }
 
 TEST(DiagnosisEffects, NamesRoundTripAndUnknownNamesAreRejected) {
@@ -581,6 +598,67 @@ TEST(Diagnosis, ReplicatedScaleUpWithAResidualBumpIsNamedAndFlaggedAsALackOfFit)
   EXPECT_TRUE(j["verdict"]["lack_of_fit"].get<bool>());
   EXPECT_TRUE(j["mismatch"]["noise"]["from_replicates"].get<bool>());
   EXPECT_GT(j["verdict"]["chi2_per_dof"].get<double>(), 2.0);
+}
+
+TEST(Diagnosis, RateStressBuiltUpOverDepthIsInertiaWithinTheImpedanceBound) {
+  // DEM-like rate effect (contact damping, force ~ v): REAL at 0.5 m/s, SIM at 0.1 m/s; REAL = SIM + q A(z)
+  // (1 - e^{-z/l}) with q = 10 kPa, l = 1.5 mm on a flat foot. As pure drag that needs C_d = 28 (> 20); as a
+  // viscous stress c_v = 17 m/s, under the 100 m/s impedance bound: plausible, named, l_m recovered.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const double q = 1.0e4, l = 1.5e-3;
+  auto real_mean = [&](double z) { return dem_like_force(z) + q * foot.cross_section_m2(z) * -std::expm1(-z / l); };
+  auto with_speed = [](std::vector<Curve> reps, double v) {
+    for (auto& c : reps) c.meta.speed_m_per_s = v;
+    return reps;
+  };
+  const auto sim = with_speed(replicated_curve(dem_like_force, 0.05, 4.0, 701), 0.1);
+  const auto real = with_speed(replicated_curve(real_mean, 0.05, 4.0, 702), 0.5);
+  const Diagnosis d = diagnose_replicated(sim, real, foot);
+  EXPECT_EQ(d.verdict.effect, Effect::kInertia) << d.verdict.text;
+  const CandidateFit* in = nullptr;
+  for (const auto& c : d.candidates)
+    if (c.id == "inertia") in = &c;
+  ASSERT_NE(in, nullptr);
+  EXPECT_TRUE(in->plausible);
+  EXPECT_TRUE(in->corroborated);  // REAL intruded faster than SIM, both speeds known
+  for (const auto& p : in->parameters) {
+    if (p.name == "q_i") {
+      EXPECT_NEAR(p.value, q, 0.2 * q);
+    }
+    if (p.name == "l_m") {
+      EXPECT_NEAR(p.value, l, 0.6 * l);
+    }
+  }
+  // The same curves said to be 0.15 vs 0.1 m/s: the bound 20 rho dv^2 + 100 m/s rho dv = 7.9 kPa < 10 kPa.
+  DiagnoseOptions o;
+  o.speed_m_per_s = 0.15;
+  const Diagnosis slow = diagnose(combine_replicates(sim), combine_replicates(real), foot, o, ReplicateCurves{sim, real});
+  for (const auto& c : slow.candidates) {
+    if (c.id == "inertia") {
+      EXPECT_FALSE(c.plausible);
+    }
+  }
+  EXPECT_NE(slow.verdict.effect, Effect::kInertia);
+}
+
+TEST(Diagnosis, KnownSpeedDifferenceNamesInertiaAmongCandidatesTheDataCannotSeparate) {
+  // Checked-in DEM pair dem_11 (REAL 0.25 m/s, SIM 0.1 m/s, circular foot): compaction and inertia fit about
+  // equally (dQAIC ~ 2, corrected curves within the noise). The speed difference documented in the metadata
+  // names inertia first, compaction stays listed. Without SIM's speed the difference is not documented, and
+  // the better-fitting compaction is named.
+  const std::string dir = concealed_dir() + "/dem/pairs/";
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const Recording sim = io::read_curve_csv(dir + "dem_11/sim.csv"), real = io::read_curve_csv(dir + "dem_11/real.csv");
+  const Diagnosis d = diagnose(sim, real, foot);
+  EXPECT_EQ(d.verdict.effect, Effect::kInertia) << d.verdict.text;
+  EXPECT_NE(std::find(d.verdict.ambiguous_with.begin(), d.verdict.ambiguous_with.end(), Effect::kCompaction),
+            d.verdict.ambiguous_with.end()) << d.verdict.text;
+  Recording sim_unknown = sim;
+  sim_unknown.combined.meta.speed_m_per_s = 0.0;
+  for (auto& r : sim_unknown.replicates) r.meta.speed_m_per_s = 0.0;
+  const Diagnosis u = diagnose(sim_unknown, real, foot);
+  EXPECT_TRUE(std::isnan(u.sim_speed_m_per_s));  // unknown
+  EXPECT_EQ(u.verdict.effect, Effect::kCompaction) << u.verdict.text;
 }
 
 TEST(Diagnosis, DemPairsTakeTheirNoiseFromTheReplicates) {

@@ -27,6 +27,9 @@ const bool registered = register_command(
       sub.add_option("--shard", d->shard, "with --shards: run the bed groups g with g % shards == shard")
           ->capture_default_str();
       sub.add_option("--shards", d->shards, "split the DEM work between this many processes")->capture_default_str();
+      sub.add_option("--dem-magnitude", d->magnitude,
+                     "with --dem: only the 'small' or the 'large' effect pairs (null pairs always); with another --seed "
+                     "a cheaper fresh draw for validation");
       auto dry = std::make_shared<bool>(false);
       sub.add_flag("--dem-dry-run", *dry, "with --dem: write the DEM key and pair folders only, run nothing");
       sub.footer(
@@ -34,7 +37,8 @@ const bool registered = register_command(
           "  terrafit conceal --out test_data/concealed\n"
           "  terrafit conceal --out test_data/concealed --dem --dem-only                 # the DEM pairs, one process\n"
           "  terrafit conceal --out test_data/concealed --dem --dem-only --shards 2 --shard 0 &\n"
-          "  terrafit conceal --out test_data/concealed --dem --dem-only --shards 2 --shard 1   # two processes");
+          "  terrafit conceal --out test_data/concealed --dem --dem-only --shards 2 --shard 1   # two processes\n"
+          "  terrafit conceal --out /tmp/dem-fresh --dem --dem-only --seed 7 --dem-magnitude large  # fresh subset");
       return Runner([o, d, dem, dem_only, dry] {
         if (!(*dem && *dem_only)) {
           const int n = diagnosis::generate_concealed_suite(*o);

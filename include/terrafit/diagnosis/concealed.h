@@ -96,6 +96,8 @@ struct DemSuiteOptions {
   bool run_dem = true;                          // false: write the key and the planned scenarios only
   int shard = 0, shards = 1;                    // this process runs the bed groups g with g % shards == shard
   int replicates = 3;                           // bed seeds per curve (replicate columns of one CSV)
+  std::string magnitude;                        // "" both; "small" / "large": only that magnitude's effect pairs
+                                                // (null pairs always), e.g. for a cheaper fresh validation draw
   bool IsValid(std::string* error) const;
 };
 struct DemRunInfo {

@@ -80,6 +80,10 @@ struct CandidateFit {
   std::vector<double> cv_block_scores;         // mean standardised^2 error of each held-out block [-]
   bool converged = false;
   bool plausible = true;
+  // The metadata documents a difference in the test conditions that causes this effect (REAL intruded faster
+  // than SIM for inertia; the given bed depth agrees with the fitted floor; the given container width puts the
+  // walls within the failure zone's reach). Names a candidate first among ones the data cannot tell apart.
+  bool corroborated = false;
   std::vector<std::string> notes;              // plausibility / metadata checks (why implausible, caveats)
   std::vector<double> fitted_N;                // corrected SIM on the grid [N]
   // Noise SD of REAL - corrected at each grid point [N]: the noise of REAL - SIM, or with
