@@ -322,6 +322,21 @@ void System::compute_forces(bool kick) {
       while (i < ns && nl_start_[i] + kSphereCost * i < target) ++i;
       split_[t] = i;
     }
+    // Bodies each thread's accumulator can receive (spheres are ordered by body and a partner j > i): the
+    // reduction reads thread k's accumulator only inside [acc_lo_[k], acc_hi_[k]].
+    acc_lo_.assign(static_cast<std::size_t>(nt), 0);
+    acc_hi_.assign(static_cast<std::size_t>(nt), 0);
+    for (int t = 0; t < nt; ++t) {
+      std::size_t lo = nb, hi = 0;
+      for (std::size_t i = split_[t]; i < split_[t + 1]; ++i) {
+        lo = std::min<std::size_t>(lo, sbody_[i]);
+        hi = std::max<std::size_t>(hi, sbody_[i]);
+        if (nl_start_[i + 1] > nl_start_[i])  // each sphere's partners are sorted: the last is the largest
+          hi = std::max<std::size_t>(hi, sbody_[nl_j_[nl_start_[i + 1] - 1]]);
+      }
+      acc_lo_[t] = lo;
+      acc_hi_[t] = hi;
+    }
     split_nt_ = nt;
     split_list_ = rebuilds_;
   }
@@ -457,6 +472,8 @@ void System::compute_forces(bool kick) {
     for (std::ptrdiff_t b = 0; b < nbb; ++b) {
       double s[6] = {0, 0, 0, 0, 0, 0};
       for (int k = 0; k < nt; ++k) {
+        const std::size_t ub = static_cast<std::size_t>(b);
+        if (ub < acc_lo_[k] || ub > acc_hi_[k]) continue;  // never written by thread k: still zero
         double* a = &thread_acc_[k][6 * b];
         for (int c = 0; c < 6; ++c) {
           s[c] += a[c];

@@ -219,6 +219,46 @@ TEST(Parallel, TwoThreadRunsAreBitIdentical) {
   EXPECT_LT(worst, 1e-3);
 }
 
+// One step of a dense, overlapping packing (contacts everywhere, also across the two threads' sphere ranges):
+// the velocity change of every body with two threads equals the one-thread value to rounding. A force lost
+// or counted twice in the per-thread accumulation would show as a difference of the order of the change.
+TEST(Parallel, OneStepWithTwoThreadsGivesTheOneThreadForcesToRounding) {
+  auto velocities = [](int threads) {
+    SystemOptions o;
+    o.particle = {2650.0, 5.0e6, 0.3};
+    o.wall_material = o.particle;
+    o.pp = {0.3, 0.5, 0.1, 0.0};
+    o.pw = o.pp;
+    o.models.rolling = RollingModel::kConstantTorque;
+    o.dt = 0.2 * rayleigh_time(0.5e-3, o.particle);
+    o.skin = 0.3e-3;
+    o.threads = threads;
+    System sys(o);
+    sys.walls().x_max = sys.walls().y_max = 0.03;
+    std::mt19937_64 rng(29);
+    std::uniform_real_distribution<double> j(-0.15e-3, 0.15e-3), rr(0.55e-3, 0.8e-3), v(-0.05, 0.05);
+    for (int i = 0; i < 6000; ++i)  // 1.2 mm lattice of spheres with radii >= 0.55 mm: most neighbours overlap
+      sys.add_sphere(rr(rng), Vec3(0.0008 + 0.0012 * (i % 24) + j(rng), 0.0008 + 0.0012 * ((i / 24) % 24) + j(rng),
+                                   0.0008 + 0.0012 * (i / 576)),
+                     Vec3(v(rng), v(rng), v(rng)));
+    std::vector<Vec3> v0;
+    for (std::size_t b = 0; b < sys.n_bodies(); ++b) v0.push_back(sys.body_velocity(b));
+    sys.step();
+    std::vector<Vec3> dv;
+    for (std::size_t b = 0; b < sys.n_bodies(); ++b) dv.push_back(sys.body_velocity(b) - v0[b]);
+    return dv;
+  };
+  const auto one = velocities(1), two = velocities(2);
+  ASSERT_EQ(one.size(), two.size());
+  double scale = 0.0, worst = 0.0;
+  for (std::size_t b = 0; b < one.size(); ++b) {
+    scale = std::max(scale, one[b].norm());
+    worst = std::max(worst, (one[b] - two[b]).norm());
+  }
+  EXPECT_GT(scale, 1e-3);             // the step does change velocities (contacts are loaded)
+  EXPECT_LT(worst, 1e-10 * scale);    // summation order only
+}
+
 // A column of spheres released on a floor without side walls spreads into a heap; rolling resistance keeps
 // it steeper (the angle of repose rises with rolling friction).
 TEST(Repose, HeapIsSteeperWithRollingFriction) {

@@ -189,7 +189,7 @@ class System {
   // Per-thread force accumulators (threads > 1) and each thread's sphere range [split_[t], split_[t+1]),
   // recomputed when the neighbour list or the thread count changes.
   std::vector<std::vector<double>> thread_acc_;
-  std::vector<std::size_t> split_;
+  std::vector<std::size_t> split_, acc_lo_, acc_hi_;
   int split_nt_ = 0;
   std::size_t split_list_ = static_cast<std::size_t>(-1);
   Vec3 foot_force_ = Vec3::Zero();
