@@ -55,7 +55,24 @@ struct Composite {
   std::vector<Effect> effects;
   std::vector<ParameterSpec> specs;
   std::vector<std::size_t> offset;  // first parameter of each effect
+  std::vector<bool> fixed;          // per spec: held at its lower bound (sub-form), not fitted
+  int varying() const {
+    int k = 0;
+    for (std::size_t j = 0; j < specs.size(); ++j) k += (j < fixed.size() && fixed[j]) ? 0 : 1;
+    return k;
+  }
 };
+
+// Holds every sub_form parameter of `c` at its lower bound (the effects' simpler sub-forms).
+Composite reduced(Composite c) {
+  c.fixed.assign(c.specs.size(), false);
+  for (std::size_t j = 0; j < c.specs.size(); ++j)
+    if (c.specs[j].sub_form) {
+      c.fixed[j] = true;
+      c.specs[j].starts = {c.specs[j].lo};
+    }
+  return c;
+}
 
 Composite make_composite(const std::vector<Effect>& effects, const EffectContext& ctx) {
   Composite c;
@@ -220,6 +237,10 @@ RawFit fit_on(const Problem& pb, const Composite& c, const std::vector<std::size
     q.min = c.specs[j].lo;
     q.max = c.specs[j].hi;
     q.unit = "internal";
+    if (j < c.fixed.size() && c.fixed[j]) {
+      q.vary = false;
+      q.value = c.specs[j].lo;
+    }
     params.push_back(q);
   }
   calibration::FitOptions fo;
@@ -440,9 +461,8 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
   }
 }
 
-CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& effects, const DiagnoseOptions& o,
-                                const Speeds& speed) {
-  const Composite c = make_composite(effects, *pb.ctx);
+CandidateFit evaluate_composite(const Problem& pb, const Composite& c, const std::vector<Effect>& effects,
+                                const DiagnoseOptions& o, const Speeds& speed) {
   CandidateFit out;
   out.effects = effects;
   out.id = composite_id(effects);
@@ -476,7 +496,9 @@ CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& ef
   out.converged = rf.ok && (c.specs.empty() || rf.fit.statistics.converged ||
                             rf.fit.statistics.message.find("olerance") != std::string::npos);
   if (!rf.ok) out.notes.push_back("fit failed: " + rf.message);
-  out.k = static_cast<int>(c.specs.size());
+  out.k = c.varying();
+  out.fixed = c.fixed;
+  out.fixed.resize(c.specs.size(), false);
   out.rss_std = rss_std_at(pb, out.fitted_N, out.sd_N, nullptr);
   out.aicc = criterion(pb, out.rss_std, n, out.k);
   out.chi2_per_dof = out.rss_std / static_cast<double>(std::max<std::size_t>(1, n - static_cast<std::size_t>(out.k)));
@@ -508,6 +530,41 @@ CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& ef
   }
   check_plausibility(out, *pb.ctx, o, speed);
   return out;
+}
+
+// A candidate fitted in its full form and, when it has sub_form parameters, also in the simpler sub-form
+// (those held at their lower bound, one parameter each fewer); the better information criterion is kept,
+// so a parameter the data do not need costs nothing (nested forms, Burnham & Anderson 2002, 2.6).
+// Both forms (the full one first); keep_better_forms() picks one once the final criterion is known.
+std::vector<CandidateFit> evaluate_forms(const Problem& pb, const std::vector<Effect>& effects, const DiagnoseOptions& o,
+                                         const Speeds& speed) {
+  const Composite c = make_composite(effects, *pb.ctx);
+  std::vector<CandidateFit> out{evaluate_composite(pb, c, effects, o, speed)};
+  bool has_sub = false;
+  for (const auto& sp : c.specs) has_sub = has_sub || sp.sub_form;
+  if (has_sub) out.push_back(evaluate_composite(pb, reduced(c), effects, o, speed));
+  return out;
+}
+
+// Of two forms of one candidate (same id) keeps the converged one with the lower criterion.
+void keep_better_forms(std::vector<CandidateFit>& cands) {
+  std::vector<CandidateFit> out;
+  for (auto& c : cands) {
+    auto it = std::find_if(out.begin(), out.end(), [&](const CandidateFit& x) { return x.id == c.id; });
+    if (it == out.end()) {
+      out.push_back(std::move(c));
+    } else if (c.converged && (!it->converged || c.aicc < it->aicc)) {
+      *it = std::move(c);
+    }
+  }
+  cands = std::move(out);
+}
+
+CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& effects, const DiagnoseOptions& o,
+                                const Speeds& speed) {
+  std::vector<CandidateFit> f = evaluate_forms(pb, effects, o, speed);
+  keep_better_forms(f);
+  return std::move(f.front());
 }
 
 // Whether candidate a contains candidate b as a special or limiting case: a pair contains its singles,
@@ -562,7 +619,10 @@ const CandidateFit* select_among_near_ties(const std::vector<const CandidateFit*
 }
 
 void blocked_cv(const Problem& pb, CandidateFit& cand, const DiagnoseOptions& o) {
-  const Composite c = make_composite(cand.effects, *pb.ctx);
+  Composite c = make_composite(cand.effects, *pb.ctx);
+  bool any_fixed = false;
+  for (bool f : cand.fixed) any_fixed = any_fixed || f;
+  if (any_fixed) c = reduced(c);
   const std::size_t n = pb.grid->size();
   const int K = o.cv_blocks;
   // Internal values of the full fit as the start of every fold.
@@ -810,7 +870,8 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   std::vector<CandidateFit> cands;
   cands.push_back(evaluate_candidate(pb, {}, options, speeds));
   for (Effect e : effects)
-    if (applies_to(e, foot)) cands.push_back(evaluate_candidate(pb, {e}, options, speeds));
+    if (applies_to(e, foot))
+      for (auto& f : evaluate_forms(pb, {e}, options, speeds)) cands.push_back(std::move(f));
   // Noise refinement (feasible GLS in spirit): the residual of the best single candidate by the first AICc
   // contains the whole noise, including fluctuations correlated over longer depths than the high-pass keeps;
   // its variogram gives the level and correlation used for every decision. When `none` is best the
@@ -878,6 +939,7 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
       }
     }
   }
+  keep_better_forms(cands);  // full or sub-form of each candidate, by the final criterion
   d.segments = segment_residual(d.difference_N, d.noise, options.segmentation);
   d.intervals = locate_intervals(d.grid, d.difference_N, d.noise, d.segments);
   const double aicc_none = cands[0].aicc;

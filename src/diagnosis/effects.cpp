@@ -97,7 +97,12 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
     case Effect::kNone: return {};
     case Effect::kCohesion:
       return {{"q_c", "Pa", "cohesive bearing stress c N_c at the surface", 0.0, c.force_ref_N / c.area_full_m2, 0.0, 100.0, {0.05, 0.3}},
-              {"beta_c", "-", "depth factor d_c = 1 + beta_c z / B (Brinch Hansen: 0.4)", 0.0, 1.0, 0.0, 2.0, {0.0, 0.4}}};
+              {"beta_c", "-", "depth factor d_c = 1 + beta_c z / B (Brinch Hansen: 0.4)", 0.0, 1.0, 0.0, 2.0, {0.0, 0.4}},
+              // lower bound 0.2 grid steps: mobilised from the first point on; upper bound 0.1 B: bearing capacity
+              // is mobilised within a settlement of 5-25 % of B (Vesic 1973), i.e. 3 l_c <= 0.3 B
+              {"l_c", "m", "settlement over which the cohesive stress is mobilised", 0.0, range,
+               std::min(0.01, 0.2 * c.dz / range), std::max(0.02, std::min(0.5, 0.1 * B / range)),
+               {std::min(0.01, 0.2 * c.dz / range), std::max(0.02, std::min(0.5, 0.1 * B / range)) / 2}, true}};
     case Effect::kOverburden:
       return {{"g_v", "N/m^3", "overburden weight factor rho g N per displaced volume", 0.0, c.force_ref_N / c.volume_hi_m3, 0.0, 200.0, {0.05, 0.3}}};
     case Effect::kFloor:
@@ -122,7 +127,7 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
               {"l_t", "m", "decay depth of the transient", 0.0, range, lmin, 0.3, {0.03, 0.1}},
               // lower bound 0.2 grid steps: 1 - e^{-z/l_m} > 0.99 from the first point on (no build-up)
               {"l_m", "m", "mobilisation depth over which the rate-dependent stress builds up", 0.0, range,
-               std::min(0.01, 0.2 * c.dz / range), 0.5, {std::min(0.01, 0.2 * c.dz / range), 0.1}}};
+               std::min(0.01, 0.2 * c.dz / range), 0.5, {std::min(0.01, 0.2 * c.dz / range), 0.1}, true}};
     }
     case Effect::kVariableArea:
       return {{"m", "-", "exponent on A(z)/A_full (1 = exact variable cross-section)", 0.0, 1.0, 0.0, 2.0, {1.0, 0.5}}};
@@ -175,7 +180,9 @@ double apply(Effect e, const EffectContext& c, const double* p, double z, const 
   switch (e) {
     case Effect::kNone: return base(z);
     case Effect::kCohesion:
-      return base(z) + p[0] * (c.force_ref_N / c.area_full_m2) * c.area(z) * (1.0 + p[1] * z / B);
+      return base(z) + (z > 0 ? p[0] * (c.force_ref_N / c.area_full_m2) * c.area(z) * (1.0 + p[1] * z / B) *
+                                    -std::expm1(-z / (p[2] * range))
+                              : 0.0);
     case Effect::kOverburden:
       return base(z) + p[0] * (c.force_ref_N / c.volume_hi_m3) * c.volume(z) * (1.0 + kOverburdenDepthFactor * z / B);
     case Effect::kFloor: {

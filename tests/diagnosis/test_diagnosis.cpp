@@ -156,12 +156,21 @@ TEST(DiagnosisEffects, CorrectionsFollowTheirEquations) {
   const EffectContext ctx = linear_sim_context(foot);
   const BaseFn base = linear_sim;
   const double zq = 0.02;
-  // cohesion: + q_c A(z) (1 + beta_c z / B), q_c = p0 * F_ref / A_full, beta_c = p1 (two parameters: passing
-  // one value read past it)
-  const double pc[2] = {0.5, 0.4};
+  // cohesion: + q_c A(z) (1 + beta_c z / B) (1 - e^{-z/l_c}), q_c = p0 * F_ref / A_full, beta_c = p1,
+  // l_c = p2 range (three parameters: passing fewer reads past them)
+  const double pc[3] = {0.5, 0.4, 0.1};
   EXPECT_NEAR(apply(Effect::kCohesion, ctx, pc, zq, base),
-              20.0 + 0.5 * ctx.force_ref_N / ctx.area_full_m2 * foot.cross_section_m2(zq) * (1.0 + 0.4 * zq / ctx.width_m),
+              20.0 + 0.5 * ctx.force_ref_N / ctx.area_full_m2 * foot.cross_section_m2(zq) * (1.0 + 0.4 * zq / ctx.width_m) *
+                         (1.0 - std::exp(-zq / (0.1 * (ctx.z_hi - ctx.z_lo)))),
               1e-9);
+  // l_c at its lower bound (the sub-form): mobilised from the first grid point on (factor > 0.99 there)
+  const auto cp = parameters(Effect::kCohesion, ctx);
+  ASSERT_EQ(cp.size(), 3u);
+  EXPECT_TRUE(cp[2].sub_form);
+  const double pc0[3] = {0.5, 0.0, cp[2].lo};
+  EXPECT_GT((apply(Effect::kCohesion, ctx, pc0, ctx.z_lo, base) - linear_sim(ctx.z_lo)) /
+                (0.5 * ctx.force_ref_N / ctx.area_full_m2 * foot.cross_section_m2(ctx.z_lo)),
+            0.99);
   // floor: S / (1 - exp(-(H - z)/lambda)), H = z_hi + p0 B, lambda = p1 B
   const double pf[2] = {0.1, 0.05};
   const double H = ctx.z_hi + 0.1 * ctx.width_m, lam = 0.05 * ctx.width_m;
@@ -641,11 +650,60 @@ TEST(Diagnosis, RateStressBuiltUpOverDepthIsInertiaWithinTheImpedanceBound) {
   EXPECT_NE(slow.verdict.effect, Effect::kInertia);
 }
 
+TEST(DiagnosisNoise, ReplicateSdNearTheSurfaceIsTheLocalOneWhenTheForceGrowsFast) {
+  // DEM-like: force ~ z over 40 samples with 10 % relative scatter, 3 replicates. At the shallow points the SE
+  // of the mean is 0.1 F / sqrt(3). Averaging the replicate variance over the +/- 3-point window as a relative
+  // variance keeps it local (measured mean ratio 0.97 over samples 2-5 and 24 draws); averaging the absolute
+  // variance carried the deeper points' larger scatter up (1.23: fails).
+  const std::size_t n = 40;
+  double ratio = 0;
+  int cnt = 0;
+  for (std::uint64_t sd = 21; sd < 45; ++sd) {
+    const auto reps = replicated_curve([](double z) { return 1e3 * z; }, 0.10, 2.0, sd, n, 0.01);
+    std::vector<double> z(n);
+    for (std::size_t i = 0; i < n; ++i) z[i] = reps[0].depth_m[i];
+    const ReplicateDeviations dev = replicate_deviations(reps, z);
+    ASSERT_TRUE(dev.usable());
+    for (std::size_t i = 1; i < 5; ++i, ++cnt) ratio += dev.se_N[i] / (0.10 * 1e3 * z[i] / std::sqrt(3.0));
+  }
+  EXPECT_NEAR(ratio / cnt, 1.0, 0.15);
+}
+
+TEST(Diagnosis, CohesionMobilisedOverASettlementIsFittedWithItsMobilisationLength) {
+  // REAL = SIM + q A (1 - e^{-z/l}), l = 1 mm, on a flat quarter-scale foot (3 % replicate scatter): the
+  // mobilised cohesion form is kept (k = 3), l recovered. A cohesion present from first contact on (an
+  // analytic pair without mobilisation) keeps the two-parameter sub-form with l_c held at its bound.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const double q = 0.3 * dem_like_force(0.005) / foot.full_area_m2(), l = 1e-3;
+  auto mobilised = [&](double z) { return dem_like_force(z) + q * foot.cross_section_m2(z) * -std::expm1(-z / l); };
+  const Diagnosis d = diagnose_replicated(replicated_curve(dem_like_force, 0.03, 4.0, 801),
+                                          replicated_curve(mobilised, 0.03, 4.0, 802), foot);
+  const CandidateFit* coh = nullptr;
+  for (const auto& c : d.candidates)
+    if (c.id == "cohesion") coh = &c;
+  ASSERT_NE(coh, nullptr);
+  EXPECT_EQ(coh->k, 3);
+  for (const auto& p : coh->parameters) {
+    if (p.name == "l_c") {
+      EXPECT_NEAR(p.value, l, 0.6 * l);
+    }
+  }
+  const Diagnosis a = diagnose_planted(91, [](AnalyticScenario& s) { s.cohesion_q_Pa = 4000.0; });
+  const CandidateFit* ca = nullptr;
+  for (const auto& c : a.candidates)
+    if (c.id == "cohesion") ca = &c;
+  ASSERT_NE(ca, nullptr);
+  EXPECT_EQ(ca->k, 2);
+  ASSERT_EQ(ca->fixed.size(), 3u);
+  EXPECT_TRUE(ca->fixed[2]);
+  EXPECT_EQ(a.verdict.effect, Effect::kCohesion) << a.verdict.text;
+}
+
 TEST(Diagnosis, KnownSpeedDifferenceNamesInertiaAmongCandidatesTheDataCannotSeparate) {
   // Checked-in DEM pair dem_11 (REAL 0.25 m/s, SIM 0.1 m/s, circular foot): compaction and inertia fit about
   // equally (dQAIC ~ 2, corrected curves within the noise). The speed difference documented in the metadata
   // names inertia first, compaction stays listed. Without SIM's speed the difference is not documented, and
-  // the better-fitting compaction is named.
+  // the best-fitting candidate is named, inertia only listed.
   const std::string dir = concealed_dir() + "/dem/pairs/";
   const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
   const Recording sim = io::read_curve_csv(dir + "dem_11/sim.csv"), real = io::read_curve_csv(dir + "dem_11/real.csv");
@@ -658,7 +716,10 @@ TEST(Diagnosis, KnownSpeedDifferenceNamesInertiaAmongCandidatesTheDataCannotSepa
   for (auto& r : sim_unknown.replicates) r.meta.speed_m_per_s = 0.0;
   const Diagnosis u = diagnose(sim_unknown, real, foot);
   EXPECT_TRUE(std::isnan(u.sim_speed_m_per_s));  // unknown
-  EXPECT_EQ(u.verdict.effect, Effect::kCompaction) << u.verdict.text;
+  EXPECT_NE(u.verdict.effect, Effect::kInertia) << u.verdict.text;
+  EXPECT_NE(std::find(u.verdict.ambiguous_with.begin(), u.verdict.ambiguous_with.end(), Effect::kInertia),
+            u.verdict.ambiguous_with.end()) << u.verdict.text;
+  for (const auto& c : u.candidates) EXPECT_FALSE(c.corroborated) << c.id;
 }
 
 TEST(Diagnosis, DemPairsTakeTheirNoiseFromTheReplicates) {

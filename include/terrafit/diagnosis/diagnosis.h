@@ -66,6 +66,7 @@ struct CandidateFit {
   std::string id;                              // "cohesion", "floor+shape", "none"
   std::vector<calibration::Parameter> parameters;  // physical units, CIs from the GLS covariance
   int k = 0;                                   // varying parameters
+  std::vector<bool> fixed;                     // per parameter: held at its bound (the effect's sub-form)
   double rss_std = 0.0;                        // sum of squared standardised residuals ((REAL - M) / sigma)^2 [-]
   double aicc = 0.0;                           // n_eff ln(rss/n) + 2k + 2k(k+1)/(n_eff-k-1), n_eff = n / tau
   double delta_aicc = 0.0;                     // aicc - aicc(best) (0 for the best)

@@ -83,6 +83,9 @@ struct ParameterSpec {
   double offset = 0.0, scale = 1.0;
   double lo = 0.0, hi = 1.0;     // internal bounds
   std::vector<double> starts;    // internal start values tried (multi-start)
+  // Fixed at `lo` this parameter gives the effect's simpler sub-form (e.g. a stress mobilised from first
+  // contact on): the diagnosis fits both forms and keeps the one with the better information criterion.
+  bool sub_form = false;
 };
 std::vector<ParameterSpec> parameters(Effect e, const EffectContext& ctx);
 
