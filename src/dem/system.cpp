@@ -312,14 +312,31 @@ void System::compute_forces(bool kick) {
   const double foot_hx = 0.5 * w.foot.extent_x_m(), foot_hy = 0.5 * w.foot.extent_y_m();
   std::vector<double> foot_parts(4 * nt, 0.0);
   if (split_nt_ != nt || split_list_ != rebuilds_ || split_.size() != static_cast<std::size_t>(nt) + 1) {
-    constexpr std::size_t kSphereCost = 2;  // walls + foot test, in units of one list pair
-    const std::size_t total = nl_start_[ns] + kSphereCost * ns;
+    // Cost model, in units of one list pair that is not in contact (measured on the reference intrusion: with
+    // list pairs alone as the cost the bottom thread, whose spheres carry the bed's weight and touch the floor,
+    // took 30 % longer than the top one). Contacts are counted at the rebuild; they change little until the next.
+    constexpr std::size_t kPairCost = 1, kContactCost = 10, kSphereCost = 2;
+    std::vector<std::size_t> cum(ns + 1, 0);
+    for (std::size_t i = 0; i < ns; ++i) {
+      std::size_t c = kSphereCost + kPairCost * (nl_start_[i + 1] - nl_start_[i]);
+      if (nt > 1) {
+        const double xi = sx_[i], yi = sy_[i], zi = sz_[i], ri = sr_[i];
+        for (uint32_t p = nl_start_[i]; p < nl_start_[i + 1]; ++p) {
+          const uint32_t j = nl_j_[p];
+          const double dx = xi - sx_[j], dy = yi - sy_[j], dz = zi - sz_[j], rs = ri + sr_[j];
+          if (dx * dx + dy * dy + dz * dz < rs * rs) c += kContactCost;
+        }
+        if (w.floor && zi < ri) c += kContactCost;
+        if (w.sides && (xi < ri || yi < ri || w.x_max - xi < ri || w.y_max - yi < ri)) c += kContactCost;
+      }
+      cum[i + 1] = cum[i] + c;
+    }
     split_.assign(static_cast<std::size_t>(nt) + 1, ns);
     split_[0] = 0;
     std::size_t i = 0;
     for (int t = 1; t < nt; ++t) {
-      const std::size_t target = total * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
-      while (i < ns && nl_start_[i] + kSphereCost * i < target) ++i;
+      const std::size_t target = cum[ns] * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+      while (i < ns && cum[i] < target) ++i;
       split_[t] = i;
     }
     // Bodies each thread's accumulator can receive (spheres are ordered by body and a partner j > i): the
