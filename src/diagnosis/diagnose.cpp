@@ -687,14 +687,20 @@ std::string explain_phrase(const CandidateFit& c, Effect e, double z_ref) {
     const Parameter* p = find_param(c, n);
     return p ? *p : empty;
   };
+  // Whether a (sub-form) parameter was held at its bound rather than fitted.
+  auto held = [&](const char* n) {
+    for (std::size_t j = 0; j < c.parameters.size() && j < c.fixed.size(); ++j)
+      if (c.parameters[j].name == n) return static_cast<bool>(c.fixed[j]);
+    return false;
+  };
   switch (e) {
-    case Effect::kCohesion: return "cohesion, a cohesive bearing stress c·N_c = " + pm(P("q_c"), 1e-3, "kPa") + " acting on the cross-section (depth factor 1 + " + fmt(P("beta_c").value, 2) + " z/B)";
+    case Effect::kCohesion: return "cohesion, a cohesive bearing stress c·N_c = " + pm(P("q_c"), 1e-3, "kPa") + " acting on the cross-section (depth factor 1 + " + fmt(P("beta_c").value, 2) + " z/B" + (held("l_c") ? std::string() : ", mobilised over " + pm(P("l_c"), 1e3, "mm")) + ")";
     case Effect::kOverburden: return "an overburden (buoyancy-like) term of " + pm(P("g_v"), 1e-3, "kN/m³") + " times the displaced volume (depth factor 1 + 0.28 z/B)";
     case Effect::kFloor: return "rigid floor at " + pm(P("H"), 1e3, "mm") + " below the surface (decay length " + pm(P("lambda"), 1e3, "mm") + ")";
     case Effect::kWall: return "side-wall confinement from " + pm(P("z_w"), 1e3, "mm") + " down (stiffening " + pm(P("kappa"), 0.1, "%/mm") + ")";
     case Effect::kShape: return "particle shape / interlocking: resistance × " + pm(P("s"), 1.0, "") + " at all depths";
     case Effect::kCompaction: return std::string(P("alpha").value >= 1 ? "a denser (compacted) bed" : "a looser bed") + ": resistance × " + pm(P("alpha"), 1.0, "") + " at " + mm(z_ref) + " mm, exponent n " + (P("delta").value >= 0 ? "+ " : "− ") + fmt(std::fabs(P("delta").value), 3) + (std::isfinite(P("delta").stderr_) ? " ± " + fmt(P("delta").stderr_, 2) : std::string());
-    case Effect::kInertia: return "a rate-dependent (inertial / viscous) stress q_i = " + pm(P("q_i"), 1e-3, "kPa") + " on the cross-section, built up over " + pm(P("l_m"), 1e3, "mm") + ", with a first-contact transient of " + pm(P("F_t"), 1.0, "N") + " decaying over " + pm(P("l_t"), 1e3, "mm");
+    case Effect::kInertia: return "a rate-dependent (inertial / viscous) stress q_i = " + pm(P("q_i"), 1e-3, "kPa") + " on the cross-section" + (held("l_m") ? std::string() : ", built up over " + pm(P("l_m"), 1e3, "mm")) + ", with a first-contact transient of " + pm(P("F_t"), 1.0, "N") + " decaying over " + pm(P("l_t"), 1e3, "mm");
     case Effect::kVariableArea: return "the foot's changing cross-section A(Z) left out of a constant-area model (area exponent m = " + pm(P("m"), 1.0, "") + "; the paper's revised model, Tables 5–6)";
     case Effect::kDatum: return "the depth datum misplaced by " + pm(P("delta_z"), 1e3, "mm");
     case Effect::kCompliance: return "rig compliance of " + pm(P("C"), 1e6, "µm/N") + " (stiffness " + fmt(1.0 / std::max(P("C").value, 1e-30), 3) + " N/m)";

@@ -46,7 +46,7 @@ Effect effect_from_string(std::string_view name) {
 const EffectInfo& info(Effect e) {
   static const EffectInfo table[] = {
       {"none", "M = S", "no systematic difference beyond the noise"},
-      {"cohesion / capillary bonds", "M = S + q_c A(z) (1 + beta_c z / B), q_c = c N_c", "extra force proportional to the cross-section, strongest relative effect near the surface"},
+      {"cohesion / capillary bonds", "M = S + q_c A(z) (1 + beta_c z / B) (1 - exp(-z / l_c)), q_c = c N_c", "extra force proportional to the cross-section, mobilised over a small settlement; strongest relative effect near the surface"},
       {"overburden / buoyancy-like (Archimedes) term", "M = S + g_v V(z) (1 + 0.276 z / B), g_v = rho g N", "extra force proportional to the displaced volume"},
       {"rigid container floor", "M = S / (1 - exp(-(H - z) / lambda))", "stiffening that grows roughly exponentially as the foot nears the floor"},
       {"side-wall confinement", "M = S (1 + kappa w ln(1 + exp((z - z_w) / w)))", "extra resistance growing once the failure zone reaches the walls at depth z_w"},

@@ -5,10 +5,11 @@
 // width, [z_lo, z_hi] the depth range of the data.
 //
 //   none          M = S
-//   cohesion      M = S + q_c A(z) (1 + beta_c z / B)           q_c = c N_c  [Pa] >= 0, beta_c [-] in [0, 2]
+//   cohesion      M = S + q_c A(z) (1 + beta_c z / B)           q_c = c N_c  [Pa] >= 0, beta_c [-] in [0, 2],
+//                       x (1 - exp(-z / l_c))                   l_c [m] mobilisation settlement <= 0.1 B (Vesic 1973)
 //   overburden    M = S + g_v V(z) (1 + 0.276 z / B)            g_v = rho g N [N/m^3] >= 0 (Brinch Hansen d_q, phi = 32 deg)
 //   floor         M = S / (1 - exp(-(H - z) / lambda))          H [m] > z_hi, lambda [m] > 0
-//   wall          M = S (1 + kappa w ln(1 + exp((z - z_w)/w)))  z_w [m] onset, kappa [1/m] >= 0, w = 3 % range
+//   wall          M = S (1 + kappa w ln(1 + exp((z - z_w)/w)))  z_w [m] onset (>= -B/2), kappa [1/m] >= 0, w = 3 % range
 //   shape         M = s S                                       s [-]
 //   compaction    M = alpha S (z / z_ref)^delta                 alpha [-], delta [-] (K x alpha z_ref^-delta, n + delta)
 //   inertia       M = S + q_i A(z) (1 - exp(-z / l_m))          q_i = C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim) [Pa],
