@@ -93,6 +93,11 @@ nlohmann::json to_json(const Diagnosis& d) {
                   {"corroborated", c.corroborated},
                   {"notes", c.notes},
                   {"parameters", params_json(c.parameters)}});
+    // Sub-form parameters held at their bound (not fitted; docs/physics.md, "Sub-forms").
+    nlohmann::json held = nlohmann::json::array();
+    for (std::size_t i = 0; i < c.parameters.size() && i < c.fixed.size(); ++i)
+      if (c.fixed[i]) held.push_back(c.parameters[i].name);
+    cs.back()["fixed_parameters"] = held;
   }
   j["candidates"] = cs;
   j["speed_m_per_s"] = num(d.speed_m_per_s);

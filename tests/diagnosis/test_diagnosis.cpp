@@ -697,6 +697,11 @@ TEST(Diagnosis, CohesionMobilisedOverASettlementIsFittedWithItsMobilisationLengt
   ASSERT_EQ(ca->fixed.size(), 3u);
   EXPECT_TRUE(ca->fixed[2]);
   EXPECT_EQ(a.verdict.effect, Effect::kCohesion) << a.verdict.text;
+  bool listed = false;
+  const nlohmann::json ja = to_json(a);
+  for (const auto& jc : ja["candidates"])
+    if (jc["id"] == "cohesion") listed = jc["fixed_parameters"] == nlohmann::json::array({"l_c"});
+  EXPECT_TRUE(listed);
 }
 
 TEST(Diagnosis, KnownSpeedDifferenceNamesInertiaAmongCandidatesTheDataCannotSeparate) {
