@@ -30,6 +30,14 @@ DemSuitePlan plan() {
   return dem_suite_plan(o);
 }
 
+DemSuitePlan plan_of(const std::string& magnitude, std::uint64_t seed) {
+  DemSuiteOptions o;
+  o.out_dir = (fs::temp_directory_path() / "terrafit_dem_plan").string();
+  o.magnitude = magnitude;
+  o.seed = seed;
+  return dem_suite_plan(o);
+}
+
 std::map<std::string, nlohmann::json> run_scenarios(const DemSuitePlan& p) {
   std::map<std::string, nlohmann::json> m;
   for (const auto& r : p.runs) m[r.key] = nlohmann::json::parse(r.scenario_json);
@@ -37,6 +45,24 @@ std::map<std::string, nlohmann::json> run_scenarios(const DemSuitePlan& p) {
 }
 
 }  // namespace
+
+TEST(ConcealedDem, MagnitudeSubsetKeepsTheNullPairsAndOneMagnitudeOfEveryEffect) {
+  // A cheaper fresh validation draw: --dem-magnitude large --seed 7 plans 6 effects x 2 feet + the 4 nulls,
+  // on beds whose seeds differ from the bundled suite's.
+  const DemSuitePlan p = plan_of("large", 7);
+  ASSERT_EQ(p.pairs.size(), 16u);
+  int nulls = 0;
+  for (const auto& ps : p.pairs) {
+    if (ps.effect == "none") ++nulls;
+    else EXPECT_EQ(ps.magnitude, "large") << ps.id;
+  }
+  EXPECT_EQ(nulls, 4);
+  std::set<std::uint64_t> fresh, bundled;
+  for (const auto& [k, js] : p.beds) fresh.insert(nlohmann::json::parse(js)["bed"]["seed"].get<std::uint64_t>());
+  for (const auto& [k, js] : plan().beds) bundled.insert(nlohmann::json::parse(js)["bed"]["seed"].get<std::uint64_t>());
+  for (std::uint64_t sd : fresh) EXPECT_EQ(bundled.count(sd), 0u) << sd;
+  EXPECT_THROW(plan_of("medium", 7), InputError);
+}
 
 TEST(ConcealedDem, PlanCoversEveryDemEffectForTwoFeetAndTwoMagnitudes) {
   const DemSuitePlan p = plan();
