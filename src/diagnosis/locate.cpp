@@ -366,15 +366,8 @@ ReplicateDeviations replicate_deviations(const std::vector<Curve>& reps, const s
   }
   // The SD at one depth from R replicates has only R - 1 degrees of freedom: average the variance over a
   // moving window (+/- max(3, n/40) points, as the noise profile elsewhere) and keep it away from zero.
-  // Averaged as a *relative* variance, var / (F^2 + eps^2): bed-to-bed scatter scales with the force
-  // (force-chain fluctuations), so averaging the absolute variance over a window where F changes fast would
-  // carry the larger scatter of the deeper points up to the shallow ones. eps = 5 % of the median |F| keeps
-  // the weight finite where the force is near zero.
-  const double eps = 0.05 * median_of(level);
-  std::vector<double> rel(n);
-  for (std::size_t i = 0; i < n; ++i) rel[i] = var[i] / (level[i] * level[i] + eps * eps);
-  std::vector<double> sm = moving_mean(rel, std::max<std::size_t>(3, n / 40));
-  for (std::size_t i = 0; i < n; ++i) sm[i] = std::sqrt(sm[i] * (level[i] * level[i] + eps * eps));
+  std::vector<double> sm = moving_mean(var, std::max<std::size_t>(3, n / 40));
+  for (double& x : sm) x = std::sqrt(x);
   // Replicates that do not scatter (copies of one curve) carry no noise information: not usable.
   if (!(median_of(sm) > 1e-9 * median_of(level))) return out;
   const double floor = 0.1 * median_of(sm);

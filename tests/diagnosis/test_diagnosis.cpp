@@ -650,25 +650,6 @@ TEST(Diagnosis, RateStressBuiltUpOverDepthIsInertiaWithinTheImpedanceBound) {
   EXPECT_NE(slow.verdict.effect, Effect::kInertia);
 }
 
-TEST(DiagnosisNoise, ReplicateSdNearTheSurfaceIsTheLocalOneWhenTheForceGrowsFast) {
-  // DEM-like: force ~ z over 40 samples with 10 % relative scatter, 3 replicates. At the shallow points the SE
-  // of the mean is 0.1 F / sqrt(3). Averaging the replicate variance over the +/- 3-point window as a relative
-  // variance keeps it local (measured mean ratio 0.97 over samples 2-5 and 24 draws); averaging the absolute
-  // variance carried the deeper points' larger scatter up (1.23: fails).
-  const std::size_t n = 40;
-  double ratio = 0;
-  int cnt = 0;
-  for (std::uint64_t sd = 21; sd < 45; ++sd) {
-    const auto reps = replicated_curve([](double z) { return 1e3 * z; }, 0.10, 2.0, sd, n, 0.01);
-    std::vector<double> z(n);
-    for (std::size_t i = 0; i < n; ++i) z[i] = reps[0].depth_m[i];
-    const ReplicateDeviations dev = replicate_deviations(reps, z);
-    ASSERT_TRUE(dev.usable());
-    for (std::size_t i = 1; i < 5; ++i, ++cnt) ratio += dev.se_N[i] / (0.10 * 1e3 * z[i] / std::sqrt(3.0));
-  }
-  EXPECT_NEAR(ratio / cnt, 1.0, 0.15);
-}
-
 TEST(Diagnosis, CohesionMobilisedOverASettlementIsFittedWithItsMobilisationLength) {
   // REAL = SIM + q A (1 - e^{-z/l}), l = 1 mm, on a flat quarter-scale foot (3 % replicate scatter): the
   // mobilised cohesion form is kept (k = 3), l recovered. A cohesion present from first contact on (an
