@@ -665,7 +665,11 @@ NoiseModel noise_of(const NoiseModel& base, const CandidateFit& c) {
   return m;
 }
 
-std::string pct(double v, int prec = 2) { return fmt(v, prec); }
+// A percentage for a sentence: whole numbers from 10 % up ("104", not "1e+02"), `prec` significant digits below.
+std::string pct(double v, int prec = 2) {
+  if (std::fabs(v) >= 10.0 && std::isfinite(v)) return std::to_string(std::lround(v));
+  return fmt(v, prec);
+}
 
 std::string mm(double m) {
   std::ostringstream os;

@@ -263,6 +263,18 @@ TEST(Diagnosis, PlantedCohesionIsNamedAndSized) {
   EXPECT_LT(d.rmse_after_N, 0.5 * d.rmse_before_N);
 }
 
+// A recording that resists twice as much says so in plain numbers ("resists 110 ± 2 % more"), not in the
+// exponent notation that two significant digits give from 100 % up ("1.1e+02").
+TEST(Diagnosis, VerdictSentenceWritesLargePercentagesAsWholeNumbers) {
+  const Diagnosis d = diagnose_planted(31, [](AnalyticScenario& s) { s.shape_factor = 2.1; });
+  EXPECT_EQ(d.verdict.effect, Effect::kShape) << d.verdict.text;
+  EXPECT_EQ(d.verdict.text.find("e+"), std::string::npos) << d.verdict.text;
+  const std::size_t at = d.verdict.text.find("resists ");
+  ASSERT_NE(at, std::string::npos) << d.verdict.text;
+  const double pct = std::stod(d.verdict.text.substr(at + 8));
+  EXPECT_NEAR(pct, 110.0, 10.0) << d.verdict.text;
+}
+
 TEST(Diagnosis, FloorDepthAgreesWithGivenBedDepthOrIsRejected) {
   AnalyticScenario s = circular_scenario(31);
   const Curve sim = simulate_analytic(s, 0);

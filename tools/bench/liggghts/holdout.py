@@ -1,0 +1,178 @@
+#!/usr/bin/env python3
+"""A concealed-pair suite whose intrusions are run by LIGGGHTS, an independent DEM code (issue #5's hold-out
+idea: the diagnosis is tuned on terrafit's own DEM; this suite asks whether it names the same physics when
+another simulator's contact and wall implementations made the curves).
+
+terrafit prepares the beds (spheres, quartz-sand-2 contact parameters, size scale 2, 50 mm box, 30 mm bed;
+the same set-up as test_data/concealed/dem, other seeds); LIGGGHTS runs every intrusion (circular foot,
+quarter scale, 10 mm at 0.1 m/s) with its own Hertz-Mindlin, wall and mesh code and **epsd2** rolling
+resistance (an elastic-plastic rolling spring, where terrafit uses a constant torque). SIM is the base
+physics on beds S; REAL has one effect switched on, on other beds (R, or its own). Three beds per curve,
+written as replicates. The answer key is answer_key.json; the diagnosis never reads it.
+
+  python3 tools/bench/liggghts/holdout.py --bin build/bin/terrafit --out /tmp/terrafit-liggghts-holdout
+  build/bin/terrafit diagnose-bench /tmp/terrafit-liggghts-holdout
+
+Effects (one magnitude each): cohesion (SJKR k = 6e4 J/m^3 between grains only), shape (SIM rolling friction
+0.05 instead of 0.2), compaction (bed pressed by a plate at 8 kPa), floor (bed 17.5 mm instead of 30 mm),
+wall (box 40 mm instead of 50 mm), inertia (0.5 m/s instead of 0.1 m/s), plus two null pairs.
+Cost: 18 beds (terrafit) and 27 LIGGGHTS intrusions (20-40 s each), about 25 min on one core.
+"""
+import argparse
+import copy
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import compare  # noqa: E402
+
+BASE = {
+    "foot": "circular",
+    "sand": "quartz-sand-2",
+    "shape": "spheres",
+    "physics": {"rolling": "constant-torque"},
+    "sand_parameters": {"size_scale": 2.0},
+    "bed": {"box_x_m": 0.05, "box_y_m": 0.05, "bed_depth_m": 0.03},
+    "intrusion": {"foot_scale": 0.25, "speed_m_per_s": 0.1, "max_depth_m": 0.01, "depth_step_m": 0.00025,
+                  "average_window_m": 0.00025, "start_gap_m": 0.001},
+}
+# Bed families: name -> (changes to the base scenario's "bed", first seed).
+BEDS = {
+    "S": ({}, 9101), "R": ({}, 9201), "N": ({}, 9301),
+    "F": ({"bed_depth_m": 0.0175}, 9401),
+    "W": ({"box_x_m": 0.04, "box_y_m": 0.04}, 9501),
+    "C": ({"compacted": True, "compaction_pressure_Pa": 8000.0}, 9601),
+}
+K_COH = 6e4        # SJKR cohesion energy density for the cohesion pair [J/m^3]
+MUR_BASE, MUR_SHAPE_SIM = 0.2, 0.05
+V_BASE, V_FAST = 0.1, 0.5
+# Runs: name -> (bed family, rolling friction, cohesion k, speed).
+RUNS = {
+    "base_S": ("S", MUR_BASE, 0.0, V_BASE),
+    "base_R": ("R", MUR_BASE, 0.0, V_BASE),
+    "base_N": ("N", MUR_BASE, 0.0, V_BASE),
+    "lowroll_S": ("S", MUR_SHAPE_SIM, 0.0, V_BASE),
+    "coh_R": ("R", MUR_BASE, K_COH, V_BASE),
+    "fast_R": ("R", MUR_BASE, 0.0, V_FAST),
+    "base_F": ("F", MUR_BASE, 0.0, V_BASE),
+    "base_W": ("W", MUR_BASE, 0.0, V_BASE),
+    "base_C": ("C", MUR_BASE, 0.0, V_BASE),
+}
+# Pairs: id -> (effect, SIM run, REAL run, truth for the key).
+PAIRS = {
+    "lig_01": ("none", "base_S", "base_R", {}),
+    "lig_02": ("none", "base_S", "base_N", {}),
+    "lig_03": ("cohesion", "base_S", "coh_R", {"cohesion_energy_density_J_m3": K_COH}),
+    "lig_04": ("shape", "lowroll_S", "base_R", {"sim_rolling_friction": MUR_SHAPE_SIM, "rolling_friction": MUR_BASE}),
+    "lig_05": ("compaction", "base_S", "base_C", {"compaction_pressure_Pa": 8000.0}),
+    "lig_06": ("floor", "base_S", "base_F", {"bed_depth_target_m": 0.0175, "sim_bed_depth_target_m": 0.03}),
+    "lig_07": ("wall", "base_S", "base_W", {"box_m": 0.04, "sim_box_m": 0.05}),
+    "lig_08": ("inertia", "base_S", "fast_R", {"speed_m_per_s": V_FAST, "sim_speed_m_per_s": V_BASE}),
+}
+REPLICATES = 3
+
+
+def prepare_bed(a, fam, k):
+    """terrafit prepares (or reuses) the bed and runs a 0.5 mm intrusion whose scenario JSON carries the
+    run facts (time step, skin, free surface) that the LIGGGHTS deck needs."""
+    changes, seed0 = BEDS[fam]
+    name = "%s_%d" % (fam, k)
+    d = os.path.join(a.out, "work", "beds")
+    os.makedirs(d, exist_ok=True)
+    sc = copy.deepcopy(BASE)
+    sc["bed"].update(changes)
+    sc["bed"]["seed"] = seed0 + k
+    sc["intrusion"]["max_depth_m"] = 0.0005
+    sp = os.path.join(d, name + ".in.json")
+    json.dump(sc, open(sp, "w"), indent=1)
+    prep_json = os.path.join(d, name + ".prep.scenario.json")
+    if not os.path.exists(prep_json):
+        subprocess.run([a.bin, "simulate", "--scenario", sp, "--bed", os.path.join(d, name + ".json"), "--threads", "1",
+                        "--no-progress", "--out", os.path.join(d, name + ".prep.csv"), "--json", prep_json],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return os.path.join(d, name + ".json"), json.load(open(prep_json))
+
+
+def liggghts_run(a, run, k):
+    fam, mur, k_coh, speed = RUNS[run]
+    d = os.path.join(a.out, "work", "runs", "%s_%d" % (run, k))
+    curve_path = os.path.join(d, "curve.json")
+    if os.path.exists(curve_path):
+        return json.load(open(curve_path))
+    bed, sc = prepare_bed(a, fam, k)
+    sc = copy.deepcopy(sc)
+    sc["intrusion"]["max_depth_m"] = 0.01
+    sc["intrusion"]["speed_m_per_s"] = speed
+    gap = sc["run"]["foot_start_z_m"] - sc["run"]["free_surface_z_m"]
+    sc["run"]["intrusion_steps"] = int(math.ceil((gap + 0.01) / (speed * sc["run"]["dt_s"]))) + 20
+    sc["sand_parameters"]["particle_particle"]["rolling_friction"] = mur
+    for key in ("particle_foot", "particle_wall"):
+        sc["sand_parameters"][key]["rolling_friction"] = MUR_BASE
+    os.makedirs(d, exist_ok=True)
+    sj = os.path.join(d, "scenario.json")
+    json.dump(sc, open(sj, "w"), indent=1)
+    subprocess.run([sys.executable, os.path.join(HERE, "make_inputs.py"), "--bed", bed, "--scenario", sj, "--out", d],
+                   check=True)
+    deck = open(os.path.join(d, "in.intrusion")).read()
+    # LIGGGHTS's own rolling model: the elastic-plastic spring epsd2 (terrafit's is a constant torque).
+    deck = deck.replace("rolling_friction cdt", "rolling_friction epsd2")
+    if k_coh > 0.0:
+        # SJKR between grains only (type 1 - type 1); the walls and the foot stay cohesionless.
+        deck = deck.replace("pair_style      gran model hertz tangential history rolling_friction epsd2",
+                            "pair_style      gran model hertz tangential history cohesion sjkr rolling_friction epsd2")
+        deck = deck.replace("pair_coeff      * *",
+                            "fix m6 all property/global cohesionEnergyDensity peratomtypepair 2 %.9g 0 0 0\n"
+                            "pair_coeff      * *" % k_coh)
+    open(os.path.join(d, "in.intrusion"), "w").write(deck)
+    with open(os.path.join(d, "out.txt"), "w") as out:
+        subprocess.run(["mpirun", "--allow-run-as-root", "--bind-to", "none", "-np", "1", "liggghts", "-in",
+                        "in.intrusion", "-log", "log.lammps"], cwd=d, check=True, stdout=out, stderr=subprocess.STDOUT)
+    meta = json.load(open(os.path.join(d, "meta.json")))
+    curve = compare.liggghts_curve(os.path.join(d, "force.txt"), meta)
+    json.dump({"curve": curve, "speed": speed}, open(curve_path, "w"))
+    os.remove(os.path.join(d, "force.txt"))
+    return {"curve": curve, "speed": speed}
+
+
+def write_curve(path, runs, speed):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write("# foot: circular\n# medium: quartz-sand-2\n# source: dem\n# speed_m_per_s: %g\n# foot_scale: 0.25\n"
+                % speed)
+        f.write("replicate,depth_m,force_N\n")
+        for k, r in enumerate(runs, 1):
+            for depth, force in r["curve"]:
+                f.write("%d,%.6g,%.10g\n" % (k, depth, force))
+    os.replace(tmp, path)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--bin", required=True, help="terrafit binary (prepares the beds)")
+    ap.add_argument("--out", required=True, help="suite folder (pairs/, answer_key.json, work/ cache)")
+    a = ap.parse_args()
+    os.makedirs(os.path.join(a.out, "pairs"), exist_ok=True)
+    cases = []
+    for pid, (effect, sim_run, real_run, truth) in PAIRS.items():
+        sims = [liggghts_run(a, sim_run, k) for k in range(1, REPLICATES + 1)]
+        reals = [liggghts_run(a, real_run, k) for k in range(1, REPLICATES + 1)]
+        pd = os.path.join(a.out, "pairs", pid)
+        os.makedirs(pd, exist_ok=True)
+        write_curve(os.path.join(pd, "sim.csv"), sims, sims[0]["speed"])
+        write_curve(os.path.join(pd, "real.csv"), reals, reals[0]["speed"])
+        open(os.path.join(pd, "foot"), "w").write("circular\n")
+        cases.append({"case": pid, "effect": effect, "foot": "circular", "foot_scale": 0.25,
+                      "sim_runs": ["%s_%d" % (sim_run, k) for k in range(1, REPLICATES + 1)],
+                      "real_runs": ["%s_%d" % (real_run, k) for k in range(1, REPLICATES + 1)], "truth": truth})
+        print("%s %-10s done" % (pid, effect), flush=True)
+    json.dump({"simulator": "LIGGGHTS (intrusions), terrafit (beds)", "cases": cases},
+              open(os.path.join(a.out, "answer_key.json"), "w"), indent=1)
+
+
+if __name__ == "__main__":
+    main()
