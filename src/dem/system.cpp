@@ -330,7 +330,8 @@ void System::compute_forces(bool kick) {
   if (split_nt_ != nt || split_list_ != rebuilds_ || split_.size() != static_cast<std::size_t>(nt) + 1) {
     // Cost model, in units of one list pair that is not in contact (measured on the reference intrusion: with
     // list pairs alone as the cost the bottom thread, whose spheres carry the bed's weight and touch the floor,
-    // took 30 % longer than the top one). Contacts are counted at the rebuild; they change little until the next.
+    // took 30 % longer than the top one; with a contact costing 10 the two force loops agree within 2 %).
+    // Contacts are counted at the rebuild; they change little until the next.
     constexpr std::size_t kPairCost = 1, kContactCost = 10, kSphereCost = 2;
     std::vector<std::size_t> cum(ns + 1, 0);
     for (std::size_t i = 0; i < ns; ++i) {
