@@ -5,13 +5,16 @@
 //   terrafit simulate --scenario FILE.json [same flags override the file]
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #include "command.h"
 #include "terrafit/dem/scenario.h"
@@ -38,6 +41,17 @@ std::string sidecar(const std::string& csv) {
   std::filesystem::path p(csv);
   p.replace_extension(".scenario.json");
   return p.string();
+}
+
+// A multi-threaded run on cores that other processes keep busy waits at every step's barriers for a
+// descheduled thread: measured 181 s instead of 11 s with one competing process (docs/dem.md). Warn, do not refuse.
+void warn_if_cores_busy(int threads) {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (threads == 0) threads = cores;
+  double load = 0.0;
+  if (threads > 1 && getloadavg(&load, 1) == 1 && load > cores - threads + 0.5)
+    std::cerr << "terrafit: warning: " << threads << " threads on " << cores << " cores while other processes keep them busy"
+              << " (load average " << load << "): the run may be many times slower than with --threads 1\n";
 }
 
 int run_simulate(const SimulateCliOptions& o, CLI::App& sub) {
@@ -77,6 +91,7 @@ int run_simulate(const SimulateCliOptions& o, CLI::App& sub) {
     std::cout << dem::scenario_to_json_text(s);
     return kExitOk;
   }
+  warn_if_cores_busy(s.numerics.threads);
   const std::string out = o.out.empty() ? default_out(s) : o.out;
   const std::string json = o.json.empty() ? sidecar(out) : o.json;
   const bool show = !o.no_progress && (o.progress || s.output.progress || isatty(STDERR_FILENO));
