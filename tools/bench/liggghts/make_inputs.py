@@ -4,7 +4,8 @@
 Reads the prepared bed (terrafit JSON bed file) and the scenario JSON that `terrafit simulate` wrote beside its
 curve (it carries every parameter plus the run facts: time step, skin, free surface, intrusion steps), so that
 LIGGGHTS runs exactly the same bed, contact parameters, time step, foot motion and number of steps.
-Only the circular (flat disc) foot is supported: its bottom is exact as a mesh, its rim is a 96-gon.
+Feet: circular (flat disc: its bottom is exact as a mesh, its rim a 96-gon) and hemispherical (the spherical cap
+of terrafit's foot geometry, faceted 96 x 24, with its vertical side above the rim).
 """
 import argparse
 import json
@@ -35,6 +36,55 @@ def stl_cylinder(cx, cy, z0, radius, height, n=96):
     return "\n".join(out) + "\n"
 
 
+def stl_cap(cx, cy, z0, R, h, height, nphi=96, nth=24):
+    """Spherical cap of sphere radius R and height h (lowest point at z0), then a vertical cylinder of the rim
+    radius up to z0 + h + height, closed on top: terrafit's hemispherical foot (docs/geometry.md)."""
+    tris = []
+    th_max = math.acos((R - h) / R)
+    c = math.sqrt(h * (2.0 * R - h))
+
+    def cap(it, k):
+        th, ph = th_max * it / nth, 2 * math.pi * k / nphi
+        return (cx + R * math.sin(th) * math.cos(ph), cy + R * math.sin(th) * math.sin(ph), z0 + R - R * math.cos(th))
+
+    def normal(a, b, d):
+        u = [b[i] - a[i] for i in range(3)]
+        v = [d[i] - a[i] for i in range(3)]
+        n = (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+        m = math.sqrt(sum(x * x for x in n)) or 1.0
+        return tuple(x / m for x in n)
+
+    def add(a, b, d):  # outward normal from the winding
+        tris.append((normal(a, b, d), a, b, d))
+
+    for it in range(nth):
+        for k in range(nphi):
+            p00, p01 = cap(it, k), cap(it, k + 1)
+            p10, p11 = cap(it + 1, k), cap(it + 1, k + 1)
+            if it == 0:
+                add(p00, p11, p10)
+            else:
+                add(p00, p11, p10)
+                add(p00, p01, p11)
+    z1, z2 = z0 + h, z0 + h + height
+    for k in range(nphi):
+        a = (cx + c * math.cos(2 * math.pi * k / nphi), cy + c * math.sin(2 * math.pi * k / nphi))
+        b = (cx + c * math.cos(2 * math.pi * (k + 1) / nphi), cy + c * math.sin(2 * math.pi * (k + 1) / nphi))
+        add((a[0], a[1], z1), (b[0], b[1], z1), (b[0], b[1], z2))
+        add((a[0], a[1], z1), (b[0], b[1], z2), (a[0], a[1], z2))
+        add((cx, cy, z2), (a[0], a[1], z2), (b[0], b[1], z2))
+    out = ["solid foot"]
+    for nrm, *vs in tris:
+        out.append("  facet normal %.9e %.9e %.9e" % nrm)
+        out.append("    outer loop")
+        for v in vs:
+            out.append("      vertex %.12e %.12e %.12e" % v)
+        out.append("    endloop")
+        out.append("  endfacet")
+    out.append("endsolid foot")
+    return "\n".join(out) + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bed", required=True, help="terrafit bed file in JSON format")
@@ -46,8 +96,8 @@ def main():
     sc = json.load(open(a.scenario))
     run = sc["run"]
     sp = sc["sand_parameters"]
-    if sc["foot"] != "circular":
-        raise SystemExit("make_inputs.py: only the circular foot is supported for the LIGGGHTS comparison")
+    if sc["foot"] not in ("circular", "hemispherical"):
+        raise SystemExit("make_inputs.py: only the circular and hemispherical feet are supported for LIGGGHTS")
     if any(b[0] != 0 for b in bed["bodies"]):
         raise SystemExit("make_inputs.py: the LIGGGHTS comparison needs a spheres-only bed")
     os.makedirs(a.out, exist_ok=True)
@@ -60,11 +110,16 @@ def main():
                 % (-0.002, lx + 0.002, -0.002, ly + 0.002, -0.002, zmax))
         for i, b in enumerate(bed["bodies"]):
             f.write("%d 1 %.17g %.17g %.17g %.17g %.17g\n" % (i + 1, b[1], rho, b[2], b[3], b[4]))
-    radius = math.sqrt(9815e-6 / math.pi) * sc["intrusion"]["foot_scale"]
+    # The paper's feet (terrafit geometry::Foot::paper): plantar area 9815 mm^2, thickness 35 mm, at foot_scale.
+    scale = sc["intrusion"]["foot_scale"]
     z0 = run["foot_start_z_m"]
     gap = z0 - run["free_surface_z_m"]
     with open(os.path.join(a.out, "foot.stl"), "w") as f:
-        f.write(stl_cylinder(0.5 * lx, 0.5 * ly, z0, radius, 0.03))
+        if sc["foot"] == "circular":
+            f.write(stl_cylinder(0.5 * lx, 0.5 * ly, z0, math.sqrt(9815e-6 / math.pi) * scale, 0.03))
+        else:
+            h = 0.035
+            f.write(stl_cap(0.5 * lx, 0.5 * ly, z0, 9815e-6 / (2 * math.pi * h) * scale, h * scale, 0.03))
 
     def young(m):
         return 2.0 * m["shear_modulus_Pa"] * (1.0 + m["poisson"])
