@@ -4,9 +4,9 @@ idea: the diagnosis is tuned on terrafit's own DEM; this suite asks whether it n
 another simulator's contact and wall implementations made the curves).
 
 terrafit prepares the beds (spheres, quartz-sand-2 contact parameters, size scale 2, 50 mm box, 30 mm bed;
-the same set-up as test_data/concealed/dem, other seeds); LIGGGHTS runs every intrusion (circular foot,
-quarter scale, 10 mm at 0.1 m/s) with its own Hertz-Mindlin, wall and mesh code and **epsd2** rolling
-resistance (an elastic-plastic rolling spring, where terrafit uses a constant torque). SIM is the base
+the same set-up as test_data/concealed/dem, other seeds); LIGGGHTS runs every intrusion (circular and
+hemispherical feet, quarter scale, 10 mm at 0.1 m/s) with its own Hertz-Mindlin, wall and mesh code and epsd2
+rolling resistance (an elastic-plastic rolling spring, where terrafit uses a constant torque). SIM is the base
 physics on beds S; REAL has one effect switched on, on other beds (R, or its own). Three beds per curve,
 written as replicates. The answer key is answer_key.json; the diagnosis never reads it.
 
@@ -15,10 +15,11 @@ written as replicates. The answer key is answer_key.json; the diagnosis never re
 
 Effects (one magnitude each): cohesion (SJKR k = 6e4 J/m^3 between grains only), shape (SIM rolling friction
 0.05 instead of 0.2), compaction (bed pressed by a plate at 8 kPa), floor (bed 17.5 mm instead of 30 mm),
-wall (box 40 mm instead of 50 mm), inertia (0.5 m/s instead of 0.1 m/s), plus two null pairs.
-Cost: 18 beds (terrafit) and 27 LIGGGHTS intrusions (20-40 s each), about 25 min on one core.
+wall (box 40 mm instead of 50 mm), inertia (0.5 m/s instead of 0.1 m/s), plus two null pairs; each for both feet
+(16 pairs). Cost: 18 beds (terrafit) and 54 LIGGGHTS intrusions (20-40 s each), about 45 min of CPU.
 """
 import argparse
+import concurrent.futures
 import copy
 import csv
 import json
@@ -75,6 +76,7 @@ PAIRS = {
     "lig_08": ("inertia", "base_S", "fast_R", {"speed_m_per_s": V_FAST, "sim_speed_m_per_s": V_BASE}),
 }
 REPLICATES = 3
+FEET = ("circular", "hemispherical")
 
 
 def prepare_bed(a, fam, k):
@@ -98,14 +100,19 @@ def prepare_bed(a, fam, k):
     return os.path.join(d, name + ".json"), json.load(open(prep_json))
 
 
-def liggghts_run(a, run, k):
+def run_name(run, foot, k):
+    return "%s_%d" % (run, k) if foot == "circular" else "%s_%s_%d" % (run, foot[:4], k)
+
+
+def liggghts_run(a, run, foot, k):
     fam, mur, k_coh, speed = RUNS[run]
-    d = os.path.join(a.out, "work", "runs", "%s_%d" % (run, k))
+    d = os.path.join(a.out, "work", "runs", run_name(run, foot, k))
     curve_path = os.path.join(d, "curve.json")
     if os.path.exists(curve_path):
         return json.load(open(curve_path))
     bed, sc = prepare_bed(a, fam, k)
     sc = copy.deepcopy(sc)
+    sc["foot"] = foot
     sc["intrusion"]["max_depth_m"] = 0.01
     sc["intrusion"]["speed_m_per_s"] = speed
     gap = sc["run"]["foot_start_z_m"] - sc["run"]["free_surface_z_m"]
@@ -139,11 +146,11 @@ def liggghts_run(a, run, k):
     return {"curve": curve, "speed": speed}
 
 
-def write_curve(path, runs, speed):
+def write_curve(path, runs, speed, foot):
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
-        f.write("# foot: circular\n# medium: quartz-sand-2\n# source: dem\n# speed_m_per_s: %g\n# foot_scale: 0.25\n"
-                % speed)
+        f.write("# foot: %s\n# medium: quartz-sand-2\n# source: dem\n# speed_m_per_s: %g\n# foot_scale: 0.25\n"
+                % (foot, speed))
         f.write("replicate,depth_m,force_N\n")
         for k, r in enumerate(runs, 1):
             for depth, force in r["curve"]:
@@ -155,21 +162,32 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bin", required=True, help="terrafit binary (prepares the beds)")
     ap.add_argument("--out", required=True, help="suite folder (pairs/, answer_key.json, work/ cache)")
+    ap.add_argument("--jobs", type=int, default=2, help="LIGGGHTS runs at once (one core each)")
     a = ap.parse_args()
     os.makedirs(os.path.join(a.out, "pairs"), exist_ok=True)
+    reps = range(1, REPLICATES + 1)
+    with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
+        # Beds first (each once; both feet meet the same beds), then every intrusion.
+        beds = sorted({(RUNS[r][0], k) for r in RUNS for k in reps})
+        list(pool.map(lambda fk: prepare_bed(a, *fk), beds))
+        jobs = sorted({(r, foot, k) for _, (_, sr, rr, _) in PAIRS.items() for r in (sr, rr) for foot in FEET
+                       for k in reps})
+        curves = dict(zip(jobs, pool.map(lambda j: liggghts_run(a, *j), jobs)))
     cases = []
-    for pid, (effect, sim_run, real_run, truth) in PAIRS.items():
-        sims = [liggghts_run(a, sim_run, k) for k in range(1, REPLICATES + 1)]
-        reals = [liggghts_run(a, real_run, k) for k in range(1, REPLICATES + 1)]
-        pd = os.path.join(a.out, "pairs", pid)
+    for n, (foot, (pid, (effect, sim_run, real_run, truth))) in enumerate(
+            ((f, item) for f in FEET for item in PAIRS.items()), 1):
+        cid = "lig_%02d" % n
+        sims = [curves[(sim_run, foot, k)] for k in reps]
+        reals = [curves[(real_run, foot, k)] for k in reps]
+        pd = os.path.join(a.out, "pairs", cid)
         os.makedirs(pd, exist_ok=True)
-        write_curve(os.path.join(pd, "sim.csv"), sims, sims[0]["speed"])
-        write_curve(os.path.join(pd, "real.csv"), reals, reals[0]["speed"])
-        open(os.path.join(pd, "foot"), "w").write("circular\n")
-        cases.append({"case": pid, "effect": effect, "foot": "circular", "foot_scale": 0.25,
-                      "sim_runs": ["%s_%d" % (sim_run, k) for k in range(1, REPLICATES + 1)],
-                      "real_runs": ["%s_%d" % (real_run, k) for k in range(1, REPLICATES + 1)], "truth": truth})
-        print("%s %-10s done" % (pid, effect), flush=True)
+        write_curve(os.path.join(pd, "sim.csv"), sims, sims[0]["speed"], foot)
+        write_curve(os.path.join(pd, "real.csv"), reals, reals[0]["speed"], foot)
+        open(os.path.join(pd, "foot"), "w").write(foot + "\n")
+        cases.append({"case": cid, "effect": effect, "foot": foot, "foot_scale": 0.25,
+                      "sim_runs": [run_name(sim_run, foot, k) for k in reps],
+                      "real_runs": [run_name(real_run, foot, k) for k in reps], "truth": truth})
+        print("%s %-13s %-10s" % (cid, foot, effect), flush=True)
     json.dump({"simulator": "LIGGGHTS (intrusions), terrafit (beds)", "cases": cases},
               open(os.path.join(a.out, "answer_key.json"), "w"), indent=1)
 
