@@ -13,6 +13,20 @@ import math
 import os
 
 
+def stl_text(tris):
+    """ASCII STL of (normal, v1, v2, v3) triangles."""
+    out = ["solid foot"]
+    for nrm, *vs in tris:
+        out.append("  facet normal %.9e %.9e %.9e" % nrm)
+        out.append("    outer loop")
+        for v in vs:
+            out.append("      vertex %.12e %.12e %.12e" % v)
+        out.append("    endloop")
+        out.append("  endfacet")
+    out.append("endsolid foot")
+    return "\n".join(out) + "\n"
+
+
 def stl_cylinder(cx, cy, z0, radius, height, n=96):
     tris = []
     z1 = z0 + height
@@ -24,16 +38,7 @@ def stl_cylinder(cx, cy, z0, radius, height, n=96):
         mx, my = math.cos(2 * math.pi * (k + 0.5) / n), math.sin(2 * math.pi * (k + 0.5) / n)
         tris.append(((mx, my, 0), (a[0], a[1], z0), (b[0], b[1], z0), (b[0], b[1], z1)))
         tris.append(((mx, my, 0), (a[0], a[1], z0), (b[0], b[1], z1), (a[0], a[1], z1)))
-    out = ["solid foot"]
-    for nrm, *vs in tris:
-        out.append("  facet normal %.9e %.9e %.9e" % nrm)
-        out.append("    outer loop")
-        for v in vs:
-            out.append("      vertex %.12e %.12e %.12e" % v)
-        out.append("    endloop")
-        out.append("  endfacet")
-    out.append("endsolid foot")
-    return "\n".join(out) + "\n"
+    return stl_text(tris)
 
 
 def stl_cap(cx, cy, z0, R, h, height, nphi=96, nth=24):
@@ -73,16 +78,7 @@ def stl_cap(cx, cy, z0, R, h, height, nphi=96, nth=24):
         add((a[0], a[1], z1), (b[0], b[1], z1), (b[0], b[1], z2))
         add((a[0], a[1], z1), (b[0], b[1], z2), (a[0], a[1], z2))
         add((cx, cy, z2), (a[0], a[1], z2), (b[0], b[1], z2))
-    out = ["solid foot"]
-    for nrm, *vs in tris:
-        out.append("  facet normal %.9e %.9e %.9e" % nrm)
-        out.append("    outer loop")
-        for v in vs:
-            out.append("      vertex %.12e %.12e %.12e" % v)
-        out.append("    endloop")
-        out.append("  endfacet")
-    out.append("endsolid foot")
-    return "\n".join(out) + "\n"
+    return stl_text(tris)
 
 
 def main():
