@@ -115,25 +115,24 @@ void System::update_sphere_positions() {
   for (std::ptrdiff_t b = 0; b < nb; ++b) place_spheres(static_cast<std::size_t>(b));
 }
 
-// Half kick of an isotropic body (I_xx = I_yy = I_zz): v += h F/m, w += h T/I (w = L/I in any orientation, so
-// w is advanced directly and L is not kept; see kinetic_energy). Inline: the step's hot path for spheres.
+// Half kick of body b by h = dt/2: v += h F/m, then for an isotropic body (I_xx = I_yy = I_zz, all single
+// spheres) w += h T/I (w = L/I in any orientation, so L is not kept; see kinetic_energy), else L += h T,
+// w = R I^-1 R^T L. Inline: the isotropic case is the step's hot path.
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
-inline void System::kick_isotropic(std::size_t b, double h) {
-  const double im = h * inv_mass_[b], ii = h * inv_i_min_[b];
-  bvx_[b] += im * bfx_[b]; bvy_[b] += im * bfy_[b]; bvz_[b] += im * bfz_[b];
-  bwx_[b] += ii * btx_[b]; bwy_[b] += ii * bty_[b]; bwz_[b] += ii * btz_[b];
-}
-
-// Half kick of body b by h = dt/2: v += h F/m, L += h T, w = R I^-1 R^T L.
-void System::kick_body(std::size_t b, double h) {
-  if (bflags_[b] & kIsotropic) {
-    kick_isotropic(b, h);
-    return;
-  }
+inline void System::kick_body(std::size_t b, double h) {
   const double im = h * inv_mass_[b];
   bvx_[b] += im * bfx_[b]; bvy_[b] += im * bfy_[b]; bvz_[b] += im * bfz_[b];
+  if (bflags_[b] & kIsotropic) {
+    const double ii = h * inv_i_min_[b];
+    bwx_[b] += ii * btx_[b]; bwy_[b] += ii * bty_[b]; bwz_[b] += ii * btz_[b];
+  } else {
+    kick_rotation_anisotropic(b, h);
+  }
+}
+
+void System::kick_rotation_anisotropic(std::size_t b, double h) {
   blx_[b] += h * btx_[b]; bly_[b] += h * bty_[b]; blz_[b] += h * btz_[b];
   const Mat3 R = rotation(qw_[b], qx_[b], qy_[b], qz_[b]);
   const Vec3 w = R * (R.transpose() * Vec3(blx_[b], bly_[b], blz_[b])).cwiseQuotient(
@@ -177,13 +176,12 @@ bool System::advance_positions() {
 #pragma omp parallel for schedule(static) num_threads(nt) reduction(| : moved) if (nt > 1)
   for (std::ptrdiff_t bb = 0; bb < nb; ++bb) {
     const std::size_t b = static_cast<std::size_t>(bb);
-    if (bflags_[b] & kCentredSphere) {  // the common case, inline: kick, move, the sphere is the body
-      kick_isotropic(b, h);
+    kick_body(b, h);
+    if (bflags_[b] & kCentredSphere) {  // the common case, inline: move; the sphere is the body
       bx_[b] += dt * bvx_[b]; by_[b] += dt * bvy_[b]; bz_[b] += dt * bvz_[b];
       const uint32_t s = bfirst_[b];
       sx_[s] = bx_[b]; sy_[s] = by_[b]; sz_[s] = bz_[b];
     } else {
-      kick_body(b, h);
       drift_body(b, dt);
       place_spheres(b);
     }
@@ -516,12 +514,7 @@ void System::compute_forces(bool kick) {
       }
       bfx_[b] = s[0] + mass_[b] * gx; bfy_[b] = s[1]; bfz_[b] = s[2] + mass_[b] * gz;
       btx_[b] = s[3]; bty_[b] = s[4]; btz_[b] = s[5];
-      if (kick) {  // second half kick, fused
-        if (bflags_[b] & kIsotropic)
-          kick_isotropic(static_cast<std::size_t>(b), 0.5 * dt);
-        else
-          kick_body(static_cast<std::size_t>(b), 0.5 * dt);
-      }
+      if (kick) kick_body(static_cast<std::size_t>(b), 0.5 * dt);  // second half kick, fused
     }
   }
   foot_force_.setZero();

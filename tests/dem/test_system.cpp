@@ -188,15 +188,22 @@ TEST(Bed, SettledSpherePackingFractionIsPlausible) {
   EXPECT_NEAR(bed.free_surface_z_m, s.bed.bed_depth_m * s.bed.assumed_packing / bed.packing_fraction, 0.004);
 }
 
+// Soft spheres (G 5 MPa) of 0.5 mm and up, the step 0.2 Rayleigh times: the two parallel-run tests below.
+namespace {
+SystemOptions soft_spheres(int threads) {
+  SystemOptions o;
+  o.particle = {2650.0, 5.0e6, 0.3};
+  o.dt = 0.2 * rayleigh_time(0.5e-3, o.particle);
+  o.skin = 0.3e-3;
+  o.threads = threads;
+  return o;
+}
+}  // namespace
+
 // Same input and thread count -> bit-identical trajectories, also with two threads (deterministic reduction).
 TEST(Parallel, TwoThreadRunsAreBitIdentical) {
   auto run = [](int threads) {
-    SystemOptions o;
-    o.particle = {2650.0, 5.0e6, 0.3};
-    o.dt = 0.2 * rayleigh_time(0.5e-3, o.particle);
-    o.skin = 0.3e-3;
-    o.threads = threads;
-    System sys(o);
+    System sys(soft_spheres(threads));
     sys.walls().x_max = sys.walls().y_max = 0.05;
     std::mt19937_64 rng(13);
     std::uniform_real_distribution<double> j(-0.2e-3, 0.2e-3), rr(0.5e-3, 0.9e-3);
@@ -224,15 +231,11 @@ TEST(Parallel, TwoThreadRunsAreBitIdentical) {
 // or counted twice in the per-thread accumulation would show as a difference of the order of the change.
 TEST(Parallel, OneStepWithTwoThreadsGivesTheOneThreadForcesToRounding) {
   auto velocities = [](int threads) {
-    SystemOptions o;
-    o.particle = {2650.0, 5.0e6, 0.3};
+    SystemOptions o = soft_spheres(threads);
     o.wall_material = o.particle;
     o.pp = {0.3, 0.5, 0.1, 0.0};
     o.pw = o.pp;
     o.models.rolling = RollingModel::kConstantTorque;
-    o.dt = 0.2 * rayleigh_time(0.5e-3, o.particle);
-    o.skin = 0.3e-3;
-    o.threads = threads;
     System sys(o);
     sys.walls().x_max = sys.walls().y_max = 0.03;
     std::mt19937_64 rng(29);

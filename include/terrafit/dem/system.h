@@ -149,7 +149,7 @@ class System {
   void update_sphere_positions();
   void place_spheres(std::size_t b);
   void kick_body(std::size_t b, double h);
-  void kick_isotropic(std::size_t b, double h);
+  void kick_rotation_anisotropic(std::size_t b, double h);
   void drift_body(std::size_t b, double dt);
   bool advance_positions();
   // Contact forces into bf/bt (gravity included); with `kick`, each body's second half kick follows its sum.
