@@ -540,14 +540,17 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
   return p;
 }
 
-// What a lab would know about a curve: foot, scale, medium, speed. Everything else the DEM writes (bed seed,
+// What a lab would know about a curve: foot, scale, medium, speed, and the container it used (the measured
+// bed depth, surface to floor, and the inner width; 0 = not known). Everything else the DEM writes (bed seed,
 // compaction flag, particle count, ...) would reveal the answer and is dropped.
-Curve lab_view(Curve c, int replicate) {
+Curve lab_view(Curve c, int replicate, double bed_depth_m, double container_width_m) {
   CurveMetadata m;
   m.foot = c.meta.foot;
   m.medium = c.meta.medium;
   m.source = "dem";
   m.speed_m_per_s = c.meta.speed_m_per_s;
+  m.bed_depth_m = bed_depth_m;
+  m.container_width_m = container_width_m;
   if (c.meta.extra.count("foot_scale")) m.extra["foot_scale"] = c.meta.extra.at("foot_scale");
   c.meta = m;
   c.replicate = std::to_string(replicate + 1);
@@ -698,10 +701,27 @@ int generate_dem_pairs(const DemSuiteOptions& o) {
         for (const auto& k : *list) all = all && fs::exists(run_csv(k));
       if (all) {
         auto load = [&](const std::vector<std::string>& keys) {
+          // The container as a lab would record it: the mean measured bed depth of the replicates (to 0.1 mm)
+          // and the inner width (0 = unknown when a run's facts are missing).
+          double depth = 0.0;
+          for (const auto& k : keys) {
+            const fs::path facts = work / "runs" / (k + ".scenario.json");
+            double z = 0.0;
+            try {
+              const nlohmann::json f = nlohmann::json::parse(io::read_file(facts.string()));
+              z = f.at("run").at("free_surface_z_m").get<double>();
+            } catch (const std::exception&) {
+              z = 0.0;
+            }
+            depth = (depth < 0 || z <= 0) ? -1.0 : depth + z / static_cast<double>(keys.size());
+          }
+          depth = depth > 0 ? std::round(depth * 1e4) / 1e4 : 0.0;
+          const dem::Scenario& s0 = run_of.at(keys.front())->s;
+          const double width = std::min(s0.bed.box_x_m, s0.bed.box_y_m);
           std::vector<Curve> cs;
           for (std::size_t i = 0; i < keys.size(); ++i) {
             const Recording rec = io::read_curve_csv(run_csv(keys[i]).string());
-            cs.push_back(lab_view(rec.combined, static_cast<int>(i)));
+            cs.push_back(lab_view(rec.combined, static_cast<int>(i), depth, width));
           }
           return cs;
         };

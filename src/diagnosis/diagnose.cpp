@@ -341,13 +341,26 @@ std::string fmt(double v, int prec = 3) {
 constexpr double kMaxDragCoefficient = 20.0;  // [-]
 constexpr double kMaxViscousSpeed = 100.0;    // [m/s]
 
-// Intrusion speeds of the two tests [m/s] (NaN = unknown).
-struct Speeds {
-  double real = std::numeric_limits<double>::quiet_NaN();
-  double sim = std::numeric_limits<double>::quiet_NaN();
+// What is known of the two tests' conditions (NaN = unknown): REAL's from the options or its metadata, SIM's
+// from its metadata. A difference documented here corroborates the effect it causes; conditions known to be
+// the same rule that effect out.
+struct Conditions {
+  struct Pair {
+    double real = std::numeric_limits<double>::quiet_NaN();
+    double sim = std::numeric_limits<double>::quiet_NaN();
+    bool both() const { return !std::isnan(real) && !std::isnan(sim); }
+  };
+  Pair speed;      // intrusion speed [m/s]
+  Pair bed_depth;  // free surface to floor [m]
+  Pair width;      // container's smallest inner width [m]
 };
 
-void check_plausibility(CandidateFit& c, const EffectContext& ctx, const DiagnoseOptions& o, const Speeds& speed) {
+// Relative tolerance below which two documented conditions count as the same (a lab's bed depth or width
+// is known to a few per cent).
+constexpr double kSameCondition = 0.05;
+
+void check_plausibility(CandidateFit& c, const EffectContext& ctx, const DiagnoseOptions& o, const Conditions& cond) {
+  const Conditions::Pair& speed = cond.speed;
   auto bad = [&](const std::string& why) {
     c.plausible = false;
     c.notes.push_back("implausible: " + why);
@@ -370,13 +383,23 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
         const Parameter* lam = find_param(c, "lambda");
         if (H && H->value <= ctx.z_hi) bad("floor above the deepest point");
         if (H && lam && lam->at_bound) c.notes.push_back("floor decay length at its bound");
-        if (H && !std::isnan(o.bed_depth_m)) {
-          const double tol = std::max(0.25 * o.bed_depth_m, 3.0 * (std::isfinite(H->stderr_) ? H->stderr_ : 0.0));
-          if (o.bed_depth_m > ctx.z_hi + 3.0 * ctx.width_m)
-            bad("the given bed depth (" + fmt(o.bed_depth_m * 1e3) + " mm) puts the floor too deep to be felt");
-          else if (std::fabs(H->value - o.bed_depth_m) > tol)
+        const Conditions::Pair& bed = cond.bed_depth;
+        // The floor explains a mismatch only if REAL's bed is the shallower one.
+        if (bed.both() && bed.real >= (1.0 - kSameCondition) * bed.sim)
+          bad("REAL's bed (" + fmt(bed.real * 1e3) + " mm) is not shallower than SIM's (" + fmt(bed.sim * 1e3) +
+              " mm): no floor difference");
+        else if (bed.both())
+          c.documented = true;
+        if (H && !std::isnan(bed.real) && c.plausible) {
+          // The exponential form is a stand-in for the stiffening ahead of a rigid base: its singularity H
+          // locates the floor only to within about one decay length lambda (plus the fit's own 3 sigma).
+          const double tol = std::max(0.25 * bed.real, 3.0 * (std::isfinite(H->stderr_) ? H->stderr_ : 0.0) +
+                                                           (lam ? lam->value : 0.0));
+          if (bed.real > ctx.z_hi + 3.0 * ctx.width_m)
+            bad("the given bed depth (" + fmt(bed.real * 1e3) + " mm) puts the floor too deep to be felt");
+          else if (std::fabs(H->value - bed.real) > tol)
             bad("fitted floor depth " + fmt(H->value * 1e3) + " mm disagrees with the given bed depth " +
-                fmt(o.bed_depth_m * 1e3) + " mm");
+                fmt(bed.real * 1e3) + " mm");
           else {
             c.notes.push_back("floor depth agrees with the given bed depth");
             c.corroborated = true;
@@ -385,9 +408,16 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
         break;
       }
       case Effect::kWall: {
-        if (!std::isnan(o.container_width_m)) {
+        const Conditions::Pair& width = cond.width;
+        // Walls explain extra resistance only if REAL's container is the narrower one.
+        if (width.both() && width.real >= (1.0 - kSameCondition) * width.sim)
+          bad("REAL's container (" + fmt(width.real * 1e3) + " mm) is not narrower than SIM's (" +
+              fmt(width.sim * 1e3) + " mm): no wall difference");
+        else if (width.both())
+          c.documented = true;
+        if (!std::isnan(width.real) && c.plausible) {
           const double big = std::max(ctx.foot->extent_x_m(), ctx.foot->extent_y_m());
-          const double gap = 0.5 * (o.container_width_m - big);
+          const double gap = 0.5 * (width.real - big);
           // Lateral reach of the Prandtl-type passive zone for phi ~ 32 deg: ~4.8 (B/2 + z) (docs/physics.md).
           const double onset = std::max(0.0, gap / 4.8 - 0.5 * ctx.width_m);
           if (gap <= 0) c.notes.push_back("container narrower than the foot: wall check skipped");
@@ -423,6 +453,7 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
                             (vs > 0 ? " (SIM " + fmt(vs) + " m/s)" : std::string()));
           // REAL faster than SIM, both speeds known: a documented difference in the test conditions.
           c.corroborated = !std::isnan(speed.sim) && speed.real > vs;
+          c.documented = c.corroborated;
           if (q->value > kMaxDragCoefficient * rv2 + kMaxViscousSpeed * rv1)
             bad("needs a rate-dependent stress of " + fmt(q->value * 1e-3) + " kPa, more than " + fmt(kMaxDragCoefficient) +
                 " rho dv^2 + " + fmt(kMaxViscousSpeed) + " m/s rho dv = " +
@@ -462,7 +493,7 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
 }
 
 CandidateFit evaluate_composite(const Problem& pb, const Composite& c, const std::vector<Effect>& effects,
-                                const DiagnoseOptions& o, const Speeds& speed) {
+                                const DiagnoseOptions& o, const Conditions& cond) {
   CandidateFit out;
   out.effects = effects;
   out.id = composite_id(effects);
@@ -528,7 +559,7 @@ CandidateFit evaluate_composite(const Problem& pb, const Composite& c, const std
     }
     out.parameters.push_back(q);
   }
-  check_plausibility(out, *pb.ctx, o, speed);
+  check_plausibility(out, *pb.ctx, o, cond);
   return out;
 }
 
@@ -537,12 +568,12 @@ CandidateFit evaluate_composite(const Problem& pb, const Composite& c, const std
 // so a parameter the data do not need costs nothing (nested forms, Burnham & Anderson 2002, 2.6).
 // Both forms (the full one first); keep_better_forms() picks one once the final criterion is known.
 std::vector<CandidateFit> evaluate_forms(const Problem& pb, const std::vector<Effect>& effects, const DiagnoseOptions& o,
-                                         const Speeds& speed) {
+                                         const Conditions& cond) {
   const Composite c = make_composite(effects, *pb.ctx);
-  std::vector<CandidateFit> out{evaluate_composite(pb, c, effects, o, speed)};
+  std::vector<CandidateFit> out{evaluate_composite(pb, c, effects, o, cond)};
   bool has_sub = false;
   for (const auto& sp : c.specs) has_sub = has_sub || sp.sub_form;
-  if (has_sub) out.push_back(evaluate_composite(pb, reduced(c), effects, o, speed));
+  if (has_sub) out.push_back(evaluate_composite(pb, reduced(c), effects, o, cond));
   return out;
 }
 
@@ -561,8 +592,8 @@ void keep_better_forms(std::vector<CandidateFit>& cands) {
 }
 
 CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& effects, const DiagnoseOptions& o,
-                                const Speeds& speed) {
-  std::vector<CandidateFit> f = evaluate_forms(pb, effects, o, speed);
+                                const Conditions& cond) {
+  std::vector<CandidateFit> f = evaluate_forms(pb, effects, o, cond);
   keep_better_forms(f);
   return std::move(f.front());
 }
@@ -803,15 +834,26 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   const ReplicateDeviations rep_sim = replicate_deviations(replicates.sim, d.grid.z_m);
   // First noise estimate from the high-passed difference; refined below from the best candidate's residual.
   d.noise = estimate_noise(d.difference_N, known);
-  d.speed_m_per_s = options.speed_m_per_s;
-  if (std::isnan(d.speed_m_per_s) && real.meta.speed_m_per_s > 0) {
-    d.speed_m_per_s = real.meta.speed_m_per_s;
-    d.warnings.push_back("speed taken from REAL's metadata: " + fmt(d.speed_m_per_s) + " m/s");
-  }
-  if (sim.meta.speed_m_per_s > 0) d.sim_speed_m_per_s = sim.meta.speed_m_per_s;
-  Speeds speeds;
-  speeds.real = d.speed_m_per_s;
-  speeds.sim = d.sim_speed_m_per_s;
+  // Test conditions: REAL's from the options, else from its metadata; SIM's from its metadata (NaN = unknown).
+  const bool meta = options.use_curve_metadata;
+  auto from_meta = [&](double given, double in_real, const char* what, double unit, const char* unit_name) {
+    if (std::isnan(given) && meta && in_real > 0) {
+      d.warnings.push_back(std::string(what) + " taken from REAL's metadata: " + fmt(in_real * unit) + " " + unit_name);
+      return in_real;
+    }
+    return given;
+  };
+  auto sim_meta = [&](double v) { return meta && v > 0 ? v : std::numeric_limits<double>::quiet_NaN(); };
+  d.speed_m_per_s = from_meta(options.speed_m_per_s, real.meta.speed_m_per_s, "speed", 1.0, "m/s");
+  d.bed_depth_m = from_meta(options.bed_depth_m, real.meta.bed_depth_m, "bed depth", 1e3, "mm");
+  d.container_width_m = from_meta(options.container_width_m, real.meta.container_width_m, "container width", 1e3, "mm");
+  d.sim_speed_m_per_s = sim_meta(sim.meta.speed_m_per_s);
+  d.sim_bed_depth_m = sim_meta(sim.meta.bed_depth_m);
+  d.sim_container_width_m = sim_meta(sim.meta.container_width_m);
+  Conditions conditions;
+  conditions.speed = {d.speed_m_per_s, d.sim_speed_m_per_s};
+  conditions.bed_depth = {d.bed_depth_m, d.sim_bed_depth_m};
+  conditions.width = {d.container_width_m, d.sim_container_width_m};
 
   // SIM as a function of depth: no force above the surface, monotone cubic on the grid, linear beyond.
   std::vector<double> zs = d.grid.z_m, fs = d.grid.sim_smooth_N;
@@ -878,10 +920,10 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   // Singles.
   std::vector<Effect> effects = options.effects.empty() ? catalogue() : options.effects;
   std::vector<CandidateFit> cands;
-  cands.push_back(evaluate_candidate(pb, {}, options, speeds));
+  cands.push_back(evaluate_candidate(pb, {}, options, conditions));
   for (Effect e : effects)
     if (applies_to(e, foot))
-      for (auto& f : evaluate_forms(pb, {e}, options, speeds)) cands.push_back(std::move(f));
+      for (auto& f : evaluate_forms(pb, {e}, options, conditions)) cands.push_back(std::move(f));
   // Noise refinement (feasible GLS in spirit): the residual of the best single candidate by the first AICc
   // contains the whole noise, including fluctuations correlated over longer depths than the high-pass keeps;
   // its variogram gives the level and correlation used for every decision. When `none` is best the
@@ -994,6 +1036,16 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     // Among candidates this data cannot tell apart, one whose cause the metadata documents (a known difference
     // in the test conditions, CandidateFit::corroborated) is named first: the evidence of the curves is equal,
     // the metadata is not. The others stay listed as ambiguous.
+    // A documented difference (CandidateFit::documented) weighs more: its candidate is named first unless the
+    // curves strongly favour another (dAICc >= min_delta_aicc, Burnham & Anderson 2002: essentially no support
+    // left); the AICc-best stays listed as ambiguous.
+    if (!best->documented)
+      for (const CandidateFit* c : plaus)
+        if (c->documented && c->effects.size() == 1 && c->aicc - plaus[0]->aicc < options.min_delta_aicc) {
+          if (std::find(group.begin(), group.end(), c) == group.end()) group.push_back(c);
+          best = c;
+          break;
+        }
     if (!best->corroborated)
       for (const CandidateFit* c : group)
         if (c->corroborated && c->effects.size() == 1) {
@@ -1037,7 +1089,7 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
           // Depth-measurement effects act last (on REAL's recorded depth).
           auto outer = [](Effect e) { return e == Effect::kDatum || e == Effect::kCompliance; };
           if (outer(pe[0]) && !outer(pe[1])) std::swap(pe[0], pe[1]);
-          pairs.push_back(evaluate_candidate(pb, pe, options, speeds));
+          pairs.push_back(evaluate_candidate(pb, pe, options, conditions));
         }
         const CandidateFit* bp = nullptr;
         // A pair must beat the single effect by the same evidence and visibility rules as a single beats none.

@@ -91,6 +91,7 @@ nlohmann::json to_json(const Diagnosis& d) {
                   {"converged", c.converged},
                   {"plausible", c.plausible},
                   {"corroborated", c.corroborated},
+                  {"documented", c.documented},
                   {"notes", c.notes},
                   {"parameters", params_json(c.parameters)}});
     // Sub-form parameters held at their bound (not fitted; docs/physics.md, "Sub-forms").
@@ -102,6 +103,10 @@ nlohmann::json to_json(const Diagnosis& d) {
   j["candidates"] = cs;
   j["speed_m_per_s"] = num(d.speed_m_per_s);
   j["sim_speed_m_per_s"] = num(d.sim_speed_m_per_s);
+  j["bed_depth_m"] = num(d.bed_depth_m);
+  j["sim_bed_depth_m"] = num(d.sim_bed_depth_m);
+  j["container_width_m"] = num(d.container_width_m);
+  j["sim_container_width_m"] = num(d.sim_container_width_m);
   j["seconds"] = d.seconds;
   j["warnings"] = d.warnings;
   return j;

@@ -196,6 +196,15 @@ bool parse_double(const std::string& cell, double& out) {
   return ec == std::errc() && ptr == e;
 }
 
+// A non-negative finite number of a `# key: value` metadata line (line index li, 0-based).
+double meta_number(const std::string& name, std::size_t li, const std::string& key, const std::string& val,
+                   const char* expected) {
+  double v = 0.0;
+  if (!parse_double(val, v) || !std::isfinite(v) || v < 0.0)
+    throw InputError(name, static_cast<long>(li + 1), key, std::string("expected ") + expected + ", found '" + printable(val) + "'");
+  return v;
+}
+
 struct Row {
   long line;
   double depth;
@@ -283,11 +292,11 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
     else if (key == "medium" || key == "sand") meta.medium = val;
     else if (key == "source") meta.source = val;
     else if (key == "speed_m_per_s") {
-      double v = 0.0;
-      if (!parse_double(val, v) || !std::isfinite(v) || v < 0.0)
-        throw InputError(name, static_cast<long>(li + 1), "speed_m_per_s",
-                         "expected a non-negative speed in m/s, found '" + printable(val) + "'");
-      meta.speed_m_per_s = v;
+      meta.speed_m_per_s = meta_number(name, li, key, val, "a non-negative speed in m/s");
+    } else if (key == "bed_depth_m") {
+      meta.bed_depth_m = meta_number(name, li, key, val, "a non-negative bed depth in m");
+    } else if (key == "container_width_m") {
+      meta.container_width_m = meta_number(name, li, key, val, "a non-negative container width in m");
     } else {
       meta.extra[key] = val;
     }
@@ -497,6 +506,8 @@ std::string meta_lines(const CurveMetadata& m) {
   if (!m.medium.empty()) s += "# medium: " + m.medium + "\n";
   if (!m.source.empty()) s += "# source: " + m.source + "\n";
   if (m.speed_m_per_s > 0) s += "# speed_m_per_s: " + fmt(m.speed_m_per_s) + "\n";
+  if (m.bed_depth_m > 0) s += "# bed_depth_m: " + fmt(m.bed_depth_m) + "\n";
+  if (m.container_width_m > 0) s += "# container_width_m: " + fmt(m.container_width_m) + "\n";
   for (const auto& [k, v] : m.extra) s += "# " + k + ": " + v + "\n";
   return s;
 }

@@ -720,6 +720,64 @@ TEST(Diagnosis, KnownSpeedDifferenceNamesInertiaAmongCandidatesTheDataCannotSepa
   for (const auto& c : u.candidates) EXPECT_FALSE(c.corroborated) << c.id;
 }
 
+TEST(Diagnosis, DocumentedNarrowerContainerNamesWallUnlessTheCurvesStronglyFavourAnother) {
+  // Checked-in DEM pair dem_13 (REAL in a 40 mm box, SIM in 50 mm, circular foot): on a flat foot the wall's
+  // stiffening grows ~ z like overburden, and the curves alone favour overburden by dAICc ~ 3 (< 10). Both
+  // containers documented (REAL narrower): wall is named, overburden stays listed. The curves alone: not wall.
+  // REAL documented in the same box as SIM: wall is ruled out.
+  const std::string dir = concealed_dir() + "/dem/pairs/";
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const Recording sim = io::read_curve_csv(dir + "dem_13/sim.csv"), real = io::read_curve_csv(dir + "dem_13/real.csv");
+  ASSERT_DOUBLE_EQ(real.combined.meta.container_width_m, 0.04);
+  ASSERT_DOUBLE_EQ(sim.combined.meta.container_width_m, 0.05);
+  const Diagnosis d = diagnose(sim, real, foot);
+  EXPECT_EQ(d.verdict.effect, Effect::kWall) << d.verdict.text;
+  EXPECT_NE(std::find(d.verdict.ambiguous_with.begin(), d.verdict.ambiguous_with.end(), Effect::kOverburden),
+            d.verdict.ambiguous_with.end()) << d.verdict.text;
+  for (const auto& c : d.candidates) {
+    if (c.id == "wall") {
+      EXPECT_TRUE(c.documented);
+    }
+    if (c.id == "floor") {
+      EXPECT_FALSE(c.plausible);  // both beds ~27 mm deep: no floor difference
+    }
+  }
+  DiagnoseOptions curves_only;
+  curves_only.use_curve_metadata = false;
+  const Diagnosis u = diagnose(sim, real, foot, curves_only);
+  EXPECT_NE(u.verdict.effect, Effect::kWall) << u.verdict.text;
+  EXPECT_TRUE(std::isnan(u.container_width_m));
+  DiagnoseOptions same_box;
+  same_box.container_width_m = 0.05;
+  const Diagnosis s = diagnose(sim, real, foot, same_box);
+  EXPECT_NE(s.verdict.effect, Effect::kWall) << s.verdict.text;
+  for (const auto& c : s.candidates) {
+    if (c.id == "wall") {
+      EXPECT_FALSE(c.plausible);
+    }
+  }
+}
+
+TEST(Diagnosis, DocumentedShallowerBedAgreeingWithTheFittedFloorNamesFloor) {
+  // Checked-in DEM pair dem_06 (REAL's bed 16 mm deep, SIM's 27 mm, circular foot, same 50 mm boxes): floor and
+  // wall fit the late stiffening equally; the same documented boxes rule the walls out, the fitted floor
+  // (12 mm, decay 3 mm) agrees with the documented depth within a decay length: floor, corroborated.
+  const std::string dir = concealed_dir() + "/dem/pairs/";
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const Diagnosis d = diagnose(io::read_curve_csv(dir + "dem_06/sim.csv"), io::read_curve_csv(dir + "dem_06/real.csv"), foot);
+  EXPECT_EQ(d.verdict.effect, Effect::kFloor) << d.verdict.text;
+  EXPECT_NEAR(d.bed_depth_m, 0.0163, 1e-4);
+  for (const auto& c : d.candidates) {
+    if (c.id == "floor") {
+      EXPECT_TRUE(c.corroborated);
+      EXPECT_TRUE(c.documented);
+    }
+    if (c.id == "wall") {
+      EXPECT_FALSE(c.plausible);
+    }
+  }
+}
+
 TEST(Diagnosis, DemPairsTakeTheirNoiseFromTheReplicates) {
   // Two checked-in DEM-made pairs (3 bed replicates per curve, 40 samples over 10 mm) through the Recording
   // overload: the null pair stays none, the large rolling-resistance pair is named shape; the noise is the

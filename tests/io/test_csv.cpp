@@ -45,6 +45,21 @@ TEST(CsvReader, AcceptsBomCrlfAndMetadataComments) {
   EXPECT_EQ(rec.combined.size(), 3u);
 }
 
+TEST(CsvReader, ReadsTheContainerMetadataInMetresAndWritesItBack) {
+  const std::string text = "# bed_depth_m: 0.0274\n# container_width_m: 0.04\ndepth_m,force_N\n0.001,1\n0.002,2\n0.003,3\n";
+  const auto rec = parse_curve_csv(text, "x.csv");
+  EXPECT_DOUBLE_EQ(rec.combined.meta.bed_depth_m, 0.0274);
+  EXPECT_DOUBLE_EQ(rec.combined.meta.container_width_m, 0.04);
+  EXPECT_TRUE(rec.combined.meta.extra.empty());
+  namespace fs = std::filesystem;
+  const fs::path path = fs::temp_directory_path() / "terrafit_io_container.csv";
+  terrafit::io::write_curve_csv(path.string(), rec.combined);
+  const auto back = terrafit::io::read_curve_csv(path.string());
+  EXPECT_DOUBLE_EQ(back.combined.meta.bed_depth_m, 0.0274);
+  EXPECT_DOUBLE_EQ(back.combined.meta.container_width_m, 0.04);
+  fs::remove(path);
+}
+
 TEST(CsvReader, LongFormReplicatesCombineToMeanAndSampleSd) {
   // Three replicates F = k z with k = 1, 2, 3 on the same grid: mean 2z, sample SD z.
   std::string text = "trial,depth_m,force_N\n";
@@ -108,6 +123,9 @@ TEST(CsvReaderErrors, NameFileLineColumnExpectedAndFound) {
   expect_error("depth_mm,force_N\n1,1\n2,2\n", {"at least 3 points", "found 2"});
   expect_error("depth_mm,force_N\n1,1\n3,2\n2,2\n4,4\n", {"data.csv:4", "depth must increase"});
   expect_error("depth_mm,force_N\n1\n", {"data.csv:2", "expected 2 cells"});
+  expect_error("# foot: x\n# bed_depth_m: deep\ndepth_mm,force_N\n1,1\n2,2\n3,3\n",
+               {"data.csv:2", "bed_depth_m", "non-negative bed depth in m", "deep"});
+  expect_error("# container_width_m: -0.05\ndepth_mm,force_N\n1,1\n2,2\n3,3\n", {"data.csv:1", "container_width_m", "-0.05"});
 }
 
 TEST(CsvReaderErrors, RandomBytesNeverCrash) {

@@ -14,6 +14,7 @@ struct BenchCli {
   std::string dir = "test_data/concealed";
   std::string json;
   std::vector<std::string> only;
+  bool ignore_metadata = false;
 };
 
 const bool registered = register_command(
@@ -23,8 +24,12 @@ const bool registered = register_command(
       sub.add_option("dir", o->dir, "suite folder (pairs/ and answer_key.json)")->capture_default_str();
       sub.add_option("--json", o->json, "write the scores as JSON here");
       sub.add_option("--case", o->only, "run only these case ids");
+      sub.add_flag("--ignore-metadata", o->ignore_metadata,
+                   "diagnose from the curves alone (ignore their speed, bed depth and container width)");
       return Runner([o] {
-        const diagnosis::BenchResult r = diagnosis::run_bench(o->dir, {}, o->only);
+        diagnosis::DiagnoseOptions opt;
+        opt.use_curve_metadata = !o->ignore_metadata;
+        const diagnosis::BenchResult r = diagnosis::run_bench(o->dir, opt, o->only);
         if (!o->json.empty()) io::write_file_atomic(o->json, r.to_json().dump(2) + "\n");
         std::cout << r.table();
         return kExitOk;

@@ -14,7 +14,9 @@ struct CurveMetadata {
   std::string foot;     // foot name as geometry::to_string spells it, e.g. "hemispherical"; may be empty
   std::string medium;   // e.g. "quartz-sand-2"
   std::string source;   // e.g. "measured", "dem", "reconstructed from Han et al. 2020 Table 4"
-  double speed_m_per_s = 0.0;  // intrusion speed [m/s]; 0 = unknown
+  double speed_m_per_s = 0.0;      // intrusion speed [m/s]; 0 = unknown
+  double bed_depth_m = 0.0;        // bed depth, free surface to container floor [m]; 0 = unknown
+  double container_width_m = 0.0;  // smallest inner width of the container [m]; 0 = unknown
   std::map<std::string, std::string> extra;  // every other `# key: value` pair, kept verbatim
 };
 

@@ -108,9 +108,12 @@ def liggghts_run(a, run, foot, k):
     fam, mur, k_coh, speed = RUNS[run]
     d = os.path.join(a.out, "work", "runs", run_name(run, foot, k))
     curve_path = os.path.join(d, "curve.json")
-    if os.path.exists(curve_path):
-        return json.load(open(curve_path))
     bed, sc = prepare_bed(a, fam, k)
+    # The container as a lab would record it: measured bed depth (surface above the floor) and inner width.
+    container = {"bed_depth_m": sc["run"]["free_surface_z_m"],
+                 "container_width_m": min(sc["bed"]["box_x_m"], sc["bed"]["box_y_m"])}
+    if os.path.exists(curve_path):
+        return dict(json.load(open(curve_path)), **container)
     sc = copy.deepcopy(sc)
     sc["foot"] = foot
     sc["intrusion"]["max_depth_m"] = 0.01
@@ -143,14 +146,17 @@ def liggghts_run(a, run, foot, k):
     curve = compare.liggghts_curve(os.path.join(d, "force.txt"), meta)
     json.dump({"curve": curve, "speed": speed}, open(curve_path, "w"))
     os.remove(os.path.join(d, "force.txt"))
-    return {"curve": curve, "speed": speed}
+    return dict({"curve": curve, "speed": speed}, **container)
 
 
-def write_curve(path, runs, speed, foot):
+def write_curve(path, runs, foot):
+    """One CSV of replicates with what a lab would know: foot, speed, mean measured bed depth, container width."""
+    depth = sum(r["bed_depth_m"] for r in runs) / len(runs)
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
-        f.write("# foot: %s\n# medium: quartz-sand-2\n# source: dem\n# speed_m_per_s: %g\n# foot_scale: 0.25\n"
-                % (foot, speed))
+        f.write("# foot: %s\n# medium: quartz-sand-2\n# source: dem\n# speed_m_per_s: %g\n# bed_depth_m: %.4f\n"
+                "# container_width_m: %g\n# foot_scale: 0.25\n"
+                % (foot, runs[0]["speed"], depth, runs[0]["container_width_m"]))
         f.write("replicate,depth_m,force_N\n")
         for k, r in enumerate(runs, 1):
             for depth, force in r["curve"]:
@@ -181,8 +187,8 @@ def main():
         reals = [curves[(real_run, foot, k)] for k in reps]
         pd = os.path.join(a.out, "pairs", cid)
         os.makedirs(pd, exist_ok=True)
-        write_curve(os.path.join(pd, "sim.csv"), sims, sims[0]["speed"], foot)
-        write_curve(os.path.join(pd, "real.csv"), reals, reals[0]["speed"], foot)
+        write_curve(os.path.join(pd, "sim.csv"), sims, foot)
+        write_curve(os.path.join(pd, "real.csv"), reals, foot)
         open(os.path.join(pd, "foot"), "w").write(foot + "\n")
         cases.append({"case": cid, "effect": effect, "foot": foot, "foot_scale": 0.25,
                       "sim_runs": [run_name(sim_run, foot, k) for k in reps],
