@@ -358,12 +358,18 @@ struct Conditions {
 // Relative tolerance below which two documented conditions count as the same (a lab's bed depth or width
 // is known to a few per cent).
 constexpr double kSameCondition = 0.05;
+// Prefix of the note that says which documented difference makes a candidate `documented`.
+constexpr const char* kDocumentedNote = "documented: ";
 
 void check_plausibility(CandidateFit& c, const EffectContext& ctx, const DiagnoseOptions& o, const Conditions& cond) {
   const Conditions::Pair& speed = cond.speed;
   auto bad = [&](const std::string& why) {
     c.plausible = false;
     c.notes.push_back("implausible: " + why);
+  };
+  auto document = [&](const std::string& what) {
+    c.documented = true;
+    c.notes.push_back(std::string(kDocumentedNote) + what);
   };
   if (!c.converged) bad("the fit did not converge");
   if (!c.effects.empty() && c.explained_rms_N <= 1e-6 * ctx.force_ref_N) bad("the fitted correction is zero (the effect is absent)");
@@ -389,7 +395,7 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
           bad("REAL's bed (" + fmt(bed.real * 1e3) + " mm) is not shallower than SIM's (" + fmt(bed.sim * 1e3) +
               " mm): no floor difference");
         else if (bed.both())
-          c.documented = true;
+          document("REAL's bed (" + fmt(bed.real * 1e3) + " mm) is shallower than SIM's (" + fmt(bed.sim * 1e3) + " mm)");
         if (H && !std::isnan(bed.real) && c.plausible) {
           // The exponential form is a stand-in for the stiffening ahead of a rigid base: its singularity H
           // locates the floor only to within about one decay length lambda (plus the fit's own 3 sigma).
@@ -414,7 +420,7 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
           bad("REAL's container (" + fmt(width.real * 1e3) + " mm) is not narrower than SIM's (" +
               fmt(width.sim * 1e3) + " mm): no wall difference");
         else if (width.both())
-          c.documented = true;
+          document("REAL's container (" + fmt(width.real * 1e3) + " mm) is narrower than SIM's (" + fmt(width.sim * 1e3) + " mm)");
         if (!std::isnan(width.real) && c.plausible) {
           const double big = std::max(ctx.foot->extent_x_m(), ctx.foot->extent_y_m());
           const double gap = 0.5 * (width.real - big);
@@ -453,7 +459,8 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
                             (vs > 0 ? " (SIM " + fmt(vs) + " m/s)" : std::string()));
           // REAL faster than SIM, both speeds known: a documented difference in the test conditions.
           c.corroborated = !std::isnan(speed.sim) && speed.real > vs;
-          c.documented = c.corroborated;
+          if (c.corroborated)
+            document("REAL was intruded faster than SIM (" + fmt(speed.real) + " vs " + fmt(speed.sim) + " m/s)");
           if (q->value > kMaxDragCoefficient * rv2 + kMaxViscousSpeed * rv1)
             bad("needs a rate-dependent stress of " + fmt(q->value * 1e-3) + " kPa, more than " + fmt(kMaxDragCoefficient) +
                 " rho dv^2 + " + fmt(kMaxViscousSpeed) + " m/s rho dv = " +
@@ -698,7 +705,8 @@ NoiseModel noise_of(const NoiseModel& base, const CandidateFit& c) {
 
 // A percentage for a sentence: whole numbers from 10 % up ("104", not "1e+02"), `prec` significant digits below.
 std::string pct(double v, int prec = 2) {
-  if (std::fabs(v) >= 10.0 && std::isfinite(v)) return std::to_string(std::lround(v));
+  // From 9.5 on (9.7 at one digit would print "1e+01").
+  if (std::fabs(v) >= 9.5 && std::isfinite(v)) return std::to_string(std::lround(v));
   return fmt(v, prec);
 }
 
@@ -1172,6 +1180,15 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     if (v.effects.size() > 1) t << ", together with " << explain_phrase(*chosen, v.effects[1], ctx.z_ref);
     t << " (ΔAICc = " << fmt(v.delta_aicc_next, 3) << " against the next candidate, " << fmt(v.delta_aicc_none, 3)
       << " against none); RMSE " << fmt(d.rmse_before_N) << " N → " << fmt(d.rmse_after_N) << " N.";
+    if (chosen->documented)
+      for (const auto& note : chosen->notes)
+        if (note.rfind(kDocumentedNote, 0) == 0) {
+          t << " Named for a documented difference in the test conditions: " << note.substr(std::string(kDocumentedNote).size());
+          if (v.delta_aicc_next > 0 && !v.ambiguous_with.empty())
+            t << "; the curves alone favour " << to_string(v.ambiguous_with.front()) << " by ΔAICc = " << fmt(v.delta_aicc_next, 3);
+          t << ".";
+          break;
+        }
     if (!v.ambiguous_with.empty()) {
       t << " Ambiguous: ";
       for (std::size_t i = 0; i < v.ambiguous_with.size(); ++i) t << (i ? ", " : "") << to_string(v.ambiguous_with[i]);

@@ -734,6 +734,11 @@ TEST(Diagnosis, DocumentedNarrowerContainerNamesWallUnlessTheCurvesStronglyFavou
   EXPECT_EQ(d.verdict.effect, Effect::kWall) << d.verdict.text;
   EXPECT_NE(std::find(d.verdict.ambiguous_with.begin(), d.verdict.ambiguous_with.end(), Effect::kOverburden),
             d.verdict.ambiguous_with.end()) << d.verdict.text;
+  // The sentence says why wall is named although the curves favour overburden, and prints 9.7 % as "10".
+  EXPECT_NE(d.verdict.text.find("documented difference in the test conditions: REAL's container (40 mm) is narrower"
+                                " than SIM's (50 mm); the curves alone favour overburden by"),
+            std::string::npos) << d.verdict.text;
+  EXPECT_EQ(d.verdict.text.find("e+"), std::string::npos) << d.verdict.text;
   for (const auto& c : d.candidates) {
     if (c.id == "wall") {
       EXPECT_TRUE(c.documented);
