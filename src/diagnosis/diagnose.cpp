@@ -476,6 +476,13 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
       case Effect::kCompaction: {
         const Parameter* a = find_param(c, "alpha");
         if (a && (a->value < 0.4 || a->value > 2.5)) bad("packing factor " + fmt(a->value) + " outside 0.4-2.5");
+        // A dense bed's peak (general shear) softens towards the critical state beyond l_p: the bed is denser
+        // (alpha >= 1) and its relative excess does not grow with depth as well (delta <= 0). docs/physics.md.
+        const Parameter* q = find_param(c, "q_p");
+        const Parameter* d = find_param(c, "delta");
+        if (q && q->value > 0 && a && d && (a->value < 1.0 || d->value > 0.0))
+          bad(std::string("a dense bed's peak with ") + (a->value < 1.0 ? "a looser bed (alpha < 1)" : "an excess growing with depth (delta > 0)") +
+              " beyond it");
         break;
       }
       case Effect::kVariableArea: {
@@ -581,17 +588,31 @@ std::vector<CandidateFit> evaluate_forms(const Problem& pb, const std::vector<Ef
   bool has_sub = false;
   for (const auto& sp : c.specs) has_sub = has_sub || sp.sub_form;
   if (has_sub) out.push_back(evaluate_composite(pb, reduced(c), effects, o, cond));
+  // Compaction's dense-bed form: the peak on a depth-uniform scale-up (delta held at 0; docs/physics.md).
+  if (effects.size() == 1 && effects[0] == Effect::kCompaction) {
+    Composite peak = c;
+    peak.fixed.assign(c.specs.size(), false);
+    for (std::size_t j = 0; j < peak.specs.size(); ++j)
+      if (peak.specs[j].name == "delta") {
+        peak.fixed[j] = true;
+        peak.specs[j].lo = 0.0;
+        peak.specs[j].starts = {0.0};
+      }
+    out.push_back(evaluate_composite(pb, peak, effects, o, cond));
+  }
   return out;
 }
 
-// Of two forms of one candidate (same id) keeps the converged one with the lower criterion.
+// Of the forms of one candidate (same id) keeps the converged, physically plausible one with the lower
+// criterion (an implausible form only when every form is).
 void keep_better_forms(std::vector<CandidateFit>& cands) {
   std::vector<CandidateFit> out;
+  auto rank = [](const CandidateFit& x) { return (x.converged ? 0 : 2) + (x.plausible ? 0 : 1); };
   for (auto& c : cands) {
     auto it = std::find_if(out.begin(), out.end(), [&](const CandidateFit& x) { return x.id == c.id; });
     if (it == out.end()) {
       out.push_back(std::move(c));
-    } else if (c.converged && (!it->converged || c.aicc < it->aicc)) {
+    } else if (rank(c) < rank(*it) || (rank(c) == rank(*it) && c.aicc < it->aicc)) {
       *it = std::move(c);
     }
   }
@@ -742,7 +763,16 @@ std::string explain_phrase(const CandidateFit& c, Effect e, double z_ref) {
     case Effect::kFloor: return "rigid floor at " + pm(P("H"), 1e3, "mm") + " below the surface (decay length " + pm(P("lambda"), 1e3, "mm") + ")";
     case Effect::kWall: return "side-wall confinement from " + pm(P("z_w"), 1e3, "mm") + " down (stiffening " + pm(P("kappa"), 0.1, "%/mm") + ")";
     case Effect::kShape: return "particle shape / interlocking: resistance × " + pm(P("s"), 1.0, "") + " at all depths";
-    case Effect::kCompaction: return std::string(P("alpha").value >= 1 ? "a denser (compacted) bed" : "a looser bed") + ": resistance × " + pm(P("alpha"), 1.0, "") + " at " + mm(z_ref) + " mm, exponent n " + (P("delta").value >= 0 ? "+ " : "− ") + fmt(std::fabs(P("delta").value), 3) + (std::isfinite(P("delta").stderr_) ? " ± " + fmt(P("delta").stderr_, 2) : std::string());
+    case Effect::kCompaction: {
+      std::string t = std::string(P("alpha").value >= 1 ? "a denser (compacted) bed" : "a looser bed") + ": resistance × " + pm(P("alpha"), 1.0, "") + (held("delta") ? std::string(" at all depths") : " at " + mm(z_ref) + " mm");
+      if (!held("delta"))
+        t += ", exponent n " + std::string(P("delta").value >= 0 ? "+ " : "− ") + fmt(std::fabs(P("delta").value), 3) +
+             (std::isfinite(P("delta").stderr_) ? " ± " + fmt(P("delta").stderr_, 2) : std::string());
+      if (!held("q_p") && P("q_p").value > 0)
+        t += ", with a dense-bed peak of " + pm(P("q_p"), 1e-3, "kPa") + " on the cross-section at " + pm(P("l_p"), 1e3, "mm") +
+             " settlement, softening beyond (general shear)";
+      return t;
+    }
     case Effect::kInertia: return "a rate-dependent (inertial / viscous) stress q_i = " + pm(P("q_i"), 1e-3, "kPa") + " on the cross-section" + (held("l_m") ? std::string() : ", built up over " + pm(P("l_m"), 1e3, "mm")) + ", with a first-contact transient of " + pm(P("F_t"), 1.0, "N") + " decaying over " + pm(P("l_t"), 1e3, "mm");
     case Effect::kVariableArea: return "the foot's changing cross-section A(Z) left out of a constant-area model (area exponent m = " + pm(P("m"), 1.0, "") + "; the paper's revised model, Tables 5–6)";
     case Effect::kDatum: return "the depth datum misplaced by " + pm(P("delta_z"), 1e3, "mm");

@@ -51,7 +51,7 @@ const EffectInfo& info(Effect e) {
       {"rigid container floor", "M = S / (1 - exp(-(H - z) / lambda))", "stiffening that grows roughly exponentially as the foot nears the floor"},
       {"side-wall confinement", "M = S (1 + kappa w ln(1 + exp((z - z_w) / w)))", "extra resistance growing once the failure zone reaches the walls at depth z_w"},
       {"particle shape / interlocking / rolling resistance", "M = s S", "a depth-uniform scale-up of the resistance"},
-      {"denser packing (compaction)", "M = alpha S (z / z_ref)^delta", "higher K and a changed exponent n: the gap grows (or shrinks) with depth"},
+      {"denser packing (compaction)", "M = alpha S (z / z_ref)^delta + q_p A(z) (z / l_p) exp(1 - z / l_p)", "higher K and a changed exponent n: the gap grows (or shrinks) with depth; a dense bed adds a peak mobilised within a small settlement l_p and softening beyond it"},
       {"inertia / rate dependence at speed", "M = S + q_i A(z) (1 - exp(-z / l_m)) + F_t exp(-z / l_t), q_i = C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim)", "extra force on the cross-section growing with speed (drag ~ v^2, contact damping ~ v), built up over a mobilisation depth, with a transient at first contact"},
       {"variable cross-section left out of a constant-area model", "M = S (A(z) / A_full)^m", "a constant-area model over-predicts a curved foot until it is fully immersed (Han et al. 2020, Tables 5-6)"},
       {"depth datum (surface) misplaced", "M(z) = S(z - delta_z)", "the whole curve shifted in depth"},
@@ -117,8 +117,17 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
     case Effect::kShape:
       return {{"s", "-", "uniform resistance factor", 0.0, 1.0, 0.1, 10.0, {1.0}}};
     case Effect::kCompaction:
+    {
+      // Peak of a dense bed (general shear): mobilised at a settlement l_p of 2-25 % of B (Vesic 1973), at
+      // least one grid step so that the peak is resolved.
+      const double lp_lo = std::max(c.dz, 0.02 * B) / range, lp_hi = std::max(lp_lo * 1.5, 0.25 * B / range);
       return {{"alpha", "-", "resistance factor at z_ref", 0.0, 1.0, 0.1, 10.0, {1.0}},
-              {"delta", "-", "change of the exponent n", 0.0, 1.0, -1.5, 1.5, {-0.2, 0.0, 0.2}}};
+              {"delta", "-", "change of the exponent n", 0.0, 1.0, -1.5, 1.5, {-0.2, 0.0, 0.2}},
+              {"q_p", "Pa", "peak excess stress of the dense bed on the cross-section (softening beyond l_p)", 0.0,
+               c.force_ref_N / c.area_full_m2, 0.0, 100.0, {0.05, 0.3}, true},
+              {"l_p", "m", "settlement at which the dense bed's peak is mobilised", 0.0, range, lp_lo, lp_hi,
+               {lp_lo, 0.5 * (lp_lo + lp_hi)}, true}};
+    }
     case Effect::kInertia: {
       const double lmin = std::min(0.2, std::max(2.0 * c.dz, 0.005 * range) / range);
       return {{"q_i", "Pa", "rate-dependent stress on the cross-section, C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim)", 0.0,
@@ -197,7 +206,11 @@ double apply(Effect e, const EffectContext& c, const double* p, double z, const 
     case Effect::kShape: return p[0] * base(z);
     case Effect::kCompaction: {
       const double zz = std::max(z, std::max(c.z_lo, 0.02 * c.z_hi));
-      return p[0] * base(z) * std::pow(zz / c.z_ref, p[1]);
+      // Packing factor and exponent change, plus the dense bed's peak q_p A(z) (z/l_p) e^{1 - z/l_p}
+      // (maximal at l_p, softening to the critical state beyond; docs/physics.md, compaction).
+      const double lp = p[3] * range;
+      const double peak = z > 0 && p[2] > 0 ? p[2] * (c.force_ref_N / c.area_full_m2) * c.area(z) * (z / lp) * std::exp(1.0 - z / lp) : 0.0;
+      return p[0] * base(z) * std::pow(zz / c.z_ref, p[1]) + peak;
     }
     case Effect::kInertia: {
       // Rate-dependent stress q_i on the cross-section, building up over the mobilisation depth l_m

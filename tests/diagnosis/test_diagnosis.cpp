@@ -697,6 +697,43 @@ TEST(Diagnosis, CohesionMobilisedOverASettlementIsFittedWithItsMobilisationLengt
   EXPECT_TRUE(listed);
 }
 
+TEST(Diagnosis, DenseBedPeakUnderAFlatFootIsCompactionWithItsPeakSettlement) {
+  // REAL = 1.1 SIM + q_p A(z) (z/l_p) e^{1 - z/l_p} (a dense bed's general-shear peak at l_p = 1.2 mm,
+  // softening beyond) on the flat quarter-scale foot, 3 % replicate scatter: compaction in its dense-bed form
+  // (delta held at 0, listed in fixed_parameters), l_p and q_p recovered; the sentence names the peak.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const double q = 0.8 * dem_like_force(0.005) / foot.full_area_m2(), l = 1.2e-3;
+  auto dense = [&](double z) { return 1.1 * dem_like_force(z) + q * foot.cross_section_m2(z) * (z / l) * std::exp(1.0 - z / l); };
+  const Diagnosis d = diagnose_replicated(replicated_curve(dem_like_force, 0.03, 4.0, 811),
+                                          replicated_curve(dense, 0.03, 4.0, 812), foot);
+  EXPECT_EQ(d.verdict.effect, Effect::kCompaction) << d.verdict.text;
+  const CandidateFit* c = nullptr;
+  for (const auto& x : d.candidates)
+    if (x.id == "compaction") c = &x;
+  ASSERT_NE(c, nullptr);
+  EXPECT_TRUE(c->plausible);
+  for (const auto& p : c->parameters) {
+    if (p.name == "l_p") {
+      EXPECT_NEAR(p.value, l, 0.3 * l);
+    }
+    if (p.name == "q_p") {
+      EXPECT_NEAR(p.value, q, 0.3 * q);
+    }
+    if (p.name == "alpha") {
+      EXPECT_NEAR(p.value, 1.1, 0.1);
+    }
+  }
+  int listed = 0;
+  const nlohmann::json j = to_json(d);
+  for (const auto& jc : j["candidates"])
+    if (jc["id"] == "compaction") {
+      ++listed;
+      EXPECT_EQ(jc["fixed_parameters"], nlohmann::json::array({"delta"})) << jc.dump();
+    }
+  EXPECT_EQ(listed, 1);
+  EXPECT_NE(d.verdict.text.find("dense-bed peak"), std::string::npos) << d.verdict.text;
+}
+
 TEST(Diagnosis, KnownSpeedDifferenceNamesInertiaAmongCandidatesTheDataCannotSeparate) {
   // Checked-in DEM pair dem_11 (REAL 0.25 m/s, SIM 0.1 m/s, circular foot): compaction and inertia fit about
   // equally (dQAIC ~ 2, corrected curves within the noise). The speed difference documented in the metadata
