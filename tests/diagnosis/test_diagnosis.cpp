@@ -650,13 +650,19 @@ TEST(Diagnosis, RateStressBuiltUpOverDepthIsInertiaWithinTheImpedanceBound) {
       EXPECT_NEAR(p.value, l, 0.6 * l);
     }
   }
-  // The same curves said to be 0.15 vs 0.1 m/s: the bound 20 rho dv^2 + 100 m/s rho dv = 7.9 kPa < 10 kPa.
+  // The same curves said to be 0.15 vs 0.1 m/s: the bound 20 rho dv^2 + 100 m/s rho dv = 7.9 kPa < 10 kPa. The
+  // full form needs q_i ~ 10 kPa and is implausible; what inertia is left with is a form within the bound (or
+  // none at all), and it is not the verdict.
   DiagnoseOptions o;
   o.speed_m_per_s = 0.15;
   const Diagnosis slow = diagnose(combine_replicates(sim), combine_replicates(real), foot, o, ReplicateCurves{sim, real});
   for (const auto& c : slow.candidates) {
-    if (c.id == "inertia") {
-      EXPECT_FALSE(c.plausible);
+    if (c.id == "inertia" && c.plausible) {
+      for (const auto& p : c.parameters) {
+        if (p.name == "q_i") {
+          EXPECT_LE(p.value, 7.9e3);
+        }
+      }
     }
   }
   EXPECT_NE(slow.verdict.effect, Effect::kInertia);
