@@ -97,7 +97,8 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
     case Effect::kNone: return {};
     case Effect::kCohesion:
       return {{"q_c", "Pa", "cohesive bearing stress c N_c at the surface", 0.0, c.force_ref_N / c.area_full_m2, 0.0, 100.0, {0.05, 0.3}},
-              {"beta_c", "-", "depth factor d_c = 1 + beta_c z / B (Brinch Hansen: 0.4)", 0.0, 1.0, 0.0, 2.0, {0.0, 0.4}},
+              // beta_c <= 0.5: Hansen's 0.4, Meyerhof's 0.2 sqrt(K_p) = 0.33-0.48 for phi = 30-45 deg (docs/physics.md)
+              {"beta_c", "-", "depth factor d_c = 1 + beta_c z / B (Brinch Hansen: 0.4)", 0.0, 1.0, 0.0, 0.5, {0.0, 0.4}},
               // lower bound 0.2 grid steps: mobilised from the first point on; upper bound 0.1 B: bearing capacity
               // is mobilised within a settlement of 5-25 % of B (Vesic 1973), i.e. 3 l_c <= 0.3 B
               {"l_c", "m", "settlement over which the cohesive stress is mobilised", 0.0, range,
