@@ -73,8 +73,8 @@ TEST(ConcealedDem, PlanCoversEveryDemEffectForTwoFeetAndTwoMagnitudes) {
     EXPECT_TRUE(ids.insert(ps.id).second) << "duplicate id " << ps.id;
     feet[ps.effect].insert(ps.foot);
     mags[ps.effect + "/" + ps.foot].insert(ps.magnitude);
-    EXPECT_EQ(ps.sim_runs.size(), 3u) << ps.id;
-    EXPECT_EQ(ps.real_runs.size(), 3u) << ps.id;
+    EXPECT_EQ(ps.sim_runs.size(), 5u) << ps.id;  // 5 bed seeds per curve, as the paper's 5 repeats
+    EXPECT_EQ(ps.real_runs.size(), 5u) << ps.id;
     if (ps.effect == "none") ++nulls;
   }
   EXPECT_GE(nulls, 3);
@@ -125,7 +125,7 @@ TEST(ConcealedDem, CohesionActsBetweenGrainsOnlyOnABedPreparedWithoutIt) {
     }
     for (const auto& k : ps.sim_runs) EXPECT_EQ(sc.at(k)["physics"]["cohesion"], "none");
   }
-  EXPECT_EQ(n, 4 * 3);
+  EXPECT_EQ(n, 4 * 5);  // 4 cohesion pairs x 5 replicates
 }
 
 TEST(ConcealedDem, ConfirmLadderSwitchesCohesionOnGrainsNotTheFoot) {

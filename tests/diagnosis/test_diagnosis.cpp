@@ -741,10 +741,10 @@ TEST(Diagnosis, DenseBedPeakUnderAFlatFootIsCompactionWithItsPeakSettlement) {
 }
 
 TEST(Diagnosis, KnownSpeedDifferenceNamesInertiaAmongCandidatesTheDataCannotSeparate) {
-  // Checked-in DEM pair dem_11 (REAL 0.25 m/s, SIM 0.1 m/s, circular foot): compaction and inertia fit about
-  // equally (dQAIC ~ 2, corrected curves within the noise). The speed difference documented in the metadata
-  // names inertia first, compaction stays listed. Without SIM's speed the difference is not documented, and
-  // the best-fitting candidate is named, inertia only listed.
+  // Checked-in DEM pair dem_11 (REAL 0.25 m/s, SIM 0.1 m/s, circular foot): cohesion, inertia and compaction fit
+  // about equally (inertia dQAIC ~ 1.5 behind cohesion). The speed difference documented in the metadata names
+  // inertia first, compaction stays listed. Without SIM's speed the difference is not documented, and the
+  // best-fitting candidate is named, inertia only listed.
   const std::string dir = concealed_dir() + "/dem/pairs/";
   const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
   const Recording sim = io::read_curve_csv(dir + "dem_11/sim.csv"), real = io::read_curve_csv(dir + "dem_11/real.csv");
@@ -765,7 +765,7 @@ TEST(Diagnosis, KnownSpeedDifferenceNamesInertiaAmongCandidatesTheDataCannotSepa
 
 TEST(Diagnosis, DocumentedNarrowerContainerNamesWallUnlessTheCurvesStronglyFavourAnother) {
   // Checked-in DEM pair dem_13 (REAL in a 40 mm box, SIM in 50 mm, circular foot): on a flat foot the wall's
-  // stiffening grows ~ z like overburden, and the curves alone favour overburden by dAICc ~ 3 (< 10). Both
+  // stiffening grows ~ z like overburden, and the curves alone favour overburden by dAICc ~ 9 (< 10). Both
   // containers documented (REAL narrower): wall is named, overburden stays listed. The curves alone: not wall.
   // REAL documented in the same box as SIM: wall is ruled out.
   const std::string dir = concealed_dir() + "/dem/pairs/";
@@ -827,9 +827,9 @@ TEST(Diagnosis, DocumentedShallowerBedAgreeingWithTheFittedFloorNamesFloor) {
 }
 
 TEST(Diagnosis, DemPairsTakeTheirNoiseFromTheReplicates) {
-  // Two checked-in DEM-made pairs (3 bed replicates per curve, 40 samples over 10 mm) through the Recording
-  // overload: the null pair stays none, the large rolling-resistance pair is named shape; the noise is the
-  // replicates' (sub-newton), not the best candidate's misfit (4.4 N on dem_08 before).
+  // Two checked-in DEM-made pairs (5 bed replicates per curve, 40 samples over 10 mm) through the Recording
+  // overload: the null pair stays none, the small rolling-resistance pair (mu_r 0.1 -> 0.2) is named shape; the
+  // noise is the replicates' (sub-newton), not the best candidate's misfit (4.4 N on a shape pair before).
   const std::string dir = concealed_dir() + "/dem/pairs/";
   const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
   {
@@ -838,7 +838,7 @@ TEST(Diagnosis, DemPairsTakeTheirNoiseFromTheReplicates) {
     EXPECT_EQ(d.verdict.effect, Effect::kNone) << d.verdict.text;
   }
   {
-    const Diagnosis d = diagnose(io::read_curve_csv(dir + "dem_14/sim.csv"), io::read_curve_csv(dir + "dem_14/real.csv"), foot);
+    const Diagnosis d = diagnose(io::read_curve_csv(dir + "dem_12/sim.csv"), io::read_curve_csv(dir + "dem_12/real.csv"), foot);
     EXPECT_TRUE(d.noise.from_replicates);
     EXPECT_LT(d.noise.rms_sigma_N(), 1.0);
     EXPECT_GT(static_cast<double>(d.grid.size()) / d.noise.tau(), 4.5);  // n_eff above the old ~4

@@ -95,7 +95,7 @@ struct DemSuiteOptions {
   int threads = 1;                              // OpenMP threads per DEM run
   bool run_dem = true;                          // false: write the key and the planned scenarios only
   int shard = 0, shards = 1;                    // this process runs the bed groups g with g % shards == shard
-  int replicates = 3;                           // bed seeds per curve (replicate columns of one CSV)
+  int replicates = 5;                           // bed seeds per curve (replicate columns of one CSV; the paper: 5 repeats)
   std::string magnitude;                        // "" both; "small" / "large": only that magnitude's effect pairs
                                                 // (null pairs always), e.g. for a cheaper fresh validation draw
   bool IsValid(std::string* error) const;
