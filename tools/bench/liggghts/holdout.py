@@ -7,8 +7,8 @@ terrafit prepares the beds (spheres, quartz-sand-2 contact parameters, size scal
 the same set-up as test_data/concealed/dem, other seeds); LIGGGHTS runs every intrusion (circular and
 hemispherical feet, quarter scale, 10 mm at 0.1 m/s) with its own Hertz-Mindlin, wall and mesh code and epsd2
 rolling resistance (an elastic-plastic rolling spring, where terrafit uses a constant torque). SIM is the base
-physics on beds S; REAL has one effect switched on, on other beds (R, or its own). Three beds per curve,
-written as replicates. The answer key is answer_key.json; the diagnosis never reads it.
+physics on beds S; REAL has one effect switched on, on other beds (R, or its own). Five beds per curve
+(--replicates; the paper's 5 repeats, as test_data/concealed/dem), written as replicates. The answer key is answer_key.json; the diagnosis never reads it.
 
   python3 tools/bench/liggghts/holdout.py --bin build/bin/terrafit --out /tmp/terrafit-liggghts-holdout
   build/bin/terrafit diagnose-bench /tmp/terrafit-liggghts-holdout
@@ -16,7 +16,8 @@ written as replicates. The answer key is answer_key.json; the diagnosis never re
 Effects (one magnitude each): cohesion (SJKR k = 6e4 J/m^3 between grains only), shape (SIM rolling friction
 0.05 instead of 0.2), compaction (bed pressed by a plate at 8 kPa), floor (bed 17.5 mm instead of 30 mm),
 wall (box 40 mm instead of 50 mm), inertia (0.5 m/s instead of 0.1 m/s), plus two null pairs; each for both feet
-(16 pairs). Cost: 18 beds (terrafit) and 54 LIGGGHTS intrusions (20-40 s each), about 45 min of CPU.
+(16 pairs). Cost with 5 replicates: 30 beds (terrafit) and 90 LIGGGHTS intrusions (20-40 s each), about 75 min
+of CPU (replicates 1-3 are the same beds and runs as with --replicates 3, and cached).
 """
 import argparse
 import concurrent.futures
@@ -75,7 +76,7 @@ PAIRS = {
     "lig_07": ("wall", "base_S", "base_W", {"box_m": 0.04, "sim_box_m": 0.05}),
     "lig_08": ("inertia", "base_S", "fast_R", {"speed_m_per_s": V_FAST, "sim_speed_m_per_s": V_BASE}),
 }
-REPLICATES = 3
+REPLICATES = 5
 FEET = ("circular", "hemispherical")
 
 
@@ -169,9 +170,12 @@ def main():
     ap.add_argument("--bin", required=True, help="terrafit binary (prepares the beds)")
     ap.add_argument("--out", required=True, help="suite folder (pairs/, answer_key.json, work/ cache)")
     ap.add_argument("--jobs", type=int, default=2, help="LIGGGHTS runs at once (one core each)")
+    ap.add_argument("--replicates", type=int, default=REPLICATES, help="beds per curve")
     a = ap.parse_args()
     os.makedirs(os.path.join(a.out, "pairs"), exist_ok=True)
-    reps = range(1, REPLICATES + 1)
+    if a.replicates < 2:
+        ap.error("--replicates must be at least 2 (the noise comes from the replicate SD)")
+    reps = range(1, a.replicates + 1)
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
         # Beds first (each once; both feet meet the same beds), then every intrusion.
         beds = sorted({(RUNS[r][0], k) for r in RUNS for k in reps})
