@@ -516,6 +516,13 @@ CandidateFit evaluate_composite(const Problem& pb, const Composite& c, const std
   std::iota(all.begin(), all.end(), 0);
   std::vector<double> p = best_start(pb, c);
   RawFit rf = fit_on(pb, c, all, p, pb.noise->sigma_N, o.max_iterations);
+  // A fit stopped by the iteration cap (slow progress along a bound, e.g. a transient length at its lower
+  // bound) is restarted once from where it stopped, with a fresh trust region.
+  if (rf.ok && !c.specs.empty() && !rf.fit.statistics.converged &&
+      rf.fit.statistics.message.find("olerance") == std::string::npos) {
+    RawFit again = fit_on(pb, c, all, rf.p, pb.noise->sigma_N, o.max_iterations);
+    if (again.ok) rf = std::move(again);
+  }
   p = rf.p;
   auto finite_model = [&](const std::vector<double>& q) {
     auto f = model_on_grid(pb, c, q.data());

@@ -265,6 +265,20 @@ TEST(Diagnosis, PlantedCohesionIsNamedAndSized) {
 
 // A recording that resists twice as much says so in plain numbers ("resists 110 ± 2 % more"), not in the
 // exponent notation that two significant digits give from 100 % up ("1.1e+02").
+TEST(Diagnosis, AFitStoppedByTheIterationCapIsRestartedOnce) {
+  // A planted floor with an iteration cap too small for one run of Levenberg-Marquardt: the restart from where
+  // the first run stopped lets the floor candidate converge (and be named) within twice the cap.
+  DiagnoseOptions o;
+  o.max_iterations = 6;
+  const Diagnosis d = diagnose_planted(41, [](AnalyticScenario& s) { s.floor_depth_m = 0.07; }, o);
+  const CandidateFit* f = nullptr;
+  for (const auto& c : d.candidates)
+    if (c.id == "floor") f = &c;
+  ASSERT_NE(f, nullptr);
+  EXPECT_TRUE(f->converged);
+  EXPECT_EQ(d.verdict.effect, Effect::kFloor) << d.verdict.text;
+}
+
 TEST(Diagnosis, VerdictSentenceWritesLargePercentagesAsWholeNumbers) {
   const Diagnosis d = diagnose_planted(31, [](AnalyticScenario& s) { s.shape_factor = 2.1; });
   EXPECT_EQ(d.verdict.effect, Effect::kShape) << d.verdict.text;
