@@ -18,7 +18,7 @@ const bool registered = register_command(
       auto dem = std::make_shared<bool>(false);
       auto dem_only = std::make_shared<bool>(false);
       sub.add_flag("--dem", *dem,
-                   "also run the DEM-made pairs into <out>/dem (slow: ~40 min of CPU in all; resumable, existing pairs "
+                   "also run the DEM-made pairs into <out>/dem (slow: ~55 min of CPU in all with 5 replicates; resumable, existing pairs "
                    "are kept; docs/concealed-dem.md)");
       sub.add_flag("--dem-only", *dem_only, "with --dem: skip the analytic suite");
       sub.add_option("--threads", d->threads, "OpenMP threads of each DEM run")->capture_default_str();
