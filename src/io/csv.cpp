@@ -205,6 +205,37 @@ double meta_number(const std::string& name, std::size_t li, const std::string& k
   return v;
 }
 
+// The metadata quantities with a unit in their key, `<quantity>_<unit>` as the columns are named: speed
+// (m_per_s, mm_per_s, mm_per_min: the paper gives its speeds in mm/min), bed_depth and container_width (m, cm,
+// mm). Stores the SI value in `meta` and returns true; false for a key that is none of them (kept verbatim). A
+// known quantity with an unknown unit is an error (for speed: a suffix with "per", e.g. speed_km_per_h; a key
+// like speed_profile is not a speed).
+bool unit_metadata(const std::string& name, std::size_t li, const std::string& key, const std::string& val,
+                      CurveMetadata& meta) {
+  static const std::map<std::string, double> speed_units{{"m_per_s", 1.0}, {"mm_per_s", 1e-3}, {"mm_per_min", 1e-3 / 60.0}};
+  struct Quantity {
+    const char* prefix;
+    const char* what;
+    const std::map<std::string, double>* units;
+    double CurveMetadata::*field;
+  };
+  const Quantity quantities[] = {{"speed_", "speed", &speed_units, &CurveMetadata::speed_m_per_s},
+                                 {"bed_depth_", "bed depth", &length_units(), &CurveMetadata::bed_depth_m},
+                                 {"container_width_", "container width", &length_units(), &CurveMetadata::container_width_m}};
+  for (const Quantity& q : quantities) {
+    if (key.rfind(q.prefix, 0) != 0) continue;
+    const std::string unit = key.substr(std::string(q.prefix).size());
+    if (q.units == &speed_units && unit.find("per_") == std::string::npos) return false;
+    const auto it = q.units->find(unit);
+    if (it == q.units->end())
+      throw InputError(name, static_cast<long>(li + 1), key,
+                       "unknown unit '" + printable(unit) + "' for the " + q.what + ": expected one of " + unit_list(*q.units));
+    meta.*q.field = meta_number(name, li, key, val, (std::string("a non-negative ") + q.what + " in " + unit).c_str()) * it->second;
+    return true;
+  }
+  return false;
+}
+
 struct Row {
   long line;
   double depth;
@@ -291,13 +322,7 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
     if (key == "foot") meta.foot = val;
     else if (key == "medium" || key == "sand") meta.medium = val;
     else if (key == "source") meta.source = val;
-    else if (key == "speed_m_per_s") {
-      meta.speed_m_per_s = meta_number(name, li, key, val, "a non-negative speed in m/s");
-    } else if (key == "bed_depth_m") {
-      meta.bed_depth_m = meta_number(name, li, key, val, "a non-negative bed depth in m");
-    } else if (key == "container_width_m") {
-      meta.container_width_m = meta_number(name, li, key, val, "a non-negative container width in m");
-    } else {
+    else if (!unit_metadata(name, li, key, val, meta)) {
       meta.extra[key] = val;
     }
   }

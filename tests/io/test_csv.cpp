@@ -60,6 +60,19 @@ TEST(CsvReader, ReadsTheContainerMetadataInMetresAndWritesItBack) {
   fs::remove(path);
 }
 
+TEST(CsvReader, MetadataKeysCarryTheirUnitAndAreStoredInSi) {
+  const std::string text = "# speed_mm_per_min: 120\n# bed_depth_mm: 120\n# container_width_cm: 30\n"
+                           "depth_m,force_N\n0.001,1\n0.002,2\n0.003,3\n";
+  const auto rec = parse_curve_csv(text, "x.csv");
+  EXPECT_NEAR(rec.combined.meta.speed_m_per_s, 0.002, 1e-15);  // 120 mm/min, the paper's units
+  EXPECT_NEAR(rec.combined.meta.bed_depth_m, 0.12, 1e-15);
+  EXPECT_NEAR(rec.combined.meta.container_width_m, 0.30, 1e-15);
+  expect_error("# bed_depth_in: 5\ndepth_mm,force_N\n1,1\n2,2\n3,3\n", {"data.csv:1", "unknown unit 'in'", "cm, m, mm"});
+  expect_error("# speed_km_per_h: 1\ndepth_mm,force_N\n1,1\n2,2\n3,3\n", {"unknown unit 'km_per_h'", "mm_per_min"});
+  const auto other = parse_curve_csv("# speed_profile: constant\ndepth_m,force_N\n0.001,1\n0.002,2\n0.003,3\n", "x.csv");
+  EXPECT_EQ(other.combined.meta.extra.at("speed_profile"), "constant");  // not a speed: kept verbatim
+}
+
 TEST(CsvReader, LongFormReplicatesCombineToMeanAndSampleSd) {
   // Three replicates F = k z with k = 1, 2, 3 on the same grid: mean 2z, sample SD z.
   std::string text = "trial,depth_m,force_N\n";
