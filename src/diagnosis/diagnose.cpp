@@ -63,14 +63,19 @@ struct Composite {
   }
 };
 
+// Holds parameter j of `c` at internal value v instead of fitting it (fit_on holds a fixed one at `lo`).
+void hold(Composite& c, std::size_t j, double v) {
+  c.fixed.resize(c.specs.size(), false);
+  c.fixed[j] = true;
+  c.specs[j].lo = v;
+  c.specs[j].starts = {v};
+}
+
 // Holds every sub_form parameter of `c` at its lower bound (the effects' simpler sub-forms).
 Composite reduced(Composite c) {
   c.fixed.assign(c.specs.size(), false);
   for (std::size_t j = 0; j < c.specs.size(); ++j)
-    if (c.specs[j].sub_form) {
-      c.fixed[j] = true;
-      c.specs[j].starts = {c.specs[j].lo};
-    }
+    if (c.specs[j].sub_form) hold(c, j, c.specs[j].lo);
   return c;
 }
 
@@ -585,9 +590,10 @@ CandidateFit evaluate_composite(const Problem& pb, const Composite& c, const std
 }
 
 // A candidate fitted in its full form and, when it has sub_form parameters, also in the simpler sub-form
-// (those held at their lower bound, one parameter each fewer); the better information criterion is kept,
-// so a parameter the data do not need costs nothing (nested forms, Burnham & Anderson 2002, 2.6).
-// Both forms (the full one first); keep_better_forms() picks one once the final criterion is known.
+// (those held at their lower bound, one parameter each fewer), and a single effect in its further forms; the
+// better information criterion is kept, so a parameter the data do not need costs nothing (nested forms,
+// Burnham & Anderson 2002, 2.6). All forms (the full one first); keep_better_forms() picks one once the final
+// criterion is known.
 std::vector<CandidateFit> evaluate_forms(const Problem& pb, const std::vector<Effect>& effects, const DiagnoseOptions& o,
                                          const Conditions& cond) {
   const Composite c = make_composite(effects, *pb.ctx);
@@ -595,18 +601,16 @@ std::vector<CandidateFit> evaluate_forms(const Problem& pb, const std::vector<Ef
   bool has_sub = false;
   for (const auto& sp : c.specs) has_sub = has_sub || sp.sub_form;
   if (has_sub) out.push_back(evaluate_composite(pb, reduced(c), effects, o, cond));
-  // Compaction's dense-bed form: the peak on a depth-uniform scale-up (delta held at 0; docs/physics.md).
-  if (effects.size() == 1 && effects[0] == Effect::kCompaction) {
-    Composite peak = c;
-    peak.fixed.assign(c.specs.size(), false);
-    for (std::size_t j = 0; j < peak.specs.size(); ++j)
-      if (peak.specs[j].name == "delta") {
-        peak.fixed[j] = true;
-        peak.specs[j].lo = 0.0;
-        peak.specs[j].starts = {0.0};
-      }
-    out.push_back(evaluate_composite(pb, peak, effects, o, cond));
-  }
+  // The effect's further forms (effects.h, further_forms), for a single effect.
+  if (effects.size() == 1)
+    for (const HeldForm& f : further_forms(effects[0])) {
+      Composite g = c;
+      g.fixed.assign(c.specs.size(), false);
+      for (const auto& [name, v] : f.held)
+        for (std::size_t j = 0; j < g.specs.size(); ++j)
+          if (g.specs[j].name == name) hold(g, j, v);
+      out.push_back(evaluate_composite(pb, g, effects, o, cond));
+    }
   return out;
 }
 

@@ -149,6 +149,12 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
   return {};
 }
 
+std::vector<HeldForm> further_forms(Effect e) {
+  // Compaction's dense-bed form: the peak on a depth-uniform excess (delta held at 0; docs/physics.md).
+  if (e == Effect::kCompaction) return {HeldForm{{{"delta", 0.0}}}};
+  return {};
+}
+
 namespace {
 
 // Brinch Hansen's depth factor of the N_q term, d_q = 1 + 2 tan(phi) (1 - sin(phi))^2 D/B, at phi = 32 deg

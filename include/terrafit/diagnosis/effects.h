@@ -90,6 +90,13 @@ struct ParameterSpec {
 };
 std::vector<ParameterSpec> parameters(Effect e, const EffectContext& ctx);
 
+// A further form of an effect fitted alone (besides the full form and the sub_form one): the named parameters
+// held at the given internal values. E.g. compaction's dense-bed form, delta held at 0.
+struct HeldForm {
+  std::vector<std::pair<std::string, double>> held;  // parameter name, internal value
+};
+std::vector<HeldForm> further_forms(Effect e);
+
 using BaseFn = std::function<double(double z_m)>;
 // The corrected curve M(z) for internal parameters p (parameters(e, ctx) order) applied to `base`.
 double apply(Effect e, const EffectContext& ctx, const double* p, double z_m, const BaseFn& base);
