@@ -69,6 +69,20 @@ Diagnosis diagnose_planted(std::uint64_t seed, const std::function<void(Analytic
 
 std::string concealed_dir() { return std::string(TERRAFIT_SOURCE_DIR) + "/test_data/concealed"; }
 
+// One curve ("sim" or "real") of a checked-in DEM-made pair.
+Recording dem_pair(const std::string& id, const std::string& which) {
+  return io::read_curve_csv(concealed_dir() + "/dem/pairs/" + id + "/" + which + ".csv");
+}
+
+// The candidate `id` of a diagnosis; fails the test and returns a default when it is missing.
+const CandidateFit& candidate(const Diagnosis& d, const std::string& id) {
+  static const CandidateFit missing;
+  for (const auto& c : d.candidates)
+    if (c.id == id) return c;
+  ADD_FAILURE() << "no candidate " << id;
+  return missing;
+}
+
 }  // namespace
 
 // ---- Locate ----------------------------------------------------------------------------------------------
@@ -271,11 +285,7 @@ TEST(Diagnosis, AFitStoppedByTheIterationCapIsRestartedOnce) {
   DiagnoseOptions o;
   o.max_iterations = 6;
   const Diagnosis d = diagnose_planted(41, [](AnalyticScenario& s) { s.floor_depth_m = 0.07; }, o);
-  const CandidateFit* f = nullptr;
-  for (const auto& c : d.candidates)
-    if (c.id == "floor") f = &c;
-  ASSERT_NE(f, nullptr);
-  EXPECT_TRUE(f->converged);
+  EXPECT_TRUE(candidate(d, "floor").converged);
   EXPECT_EQ(d.verdict.effect, Effect::kFloor) << d.verdict.text;
 }
 
@@ -727,12 +737,9 @@ TEST(Diagnosis, DenseBedPeakUnderAFlatFootIsCompactionWithItsPeakSettlement) {
   const Diagnosis d = diagnose_replicated(replicated_curve(dem_like_force, 0.03, 4.0, 811),
                                           replicated_curve(dense, 0.03, 4.0, 812), foot);
   EXPECT_EQ(d.verdict.effect, Effect::kCompaction) << d.verdict.text;
-  const CandidateFit* c = nullptr;
-  for (const auto& x : d.candidates)
-    if (x.id == "compaction") c = &x;
-  ASSERT_NE(c, nullptr);
-  EXPECT_TRUE(c->plausible);
-  for (const auto& p : c->parameters) {
+  const CandidateFit& c = candidate(d, "compaction");
+  EXPECT_TRUE(c.plausible);
+  for (const auto& p : c.parameters) {
     if (p.name == "l_p") {
       EXPECT_NEAR(p.value, l, 0.3 * l);
     }
@@ -782,9 +789,8 @@ TEST(Diagnosis, DocumentedNarrowerContainerNamesWallUnlessTheCurvesStronglyFavou
   // stiffening grows ~ z like overburden, and the curves alone favour overburden by dAICc ~ 9 (< 10). Both
   // containers documented (REAL narrower): wall is named, overburden stays listed. The curves alone: not wall.
   // REAL documented in the same box as SIM: wall is ruled out.
-  const std::string dir = concealed_dir() + "/dem/pairs/";
   const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
-  const Recording sim = io::read_curve_csv(dir + "dem_13/sim.csv"), real = io::read_curve_csv(dir + "dem_13/real.csv");
+  const Recording sim = dem_pair("dem_13", "sim"), real = dem_pair("dem_13", "real");
   ASSERT_DOUBLE_EQ(real.combined.meta.container_width_m, 0.04);
   ASSERT_DOUBLE_EQ(sim.combined.meta.container_width_m, 0.05);
   const Diagnosis d = diagnose(sim, real, foot);
@@ -796,14 +802,8 @@ TEST(Diagnosis, DocumentedNarrowerContainerNamesWallUnlessTheCurvesStronglyFavou
                                 " than SIM's (50 mm); the curves alone favour overburden by"),
             std::string::npos) << d.verdict.text;
   EXPECT_EQ(d.verdict.text.find("e+"), std::string::npos) << d.verdict.text;
-  for (const auto& c : d.candidates) {
-    if (c.id == "wall") {
-      EXPECT_TRUE(c.documented);
-    }
-    if (c.id == "floor") {
-      EXPECT_FALSE(c.plausible);  // both beds ~27 mm deep: no floor difference
-    }
-  }
+  EXPECT_TRUE(candidate(d, "wall").documented);
+  EXPECT_FALSE(candidate(d, "floor").plausible);  // both beds ~27 mm deep: no floor difference
   DiagnoseOptions curves_only;
   curves_only.use_curve_metadata = false;
   const Diagnosis u = diagnose(sim, real, foot, curves_only);
@@ -813,31 +813,20 @@ TEST(Diagnosis, DocumentedNarrowerContainerNamesWallUnlessTheCurvesStronglyFavou
   same_box.container_width_m = 0.05;
   const Diagnosis s = diagnose(sim, real, foot, same_box);
   EXPECT_NE(s.verdict.effect, Effect::kWall) << s.verdict.text;
-  for (const auto& c : s.candidates) {
-    if (c.id == "wall") {
-      EXPECT_FALSE(c.plausible);
-    }
-  }
+  EXPECT_FALSE(candidate(s, "wall").plausible);
 }
 
 TEST(Diagnosis, DocumentedShallowerBedAgreeingWithTheFittedFloorNamesFloor) {
   // Checked-in DEM pair dem_06 (REAL's bed 16 mm deep, SIM's 27 mm, circular foot, same 50 mm boxes): floor and
   // wall fit the late stiffening equally; the same documented boxes rule the walls out, the fitted floor
   // (12 mm, decay 3 mm) agrees with the documented depth within a decay length: floor, corroborated.
-  const std::string dir = concealed_dir() + "/dem/pairs/";
   const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
-  const Diagnosis d = diagnose(io::read_curve_csv(dir + "dem_06/sim.csv"), io::read_curve_csv(dir + "dem_06/real.csv"), foot);
+  const Diagnosis d = diagnose(dem_pair("dem_06", "sim"), dem_pair("dem_06", "real"), foot);
   EXPECT_EQ(d.verdict.effect, Effect::kFloor) << d.verdict.text;
   EXPECT_NEAR(d.bed_depth_m, 0.0163, 1e-4);
-  for (const auto& c : d.candidates) {
-    if (c.id == "floor") {
-      EXPECT_TRUE(c.corroborated);
-      EXPECT_TRUE(c.documented);
-    }
-    if (c.id == "wall") {
-      EXPECT_FALSE(c.plausible);
-    }
-  }
+  EXPECT_TRUE(candidate(d, "floor").corroborated);
+  EXPECT_TRUE(candidate(d, "floor").documented);
+  EXPECT_FALSE(candidate(d, "wall").plausible);
 }
 
 TEST(Diagnosis, DemPairsTakeTheirNoiseFromTheReplicates) {
