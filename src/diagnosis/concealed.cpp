@@ -558,7 +558,8 @@ Curve lab_view(Curve c, int replicate, double bed_depth_m, double container_widt
   return c;
 }
 
-double json_cpu(const fs::path& p, const char* key) {
+// A number of a bed's or run's facts file (`run.<key>` or `<key>`); 0 when the file or the key is missing.
+double run_fact(const fs::path& p, const char* key) {
   if (!fs::exists(p)) return 0.0;
   try {
     const nlohmann::json j = nlohmann::json::parse(io::read_file(p.string()));
@@ -704,18 +705,13 @@ int generate_dem_pairs(const DemSuiteOptions& o) {
           // The container as a lab would record it: the mean measured bed depth of the replicates (to 0.1 mm)
           // and the inner width (0 = unknown when a run's facts are missing).
           double depth = 0.0;
+          bool all_known = true;
           for (const auto& k : keys) {
-            const fs::path facts = work / "runs" / (k + ".scenario.json");
-            double z = 0.0;
-            try {
-              const nlohmann::json f = nlohmann::json::parse(io::read_file(facts.string()));
-              z = f.at("run").at("free_surface_z_m").get<double>();
-            } catch (const std::exception&) {
-              z = 0.0;
-            }
-            depth = (depth < 0 || z <= 0) ? -1.0 : depth + z / static_cast<double>(keys.size());
+            const double z = run_fact(work / "runs" / (k + ".scenario.json"), "free_surface_z_m");
+            all_known = all_known && z > 0;
+            depth += z / static_cast<double>(keys.size());
           }
-          depth = depth > 0 ? std::round(depth * 1e4) / 1e4 : 0.0;
+          depth = all_known ? std::round(depth * 1e4) / 1e4 : 0.0;
           const dem::Scenario& s0 = run_of.at(keys.front())->s;
           const double width = std::min(s0.bed.box_x_m, s0.bed.box_y_m);
           std::vector<Curve> cs;
@@ -743,8 +739,8 @@ int generate_dem_pairs(const DemSuiteOptions& o) {
   });
   // Measured cost of what exists in the work folder (beds + runs), for the README and docs.
   double cpu_beds = 0, cpu_runs = 0;
-  for (const auto& b : p.beds) cpu_beds += json_cpu(work / "beds" / (b.key + ".json"), "cpu_seconds");
-  for (const auto& r : p.runs) cpu_runs += json_cpu(work / "runs" / (r.key + ".scenario.json"), "cpu_seconds");
+  for (const auto& b : p.beds) cpu_beds += run_fact(work / "beds" / (b.key + ".json"), "cpu_seconds");
+  for (const auto& r : p.runs) cpu_runs += run_fact(work / "runs" / (r.key + ".scenario.json"), "cpu_seconds");
   io::write_file_atomic((out / "answer_key.json").string(),
                         nlohmann::json({{"generator", "terrafit conceal --out " + o.out_dir + " --dem"},
                                         {"seed", o.seed},
