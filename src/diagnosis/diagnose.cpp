@@ -6,6 +6,8 @@
 #include <numeric>
 #include <sstream>
 
+#include <gsl/gsl_cdf.h>
+
 #include "terrafit/diagnosis/diagnosis.h"
 #include "terrafit/error.h"
 
@@ -27,6 +29,7 @@ bool DiagnoseOptions::IsValid(std::string* error) const {
   if (!(min_delta_aicc >= 0) || !std::isfinite(min_delta_aicc)) return fail("min_delta_aicc must be >= 0");
   if (!(explained_rms_ratio >= 0) || !std::isfinite(explained_rms_ratio)) return fail("explained_rms_ratio must be >= 0");
   if (!(min_relative_effect >= 0) || !(min_relative_effect < 1)) return fail("min_relative_effect must lie in [0, 1)");
+  if (!(documented_alpha >= 0) || !(documented_alpha < 1)) return fail("documented_alpha must lie in [0, 1)");
   if (!(ambiguity_delta_aicc >= 0) || !std::isfinite(ambiguity_delta_aicc)) return fail("ambiguity_delta_aicc must be >= 0");
   if (cv_blocks < 2 || cv_blocks > 20) return fail("cv_blocks must lie in 2..20");
   if (cv_top < 0) return fail("cv_top must be >= 0");
@@ -196,12 +199,17 @@ double criterion(const Problem& pb, double rss, std::size_t n, int k) {
   return aicc_of(rss, n, pb.n_eff, k);
 }
 
-// Upper tail of chi^2 with nu degrees of freedom at x (Wilson-Hilferty cube-root normal approximation).
+// 2 ln(L1 / L0) of a nested pair of candidates with standardised residual sums rss0 >= rss1, on the scale of
+// criterion(): chi^2 / (tau c_hat) with a known noise level, n_eff ln(rss0 / rss1) with the scale profiled out.
+double likelihood_ratio(const Problem& pb, double rss0, double rss1) {
+  if (pb.known_level) return (rss0 - rss1) / (std::max(pb.tau, 1.0) * std::max(pb.c_hat, 1.0));
+  return pb.n_eff * std::log(std::max(rss0, 1e-300) / std::max(rss1, 1e-300));
+}
+
+// Upper tail of chi^2 with nu degrees of freedom at x (GSL's incomplete gamma function).
 double chi2_upper_tail(double x, double nu) {
   if (!(nu > 0) || !(x >= 0)) return std::numeric_limits<double>::quiet_NaN();
-  const double a = 2.0 / (9.0 * nu);
-  const double z = (std::cbrt(x / nu) - (1.0 - a)) / std::sqrt(a);
-  return 0.5 * std::erfc(z / std::sqrt(2.0));
+  return gsl_cdf_chisq_Q(x, nu);
 }
 
 struct RawFit {
@@ -1044,6 +1052,8 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   d.segments = segment_residual(d.difference_N, d.noise, options.segmentation);
   d.intervals = locate_intervals(d.grid, d.difference_N, d.noise, d.segments);
   const double aicc_none = cands[0].aicc;
+  const double rss_none = cands[0].rss_std;
+  const int k_none = cands[0].k;
   auto sort_by_aicc = [](std::vector<CandidateFit>& v) {
     std::stable_sort(v.begin(), v.end(), [](const CandidateFit& a, const CandidateFit& b) { return a.aicc < b.aicc; });
   };
@@ -1104,9 +1114,19 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   }
   const double rms_sim = rms(d.grid.sim_smooth_N);
   const double visible = std::max(options.explained_rms_ratio * rms_sigma, options.min_relative_effect * rms_sim);
-  bool accept = best && !d.intervals.empty() && best->aicc - aicc_none <= -options.min_delta_aicc &&
-                best->explained_rms_N >= visible;
+  const bool shows = best && best->explained_rms_N >= visible;
+  bool accept = shows && !d.intervals.empty() && best->aicc - aicc_none <= -options.min_delta_aicc;
+  // A documented difference is one pre-specified hypothesis: a likelihood-ratio test against none at level
+  // documented_alpha (2 ln LR on the criterion's own scale, chi^2 with dk degrees of freedom).
+  double documented_p = std::numeric_limits<double>::quiet_NaN();
+  if (shows && !accept && best->documented && best->effects.size() == 1 && options.documented_alpha > 0) {
+    const int dk = best->k - k_none;
+    const double lr = likelihood_ratio(pb, rss_none, best->rss_std);
+    if (dk > 0 && lr > 0) documented_p = chi2_upper_tail(lr, dk);
+    accept = documented_p < options.documented_alpha;
+  }
   Verdict& v = d.verdict;
+  if (accept) v.documented_p = documented_p;
   const CandidateFit* chosen = nullptr;
   if (accept) {
     chosen = best;
@@ -1217,6 +1237,9 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     }
     t << "; RMSE " << fmt(d.rmse_before_N) << " N.";
   } else {
+    if (where.empty())  // accepted as a documented difference without a located interval
+      t << "No depth interval of REAL - SIM stands out from the noise on its own (RMS " << fmt(d.rmse_before_N)
+        << " N against a noise SD of " << fmt(rms_sigma) << " N), but the curves differ as a whole.";
     t << where << " Best explanation: " << explain_phrase(*chosen, v.effect, ctx.z_ref);
     if (v.effects.size() > 1) t << ", together with " << explain_phrase(*chosen, v.effects[1], ctx.z_ref);
     t << " (ΔAICc = " << fmt(v.delta_aicc_next, 3) << " against the next candidate, " << fmt(v.delta_aicc_none, 3)
@@ -1225,6 +1248,10 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
       for (const auto& note : chosen->notes)
         if (note.rfind(kDocumentedNote, 0) == 0) {
           t << " Named for a documented difference in the test conditions: " << note.substr(std::string(kDocumentedNote).size());
+          if (std::isfinite(v.documented_p))
+            t << "; accepted by a likelihood-ratio test of this one stated hypothesis against none (p = "
+              << fmt(v.documented_p, 2) << " < " << fmt(options.documented_alpha, 2) << "), not by the ΔAICc ≤ −"
+              << fmt(options.min_delta_aicc) << " gate for an effect nobody announced";
           if (v.delta_aicc_next > 0 && !v.ambiguous_with.empty())
             t << "; the curves alone favour " << to_string(v.ambiguous_with.front()) << " by ΔAICc = " << fmt(v.delta_aicc_next, 3);
           t << ".";

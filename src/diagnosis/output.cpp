@@ -54,6 +54,7 @@ nlohmann::json to_json(const Diagnosis& d) {
                   {"delta_aicc_none", d.verdict.delta_aicc_none},
                   {"chi2_per_dof", num(d.verdict.chi2_per_dof)},
                   {"lack_of_fit_p", num(d.verdict.lack_of_fit_p)},
+                  {"documented_p", num(d.verdict.documented_p)},
                   {"lack_of_fit", d.verdict.lack_of_fit},
                   {"text", d.verdict.text}};
   nlohmann::json ivs = nlohmann::json::array(), after = nlohmann::json::array();

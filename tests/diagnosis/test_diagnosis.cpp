@@ -829,6 +829,56 @@ TEST(Diagnosis, DocumentedShallowerBedAgreeingWithTheFittedFloorNamesFloor) {
   EXPECT_FALSE(candidate(d, "wall").plausible);
 }
 
+TEST(Diagnosis, ADocumentedDifferenceIsAcceptedByOneLikelihoodRatioTestWithoutALocatedInterval) {
+  // Checked-in DEM pair dem_28 (REAL in a 44 mm box, SIM in 50 mm, hemispherical foot): the walls' stiffening is
+  // small, no depth interval is located and the wall fit beats none by dAICc ~ -5 only (the gate for an
+  // unannounced effect is -10). With both boxes documented, wall is a stated hypothesis: one likelihood-ratio
+  // test against none (2 parameters) at 5 %. 2 ln LR = -dAICc + 2 dk with a known noise level, so the p-value is
+  // the chi^2(2) tail exp(-LR / 2) in closed form.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kHemispherical, 0.25);
+  const Recording sim = dem_pair("dem_28", "sim"), real = dem_pair("dem_28", "real");
+  const Diagnosis d = diagnose(sim, real, foot);
+  ASSERT_EQ(d.verdict.effect, Effect::kWall) << d.verdict.text;
+  EXPECT_TRUE(d.intervals.empty());
+  const CandidateFit& w = candidate(d, "wall");
+  ASSERT_EQ(w.k, 2);
+  const double lr = -w.delta_aicc_none + 2.0 * w.k;
+  EXPECT_NEAR(d.verdict.documented_p, std::exp(-0.5 * lr), 1e-9);
+  EXPECT_LT(d.verdict.documented_p, 0.05);
+  EXPECT_GT(w.delta_aicc_none, -10.0);
+  EXPECT_NE(d.verdict.text.find("likelihood-ratio test"), std::string::npos) << d.verdict.text;
+  EXPECT_LT(d.rmse_after_N, 0.5 * d.rmse_before_N);
+  // The curves alone: not enough evidence for an unannounced effect.
+  DiagnoseOptions curves_only;
+  curves_only.use_curve_metadata = false;
+  EXPECT_EQ(diagnose(sim, real, foot, curves_only).verdict.effect, Effect::kNone);
+  // The same test at level 0 (disabled): none.
+  DiagnoseOptions off;
+  off.documented_alpha = 0.0;
+  const Diagnosis o = diagnose(sim, real, foot, off);
+  EXPECT_EQ(o.verdict.effect, Effect::kNone);
+  EXPECT_TRUE(std::isnan(o.verdict.documented_p));
+}
+
+TEST(Diagnosis, NullPairsStayNoneWhenADifferenceIsWronglyDocumented) {
+  // Same physics on other beds (dem_03 circular, dem_19 hemispherical), REAL's conditions given as a narrower
+  // box, a shallower bed or a faster intrusion than SIM's documented ones: the documented candidate must still
+  // pass the likelihood-ratio test, and on noise it does not.
+  for (const char* id : {"dem_03", "dem_19"}) {
+    const Recording sim = dem_pair(id, "sim"), real = dem_pair(id, "real");
+    const geometry::Foot foot = geometry::Foot::paper(
+        std::string(id) == "dem_03" ? geometry::FootShape::kCircular : geometry::FootShape::kHemispherical, 0.25);
+    for (int which = 0; which < 3; ++which) {
+      DiagnoseOptions o;
+      if (which == 0) o.container_width_m = 0.04;
+      if (which == 1) o.bed_depth_m = 0.0175;
+      if (which == 2) o.speed_m_per_s = 0.5;
+      const Diagnosis d = diagnose(sim, real, foot, o);
+      EXPECT_EQ(d.verdict.effect, Effect::kNone) << id << " " << which << ": " << d.verdict.text;
+    }
+  }
+}
+
 TEST(Diagnosis, DemPairsTakeTheirNoiseFromTheReplicates) {
   // Two checked-in DEM-made pairs (5 bed replicates per curve, 40 samples over 10 mm) through the Recording
   // overload: the null pair stays none, the small rolling-resistance pair (mu_r 0.1 -> 0.2) is named shape; the

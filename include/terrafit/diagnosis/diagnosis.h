@@ -49,6 +49,12 @@ struct DiagnoseOptions {
   // RMS(SIM). Repeat intrusions into freshly prepared beds differ by a few per cent in level (bed-to-bed
   // packing); a mismatch below that is not evidence of missing physics without replicates.
   double min_relative_effect = 0.03;   // [-]
+  // A candidate whose cause the metadata documents (CandidateFit::documented) is a hypothesis stated before
+  // the curves were looked at, not the winner of a search over the catalogue: it is accepted by one
+  // likelihood-ratio test against none at this level (chi^2 with the extra parameters as degrees of
+  // freedom; about dAICc <= -2 for 2-3 parameters) instead of the min_delta_aicc gate and the located
+  // interval that guard an unannounced effect. The visibility rules above still apply. 0 disables.
+  double documented_alpha = 0.05;      // [-]
   double ambiguity_delta_aicc = 2.0;   // candidates closer than this to the best are reported as ambiguous
   int cv_blocks = 5;                   // contiguous depth blocks for the out-of-sample error [-]
   int cv_top = 4;                      // blocked CV is computed for this many best candidates (and none)
@@ -110,10 +116,13 @@ struct Verdict {
   double delta_aicc_none = 0.0;                // aicc(best) - aicc(none)
   std::string text;                            // the sentence a person acts on
   // Lack of fit of the chosen correction, judged only when sigma comes from replicates (noise.from_replicates):
-  // chi^2 / tau of its residual against a chi^2 with n_eff - k degrees of freedom (Wilson-Hilferty).
+  // chi^2 / tau of its residual against a chi^2 with n_eff - k degrees of freedom (GSL).
   double chi2_per_dof = std::numeric_limits<double>::quiet_NaN();
   double lack_of_fit_p = std::numeric_limits<double>::quiet_NaN();  // p-value of that test (NaN = not judged)
   bool lack_of_fit = false;                    // p < 0.01: the form does not reproduce the mismatch in full
+  // Accepted as a documented difference by the likelihood-ratio test against none
+  // (DiagnoseOptions::documented_alpha), not by the dAICc gate: its p-value (NaN = not so accepted).
+  double documented_p = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Diagnosis {
