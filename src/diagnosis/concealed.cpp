@@ -540,10 +540,10 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
   return p;
 }
 
-// What a lab would know about a curve: foot, scale, medium, speed, and the container it used (the measured
-// bed depth, surface to floor, and the inner width; 0 = not known). Everything else the DEM writes (bed seed,
-// compaction flag, particle count, ...) would reveal the answer and is dropped.
-Curve lab_view(Curve c, int replicate, double bed_depth_m, double container_width_m) {
+// What a lab would know about a curve: foot, scale, medium, speed, the container it used (the measured bed
+// depth, surface to floor, and the inner width) and the bed's bulk density (0 = not known). Everything else the
+// DEM writes (bed seed, compaction flag, particle count, ...) would reveal the answer and is dropped.
+Curve lab_view(Curve c, int replicate, double bed_depth_m, double container_width_m, double bulk_density_kg_m3) {
   CurveMetadata m;
   m.foot = c.meta.foot;
   m.medium = c.meta.medium;
@@ -551,6 +551,7 @@ Curve lab_view(Curve c, int replicate, double bed_depth_m, double container_widt
   m.speed_m_per_s = c.meta.speed_m_per_s;
   m.bed_depth_m = bed_depth_m;
   m.container_width_m = container_width_m;
+  m.bulk_density_kg_m3 = bulk_density_kg_m3;
   if (c.meta.extra.count("foot_scale")) m.extra["foot_scale"] = c.meta.extra.at("foot_scale");
   c.meta = m;
   c.replicate = std::to_string(replicate + 1);
@@ -702,22 +703,27 @@ int generate_dem_pairs(const DemSuiteOptions& o) {
         for (const auto& k : *list) all = all && fs::exists(run_csv(k));
       if (all) {
         auto load = [&](const std::vector<std::string>& keys) {
-          // The container as a lab would record it: the mean measured bed depth of the replicates (to 0.1 mm)
-          // and the inner width (0 = unknown when a run's facts are missing).
-          double depth = 0.0;
-          bool all_known = true;
-          for (const auto& k : keys) {
-            const double z = run_fact(work / "runs" / (k + ".scenario.json"), "free_surface_z_m");
-            all_known = all_known && z > 0;
-            depth += z / static_cast<double>(keys.size());
-          }
-          depth = all_known ? std::round(depth * 1e4) / 1e4 : 0.0;
+          // The container and bed as a lab would record them: the mean measured bed depth of the replicates
+          // (to 0.1 mm), the inner width, and the dry bulk density a core sample from the middle of the bed
+          // gives, grain density x the central solid fraction (to 1 kg/m^3); 0 = unknown when a run's facts are
+          // missing.
           const dem::Scenario& s0 = run_of.at(keys.front())->s;
+          auto mean_fact = [&](const char* fact, double scale, double resolution) {
+            double sum = 0.0;
+            for (const auto& k : keys) {
+              const double v = run_fact(work / "runs" / (k + ".scenario.json"), fact);
+              if (!(v > 0)) return 0.0;
+              sum += scale * v / static_cast<double>(keys.size());
+            }
+            return std::round(sum / resolution) * resolution;
+          };
+          const double depth = mean_fact("free_surface_z_m", 1.0, 1e-4);
+          const double density = mean_fact("packing_fraction", s0.sand.particle.density_kg_m3, 1.0);
           const double width = std::min(s0.bed.box_x_m, s0.bed.box_y_m);
           std::vector<Curve> cs;
           for (std::size_t i = 0; i < keys.size(); ++i) {
             const Recording rec = io::read_curve_csv(run_csv(keys[i]).string());
-            cs.push_back(lab_view(rec.combined, static_cast<int>(i), depth, width));
+            cs.push_back(lab_view(rec.combined, static_cast<int>(i), depth, width, density));
           }
           return cs;
         };
@@ -761,8 +767,8 @@ int generate_dem_pairs(const DemSuiteOptions& o) {
      << "- `pairs/<case>/sim.csv`, `real.csv`: " << o.replicates << " replicates each (one DEM run per bed seed, long\n"
      << "  form with a `replicate` column). SIM = the base physics on beds A; REAL = one effect switched on\n"
      << "  (cohesion, shape, compaction, floor, wall, inertia; 2 feet x 2 magnitudes) on other beds, or nothing (null\n"
-     << "  pairs: same physics, other beds). Metadata: foot, foot scale, medium, speed and the container (measured\n"
-     << "  bed depth, inner width): what a lab would know.\n"
+     << "  pairs: same physics, other beds). Metadata: foot, foot scale, medium, speed, the container (measured\n"
+     << "  bed depth, inner width) and the bed's bulk density (core sample): what a lab would know.\n"
      << "- `pairs/<case>/sim.scenario.json`: SIM's scenario for `terrafit diagnose --confirm`.\n"
      << "- `answer_key.json`: the truth per case; the diagnosis never reads it.\n"
      << "- `work/` (not checked in): prepared beds and single runs; delete it to start over.\n\n"

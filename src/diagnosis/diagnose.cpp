@@ -24,7 +24,7 @@ bool DiagnoseOptions::IsValid(std::string* error) const {
   if (!opt_pos(speed_m_per_s)) return fail("speed_m_per_s must be positive (or unset)");
   if (!opt_pos(bed_depth_m)) return fail("bed_depth_m must be positive (or unset)");
   if (!opt_pos(container_width_m)) return fail("container_width_m must be positive (or unset)");
-  if (!(bulk_density_kg_m3 > 0) || !std::isfinite(bulk_density_kg_m3)) return fail("bulk_density_kg_m3 must be positive");
+  if (!opt_pos(bulk_density_kg_m3)) return fail("bulk_density_kg_m3 must be positive (or unset)");
   if (max_grid_points < 20) return fail("max_grid_points must be >= 20");
   if (!(min_delta_aicc >= 0) || !std::isfinite(min_delta_aicc)) return fail("min_delta_aicc must be >= 0");
   if (!(explained_rms_ratio >= 0) || !std::isfinite(explained_rms_ratio)) return fail("explained_rms_ratio must be >= 0");
@@ -366,11 +366,19 @@ struct Conditions {
   Pair speed;      // intrusion speed [m/s]
   Pair bed_depth;  // free surface to floor [m]
   Pair width;      // container's smallest inner width [m]
+  Pair density;    // the prepared bed's dry bulk density [kg/m^3]
 };
+
+// Bulk density of dry sand assumed by the inertia check when REAL's is not documented [kg/m^3] (dry quartz
+// sands 1300-1700).
+constexpr double kAssumedBulkDensity = 1500.0;
 
 // Relative tolerance below which two documented conditions count as the same (a lab's bed depth or width
 // is known to a few per cent).
 constexpr double kSameCondition = 0.05;
+// The same for bulk densities: mass over levelled volume is known to about 1 %, and a compaction that matters
+// changes it by a few per cent (plate at 2 kPa on the DEM's spheres: +1.3 %, docs/concealed-dem.md).
+constexpr double kSameDensity = 0.01;
 // Prefix of the note that says which documented difference makes a candidate `documented`.
 constexpr const char* kDocumentedNote = "documented: ";
 
@@ -464,8 +472,9 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
           // rho c_v (v - v_sim) (contact damping, force ~ v), bounded by the acoustic-impedance stress rho c v of a
           // velocity step (Joukowsky): c_v <= c_max = 100 m/s, the low end of the P-wave speed of loose dry sand
           // near the surface (Bachrach, Dvorkin & Nur 2000, Geophysics 65, 559). docs/physics.md, inertia.
-          const double rv2 = o.bulk_density_kg_m3 * (speed.real * speed.real - vs * vs);
-          const double rv1 = o.bulk_density_kg_m3 * (speed.real - vs);
+          const double rho = std::isnan(cond.density.real) ? kAssumedBulkDensity : cond.density.real;
+          const double rv2 = rho * (speed.real * speed.real - vs * vs);
+          const double rv1 = rho * (speed.real - vs);
           const double cd = q->value / rv2, cv = q->value / rv1;
           c.notes.push_back("all inertial: C_d = q_i / (rho (v_real^2 - v_sim^2)) = " + fmt(cd) + "; all viscous: c_v = q_i / (rho (v_real - v_sim)) = " +
                             fmt(cv) + " m/s; at v = " + fmt(speed.real) + " m/s" +
@@ -489,6 +498,13 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Diagnos
       case Effect::kCompaction: {
         const Parameter* a = find_param(c, "alpha");
         if (a && (a->value < 0.4 || a->value > 2.5)) bad("packing factor " + fmt(a->value) + " outside 0.4-2.5");
+        // Compaction explains extra resistance only if REAL's bed is the denser one.
+        const Conditions::Pair& rho = cond.density;
+        if (rho.both() && rho.real <= (1.0 + kSameDensity) * rho.sim)
+          bad("REAL's bed (" + fmt(rho.real, 4) + " kg/m^3) is not denser than SIM's (" + fmt(rho.sim, 4) +
+              " kg/m^3): no compaction difference");
+        else if (rho.both())
+          document("REAL's bed (" + fmt(rho.real, 4) + " kg/m^3) is denser than SIM's (" + fmt(rho.sim, 4) + " kg/m^3)");
         // A dense bed's peak (general shear) softens towards the critical state beyond l_p: the bed is denser
         // (alpha >= 1) and its relative excess does not grow with depth as well (delta <= 0). docs/physics.md.
         const Parameter* q = find_param(c, "q_p");
@@ -907,10 +923,13 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   d.sim_speed_m_per_s = sim_meta(sim.meta.speed_m_per_s);
   d.sim_bed_depth_m = sim_meta(sim.meta.bed_depth_m);
   d.sim_container_width_m = sim_meta(sim.meta.container_width_m);
+  d.bulk_density_kg_m3 = from_meta(options.bulk_density_kg_m3, real.meta.bulk_density_kg_m3, "bulk density", 1.0, "kg/m^3");
+  d.sim_bulk_density_kg_m3 = sim_meta(sim.meta.bulk_density_kg_m3);
   Conditions conditions;
   conditions.speed = {d.speed_m_per_s, d.sim_speed_m_per_s};
   conditions.bed_depth = {d.bed_depth_m, d.sim_bed_depth_m};
   conditions.width = {d.container_width_m, d.sim_container_width_m};
+  conditions.density = {d.bulk_density_kg_m3, d.sim_bulk_density_kg_m3};
 
   // SIM as a function of depth: no force above the surface, monotone cubic on the grid, linear beyond.
   std::vector<double> zs = d.grid.z_m, fs = d.grid.sim_smooth_N;
@@ -1262,9 +1281,16 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
       for (std::size_t i = 0; i < v.ambiguous_with.size(); ++i) t << (i ? ", " : "") << to_string(v.ambiguous_with[i]);
       t << " explain" << (v.ambiguous_with.size() == 1 ? "s" : "")
         << " the data about equally well (within ΔAICc " << fmt(options.min_delta_aicc)
-        << ", corrected curves closer than the noise, or ΔAICc < " << fmt(options.ambiguity_delta_aicc) << "); "
-        << separating_measurement(v.effect, v.ambiguous_with[0]) << " would separate them.";
+        << ", corrected curves closer than the noise, or ΔAICc < " << fmt(options.ambiguity_delta_aicc) << "); ";
       v.separating_measurement = separating_measurement(v.effect, v.ambiguous_with[0]);
+      if (chosen->documented) {  // the test conditions already decided; say what would confirm it from curves
+        std::string test = v.separating_measurement;
+        const std::size_t open = test.find(" (or ");
+        if (open != std::string::npos && test.find("metadata", open) != std::string::npos) test.erase(open);
+        t << "the documented conditions decide, and " << test << " would confirm it from the curves.";
+      }
+      else
+        t << v.separating_measurement << " would separate them.";
     }
     if (!d.intervals_after.empty())
       t << " A mismatch remains located after the correction: the catalogue does not explain everything.";

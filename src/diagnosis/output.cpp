@@ -108,6 +108,8 @@ nlohmann::json to_json(const Diagnosis& d) {
   j["sim_bed_depth_m"] = num(d.sim_bed_depth_m);
   j["container_width_m"] = num(d.container_width_m);
   j["sim_container_width_m"] = num(d.sim_container_width_m);
+  j["bulk_density_kg_m3"] = num(d.bulk_density_kg_m3);
+  j["sim_bulk_density_kg_m3"] = num(d.sim_bulk_density_kg_m3);
   j["seconds"] = d.seconds;
   j["warnings"] = d.warnings;
   return j;

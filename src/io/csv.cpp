@@ -207,12 +207,13 @@ double meta_number(const std::string& name, std::size_t li, const std::string& k
 
 // The metadata quantities with a unit in their key, `<quantity>_<unit>` as the columns are named: speed
 // (m_per_s, mm_per_s, mm_per_min: the paper gives its speeds in mm/min), bed_depth and container_width (m, cm,
-// mm). Stores the SI value in `meta` and returns true; false for a key that is none of them (kept verbatim). A
+// mm), bulk_density (kg_m3, g_cm3: a lab's usual unit). Stores the SI value in `meta` and returns true; false for a key that is none of them (kept verbatim). A
 // known quantity with an unknown unit is an error (for speed: a suffix with "per", e.g. speed_km_per_h; a key
 // like speed_profile is not a speed).
 bool unit_metadata(const std::string& name, std::size_t li, const std::string& key, const std::string& val,
                       CurveMetadata& meta) {
   static const std::map<std::string, double> speed_units{{"m_per_s", 1.0}, {"mm_per_s", 1e-3}, {"mm_per_min", 1e-3 / 60.0}};
+  static const std::map<std::string, double> density_units{{"kg_m3", 1.0}, {"g_cm3", 1e3}};
   struct Quantity {
     const char* prefix;
     const char* what;
@@ -221,7 +222,8 @@ bool unit_metadata(const std::string& name, std::size_t li, const std::string& k
   };
   const Quantity quantities[] = {{"speed_", "speed", &speed_units, &CurveMetadata::speed_m_per_s},
                                  {"bed_depth_", "bed depth", &length_units(), &CurveMetadata::bed_depth_m},
-                                 {"container_width_", "container width", &length_units(), &CurveMetadata::container_width_m}};
+                                 {"container_width_", "container width", &length_units(), &CurveMetadata::container_width_m},
+                                 {"bulk_density_", "bulk density", &density_units, &CurveMetadata::bulk_density_kg_m3}};
   for (const Quantity& q : quantities) {
     if (key.rfind(q.prefix, 0) != 0) continue;
     const std::string unit = key.substr(std::string(q.prefix).size());
@@ -533,6 +535,7 @@ std::string meta_lines(const CurveMetadata& m) {
   if (m.speed_m_per_s > 0) s += "# speed_m_per_s: " + fmt(m.speed_m_per_s) + "\n";
   if (m.bed_depth_m > 0) s += "# bed_depth_m: " + fmt(m.bed_depth_m) + "\n";
   if (m.container_width_m > 0) s += "# container_width_m: " + fmt(m.container_width_m) + "\n";
+  if (m.bulk_density_kg_m3 > 0) s += "# bulk_density_kg_m3: " + fmt(m.bulk_density_kg_m3) + "\n";
   for (const auto& [k, v] : m.extra) s += "# " + k + ": " + v + "\n";
   return s;
 }

@@ -71,6 +71,16 @@ TEST(DiagnosisCli, UnknownFootIsExitTwo) {
   EXPECT_NE(r.err.find("triangle"), std::string::npos) << r.err;
 }
 
+TEST(DiagnosisCli, ATestConditionThatIsNotAPositiveNumberIsExitTwo) {
+  const std::string pair = src("test_data/concealed/pairs/case_01");
+  for (const char* bad : {"--bed-density -3", "--speed abc", "--bed-depth 0", "--container-width nan"}) {
+    const CliRun r = run("diagnose --sim " + pair + "/sim.csv --real " + pair + "/real.csv " + bad);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_NE(r.err.find("expected a positive number, found"), std::string::npos) << bad << ": " << r.err;
+    EXPECT_EQ(r.out, "") << bad;
+  }
+}
+
 TEST(DiagnosisCli, BenchScoresASubsetOfTheSuite) {
   const CliRun r = run("diagnose-bench " + src("test_data/concealed") + " --case case_01 --case case_02");
   ASSERT_EQ(r.code, 0) << r.err;

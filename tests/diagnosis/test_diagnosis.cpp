@@ -764,15 +764,16 @@ TEST(Diagnosis, DenseBedPeakUnderAFlatFootIsCompactionWithItsPeakSettlement) {
 TEST(Diagnosis, KnownSpeedDifferenceNamesInertiaAmongCandidatesTheDataCannotSeparate) {
   // Checked-in DEM pair dem_11 (REAL 0.25 m/s, SIM 0.1 m/s, circular foot): cohesion, inertia and compaction fit
   // about equally (inertia dQAIC ~ 1.5 behind cohesion). The speed difference documented in the metadata names
-  // inertia first, compaction stays listed. Without SIM's speed the difference is not documented, and the
-  // best-fitting candidate is named, inertia only listed.
+  // inertia first, cohesion stays listed; the equal bed densities rule compaction out. Without SIM's speed the
+  // difference is not documented, and the best-fitting candidate is named, inertia only listed.
   const std::string dir = concealed_dir() + "/dem/pairs/";
   const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
   const Recording sim = io::read_curve_csv(dir + "dem_11/sim.csv"), real = io::read_curve_csv(dir + "dem_11/real.csv");
   const Diagnosis d = diagnose(sim, real, foot);
   EXPECT_EQ(d.verdict.effect, Effect::kInertia) << d.verdict.text;
-  EXPECT_NE(std::find(d.verdict.ambiguous_with.begin(), d.verdict.ambiguous_with.end(), Effect::kCompaction),
+  EXPECT_NE(std::find(d.verdict.ambiguous_with.begin(), d.verdict.ambiguous_with.end(), Effect::kCohesion),
             d.verdict.ambiguous_with.end()) << d.verdict.text;
+  EXPECT_FALSE(candidate(d, "compaction").plausible);
   Recording sim_unknown = sim;
   sim_unknown.combined.meta.speed_m_per_s = 0.0;
   for (auto& r : sim_unknown.replicates) r.meta.speed_m_per_s = 0.0;
@@ -860,19 +861,73 @@ TEST(Diagnosis, ADocumentedDifferenceIsAcceptedByOneLikelihoodRatioTestWithoutAL
   EXPECT_TRUE(std::isnan(o.verdict.documented_p));
 }
 
+TEST(Diagnosis, ADocumentedDenserBedNamesCompactionAndAnEqualOneRulesItOut) {
+  // Checked-in DEM pair dem_09 (REAL's beds pressed by a plate at 8 kPa, hemispherical foot): under the cap the
+  // compacted bed's extra resistance is a near-uniform scale-up that cohesion and shape fit as well. The beds'
+  // bulk densities decide: REAL denser than SIM by more than 1 % names compaction, the same density rules it
+  // out (whatever the files say; set here).
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kHemispherical, 0.25);
+  Recording sim = dem_pair("dem_09", "sim"), real = dem_pair("dem_09", "real");
+  sim.combined.meta.bulk_density_kg_m3 = 1590.0;
+  real.combined.meta.bulk_density_kg_m3 = 1615.0;  // +1.6 %
+  const Diagnosis d = diagnose(sim, real, foot);
+  EXPECT_EQ(d.verdict.effect, Effect::kCompaction) << d.verdict.text;
+  EXPECT_TRUE(candidate(d, "compaction").documented);
+  EXPECT_NE(d.verdict.text.find("REAL's bed (1615 kg/m^3) is denser than SIM's (1590 kg/m^3)"), std::string::npos)
+      << d.verdict.text;
+  EXPECT_DOUBLE_EQ(to_json(d)["sim_bulk_density_kg_m3"].get<double>(), 1590.0);
+  real.combined.meta.bulk_density_kg_m3 = 1595.0;  // +0.3 %: the same bed density
+  const Diagnosis s = diagnose(sim, real, foot);
+  EXPECT_NE(s.verdict.effect, Effect::kCompaction) << s.verdict.text;
+  EXPECT_FALSE(candidate(s, "compaction").plausible);
+  DiagnoseOptions given;  // REAL's density from the options wins over its metadata
+  given.bulk_density_kg_m3 = 1640.0;
+  EXPECT_EQ(diagnose(sim, real, foot, given).verdict.effect, Effect::kCompaction);
+}
+
+TEST(Diagnosis, CheckedInDemPairsRecordWhatALabKnowsAndPressedBedsAreDenser) {
+  // Every checked-in DEM pair carries speed, bed depth, container width and bulk density on both curves. The
+  // beds pressed by a plate (compaction pairs) are denser than SIM's by more than the 1 % the diagnosis takes
+  // as "the same density"; beds poured the same way (null pairs) agree within it. Case ids from the answer key.
+  const auto key = nlohmann::json::parse(io::read_file(concealed_dir() + "/dem/answer_key.json"));
+  int pressed = 0, poured = 0;
+  for (const auto& c : key["cases"]) {
+    const std::string id = c["case"].get<std::string>(), effect = c["effect"].get<std::string>();
+    const CurveMetadata s = dem_pair(id, "sim").combined.meta, r = dem_pair(id, "real").combined.meta;
+    for (const CurveMetadata* m : {&s, &r}) {
+      EXPECT_GT(m->speed_m_per_s, 0) << id;
+      EXPECT_GT(m->bed_depth_m, 0) << id;
+      EXPECT_GT(m->container_width_m, 0) << id;
+      EXPECT_GT(m->bulk_density_kg_m3, 1000) << id;
+      EXPECT_LT(m->bulk_density_kg_m3, 2000) << id;
+    }
+    const double ratio = r.bulk_density_kg_m3 / s.bulk_density_kg_m3;
+    if (effect == "compaction") {
+      EXPECT_GT(ratio, 1.01) << id;
+      ++pressed;
+    } else if (effect == "none") {
+      EXPECT_NEAR(ratio, 1.0, 0.01) << id;
+      ++poured;
+    }
+  }
+  EXPECT_EQ(pressed, 4);
+  EXPECT_EQ(poured, 4);
+}
+
 TEST(Diagnosis, NullPairsStayNoneWhenADifferenceIsWronglyDocumented) {
   // Same physics on other beds (dem_03 circular, dem_19 hemispherical), REAL's conditions given as a narrower
-  // box, a shallower bed or a faster intrusion than SIM's documented ones: the documented candidate must still
+  // box, a shallower bed, a faster intrusion or a 5 % denser bed than SIM's documented ones: the documented candidate must still
   // pass the likelihood-ratio test, and on noise it does not.
   for (const char* id : {"dem_03", "dem_19"}) {
     const Recording sim = dem_pair(id, "sim"), real = dem_pair(id, "real");
     const geometry::Foot foot = geometry::Foot::paper(
         std::string(id) == "dem_03" ? geometry::FootShape::kCircular : geometry::FootShape::kHemispherical, 0.25);
-    for (int which = 0; which < 3; ++which) {
+    for (int which = 0; which < 4; ++which) {
       DiagnoseOptions o;
       if (which == 0) o.container_width_m = 0.04;
       if (which == 1) o.bed_depth_m = 0.0175;
       if (which == 2) o.speed_m_per_s = 0.5;
+      if (which == 3) o.bulk_density_kg_m3 = 1.05 * dem_pair(id, "sim").combined.meta.bulk_density_kg_m3;
       const Diagnosis d = diagnose(sim, real, foot, o);
       EXPECT_EQ(d.verdict.effect, Effect::kNone) << id << " " << which << ": " << d.verdict.text;
     }

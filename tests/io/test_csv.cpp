@@ -46,10 +46,12 @@ TEST(CsvReader, AcceptsBomCrlfAndMetadataComments) {
 }
 
 TEST(CsvReader, ReadsTheContainerMetadataInMetresAndWritesItBack) {
-  const std::string text = "# bed_depth_m: 0.0274\n# container_width_m: 0.04\ndepth_m,force_N\n0.001,1\n0.002,2\n0.003,3\n";
+  const std::string text = "# bed_depth_m: 0.0274\n# container_width_m: 0.04\n# bulk_density_kg_m3: 1594.5\n"
+                           "depth_m,force_N\n0.001,1\n0.002,2\n0.003,3\n";
   const auto rec = parse_curve_csv(text, "x.csv");
   EXPECT_DOUBLE_EQ(rec.combined.meta.bed_depth_m, 0.0274);
   EXPECT_DOUBLE_EQ(rec.combined.meta.container_width_m, 0.04);
+  EXPECT_DOUBLE_EQ(rec.combined.meta.bulk_density_kg_m3, 1594.5);
   EXPECT_TRUE(rec.combined.meta.extra.empty());
   namespace fs = std::filesystem;
   const fs::path path = fs::temp_directory_path() / "terrafit_io_container.csv";
@@ -57,6 +59,7 @@ TEST(CsvReader, ReadsTheContainerMetadataInMetresAndWritesItBack) {
   const auto back = terrafit::io::read_curve_csv(path.string());
   EXPECT_DOUBLE_EQ(back.combined.meta.bed_depth_m, 0.0274);
   EXPECT_DOUBLE_EQ(back.combined.meta.container_width_m, 0.04);
+  EXPECT_DOUBLE_EQ(back.combined.meta.bulk_density_kg_m3, 1594.5);
   fs::remove(path);
 }
 
@@ -67,6 +70,9 @@ TEST(CsvReader, MetadataKeysCarryTheirUnitAndAreStoredInSi) {
   EXPECT_NEAR(rec.combined.meta.speed_m_per_s, 0.002, 1e-15);  // 120 mm/min, the paper's units
   EXPECT_NEAR(rec.combined.meta.bed_depth_m, 0.12, 1e-15);
   EXPECT_NEAR(rec.combined.meta.container_width_m, 0.30, 1e-15);
+  const auto dense = parse_curve_csv("# bulk_density_g_cm3: 1.59\ndepth_m,force_N\n0.001,1\n0.002,2\n0.003,3\n", "x.csv");
+  EXPECT_NEAR(dense.combined.meta.bulk_density_kg_m3, 1590.0, 1e-9);  // g/cm^3, a lab's usual unit
+  expect_error("# bulk_density_lb_ft3: 99\ndepth_mm,force_N\n1,1\n2,2\n3,3\n", {"unknown unit 'lb_ft3'", "g_cm3, kg_m3"});
   expect_error("# bed_depth_in: 5\ndepth_mm,force_N\n1,1\n2,2\n3,3\n", {"data.csv:1", "unknown unit 'in'", "cm, m, mm"});
   expect_error("# speed_km_per_h: 1\ndepth_mm,force_N\n1,1\n2,2\n3,3\n", {"unknown unit 'km_per_h'", "mm_per_min"});
   const auto other = parse_curve_csv("# speed_profile: constant\ndepth_m,force_N\n0.001,1\n0.002,2\n0.003,3\n", "x.csv");

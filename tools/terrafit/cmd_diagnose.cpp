@@ -16,7 +16,7 @@ namespace {
 struct DiagnoseCli {
   std::string sim, real, foot, json, report;
   double foot_scale = -1.0;  // < 0 = from the curves' `# foot_scale` metadata, else 1
-  double speed = -1, bed_depth = -1, container_width = -1;  // < 0 = not given
+  double speed = -1, bed_depth = -1, container_width = -1, bed_density = -1;  // < 0 = not given
   bool quiet = false;
   bool ignore_metadata = false;
   bool confirm = false;
@@ -31,6 +31,7 @@ int run(const DiagnoseCli& o) {
   if (o.speed >= 0) opt.speed_m_per_s = o.speed;
   if (o.bed_depth >= 0) opt.bed_depth_m = o.bed_depth;
   if (o.container_width >= 0) opt.container_width_m = o.container_width;
+  if (o.bed_density >= 0) opt.bulk_density_kg_m3 = o.bed_density;
   opt.use_curve_metadata = !o.ignore_metadata;
   std::string err;
   if (!opt.IsValid(&err)) throw InputError("diagnose: " + err);
@@ -106,11 +107,12 @@ const bool registered = register_command(
                    "the paper's case: SIM = constant-area model (Table 4), REAL = test_data/han2020/<foot>_quartz-sand-2.csv");
       sub.add_option("--data-dir", o->data_dir, "bundled data folder for --paper-case")->capture_default_str();
       sub.add_option("--foot-scale", o->foot_scale, "linear scale of the paper's foot (0.25 = the DEM feet); default: the curves' # foot_scale, else 1");
-      sub.add_option("--speed", o->speed, "REAL's intrusion speed [m/s] (plausibility of inertia; default: REAL's # speed_m_per_s)");
-      sub.add_option("--bed-depth", o->bed_depth, "REAL's bed depth, surface to floor [m] (plausibility of floor; default: REAL's # bed_depth_m)");
-      sub.add_option("--container-width", o->container_width, "REAL's container inner width [m] (plausibility of wall; default: REAL's # container_width_m)");
+      sub.add_option("--speed", o->speed, "REAL's intrusion speed [m/s] (plausibility of inertia; default: REAL's # speed_m_per_s)")->check(kPositive);
+      sub.add_option("--bed-depth", o->bed_depth, "REAL's bed depth, surface to floor [m] (plausibility of floor; default: REAL's # bed_depth_m)")->check(kPositive);
+      sub.add_option("--container-width", o->container_width, "REAL's container inner width [m] (plausibility of wall; default: REAL's # container_width_m)")->check(kPositive);
+      sub.add_option("--bed-density", o->bed_density, "REAL's bed dry bulk density [kg/m^3] (plausibility of compaction, rho of inertia; default: REAL's # bulk_density_kg_m3)")->check(kPositive);
       sub.add_flag("--ignore-metadata", o->ignore_metadata,
-                   "ignore the curves' speed, bed depth and container width metadata (SIM's conditions are then unknown)");
+                   "ignore the curves' speed, bed depth, container width and bulk density metadata (SIM's conditions are then unknown)");
       sub.add_option("--json", o->json, "write the diagnosis as JSON here");
       sub.add_option("--report", o->report, "write the HTML report here");
       sub.add_flag("--quiet", o->quiet, "print nothing on success");

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -21,6 +22,21 @@ struct Command {
 
 std::vector<Command>& registry();
 bool register_command(std::string name, std::string description, Setup setup);
+
+// Option check: a finite number > 0 ("expected a positive number, found '-3'").
+inline const CLI::Validator kPositive(
+    [](std::string& v) -> std::string {
+      double x = 0.0;
+      std::size_t used = 0;
+      try {
+        x = std::stod(v, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != v.size() || !(x > 0) || !std::isfinite(x)) return "expected a positive number, found '" + v + "'";
+      return "";
+    },
+    "POSITIVE");
 
 // Exit codes.
 inline constexpr int kExitOk = 0;

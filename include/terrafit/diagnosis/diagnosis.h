@@ -28,15 +28,18 @@ namespace terrafit::diagnosis {
 
 struct DiagnoseOptions {
   // Metadata of the REAL test, used only for plausibility checks. NaN = unknown (the REAL curve's
-  // `# speed_m_per_s`, `# bed_depth_m`, `# container_width_m` metadata are used when these are NaN and the
-  // curve carries them; SIM's own metadata give SIM's conditions).
+  // `# speed_m_per_s`, `# bed_depth_m`, `# container_width_m`, `# bulk_density_kg_m3` metadata are used when
+  // these are NaN and the curve carries them; SIM's own metadata give SIM's conditions).
   double speed_m_per_s = std::numeric_limits<double>::quiet_NaN();     // intrusion speed [m/s]
   double bed_depth_m = std::numeric_limits<double>::quiet_NaN();       // free surface to container floor [m]
   double container_width_m = std::numeric_limits<double>::quiet_NaN(); // smallest inner width [m]
   // Whether the curves' own `# speed_m_per_s`, `# bed_depth_m`, `# container_width_m` metadata are read
   // (false: only the values above; what the curves alone can tell).
   bool use_curve_metadata = true;
-  double bulk_density_kg_m3 = 1500.0;  // bed bulk density for the inertia check (dry sand ~1300-1700) [kg/m^3]
+  // REAL's dry bulk density: compaction is documented when REAL's bed is denser than SIM's (their
+  // `# bulk_density_kg_m3`) and ruled out when it is not; also rho of the inertia check (kAssumedBulkDensity
+  // when unknown).
+  double bulk_density_kg_m3 = std::numeric_limits<double>::quiet_NaN();  // [kg/m^3]
   std::size_t max_grid_points = 500;   // common grid size cap [-]
   SegmentOptions segmentation;         // penalty and false-alarm rate of the locate step
   // A candidate must beat `none` by at least this much AICc (Burnham & Anderson: > 10 = essentially no
@@ -96,7 +99,7 @@ struct CandidateFit {
   // walls within the failure zone's reach). Names a candidate first among ones the data cannot tell apart.
   bool corroborated = false;
   // Stronger: both tests' conditions are known and differ the way this effect needs (REAL faster, REAL's bed
-  // shallower, REAL's container narrower than SIM's). Names the candidate first unless the curves strongly
+  // shallower, REAL's container narrower, REAL's bed denser than SIM's). Names the candidate first unless the curves strongly
   // favour another (dAICc >= min_delta_aicc).
   bool documented = false;
   std::vector<std::string> notes;              // plausibility / metadata checks (why implausible, caveats)
@@ -145,6 +148,8 @@ struct Diagnosis {
   double sim_bed_depth_m = std::numeric_limits<double>::quiet_NaN();    // SIM's (its `# bed_depth_m`) [m]
   double container_width_m = std::numeric_limits<double>::quiet_NaN();  // REAL's container width as used [m]
   double sim_container_width_m = std::numeric_limits<double>::quiet_NaN();  // SIM's (`# container_width_m`) [m]
+  double bulk_density_kg_m3 = std::numeric_limits<double>::quiet_NaN();     // REAL's bed density as used [kg/m^3]
+  double sim_bulk_density_kg_m3 = std::numeric_limits<double>::quiet_NaN(); // SIM's (`# bulk_density_kg_m3`)
   double seconds = 0.0;                        // wall time of diagnose() [s]
   std::vector<std::string> warnings;
   const CandidateFit* chosen() const;          // candidate of the verdict (none's entry for none)

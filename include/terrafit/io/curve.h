@@ -17,6 +17,7 @@ struct CurveMetadata {
   double speed_m_per_s = 0.0;      // intrusion speed [m/s]; 0 = unknown
   double bed_depth_m = 0.0;        // bed depth, free surface to container floor [m]; 0 = unknown
   double container_width_m = 0.0;  // smallest inner width of the container [m]; 0 = unknown
+  double bulk_density_kg_m3 = 0.0; // dry bulk density of the prepared bed [kg/m^3]; 0 = unknown
   std::map<std::string, std::string> extra;  // every other `# key: value` pair, kept verbatim
 };
 

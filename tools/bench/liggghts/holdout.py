@@ -110,9 +110,11 @@ def liggghts_run(a, run, foot, k):
     d = os.path.join(a.out, "work", "runs", run_name(run, foot, k))
     curve_path = os.path.join(d, "curve.json")
     bed, sc = prepare_bed(a, fam, k)
-    # The container as a lab would record it: measured bed depth (surface above the floor) and inner width.
+    # The container and bed as a lab would record them: measured bed depth (surface above the floor), inner
+    # width, and the dry bulk density of a core sample from the middle (grain density x central solid fraction).
     container = {"bed_depth_m": sc["run"]["free_surface_z_m"],
-                 "container_width_m": min(sc["bed"]["box_x_m"], sc["bed"]["box_y_m"])}
+                 "container_width_m": min(sc["bed"]["box_x_m"], sc["bed"]["box_y_m"]),
+                 "bulk_density_kg_m3": sc["run"]["packing_fraction"] * sc["sand_parameters"]["particle"]["density_kg_m3"]}
     if os.path.exists(curve_path):
         return dict(json.load(open(curve_path)), **container)
     sc = copy.deepcopy(sc)
@@ -151,13 +153,15 @@ def liggghts_run(a, run, foot, k):
 
 
 def write_curve(path, runs, foot):
-    """One CSV of replicates with what a lab would know: foot, speed, mean measured bed depth, container width."""
+    """One CSV of replicates with what a lab would know: foot, speed, mean measured bed depth, container width,
+    mean bulk density."""
     depth = sum(r["bed_depth_m"] for r in runs) / len(runs)
+    density = sum(r["bulk_density_kg_m3"] for r in runs) / len(runs)
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
         f.write("# foot: %s\n# medium: quartz-sand-2\n# source: dem\n# speed_m_per_s: %g\n# bed_depth_m: %.4f\n"
-                "# container_width_m: %g\n# foot_scale: 0.25\n"
-                % (foot, runs[0]["speed"], depth, runs[0]["container_width_m"]))
+                "# container_width_m: %g\n# bulk_density_kg_m3: %.0f\n# foot_scale: 0.25\n"
+                % (foot, runs[0]["speed"], depth, runs[0]["container_width_m"], density))
         f.write("replicate,depth_m,force_N\n")
         for k, r in enumerate(runs, 1):
             for depth, force in r["curve"]:
