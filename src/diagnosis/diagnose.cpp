@@ -382,7 +382,7 @@ constexpr double kSameDensity = 0.01;
 // Prefix of the note that says which documented difference makes a candidate `documented`.
 constexpr const char* kDocumentedNote = "documented: ";
 
-void check_plausibility(CandidateFit& c, const EffectContext& ctx, const DiagnoseOptions& o, const Conditions& cond) {
+void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Conditions& cond) {
   const Conditions::Pair& speed = cond.speed;
   auto bad = [&](const std::string& why) {
     c.plausible = false;
@@ -609,7 +609,7 @@ CandidateFit evaluate_composite(const Problem& pb, const Composite& c, const std
     }
     out.parameters.push_back(q);
   }
-  check_plausibility(out, *pb.ctx, o, cond);
+  check_plausibility(out, *pb.ctx, cond);
   return out;
 }
 
