@@ -206,6 +206,35 @@ std::string render_html(const Diagnosis& d, const std::string& title) {
     c.table(t);
   }
 
+  {
+    // The test conditions as the diagnosis used them (REAL: options or its metadata; SIM: its metadata).
+    struct Row {
+      const char* what;
+      double real, sim, scale;
+      const char* unit;
+      int digits;
+    };
+    const Row rows[] = {{"intrusion speed", d.speed_m_per_s, d.sim_speed_m_per_s, 1.0, "m/s", 3},
+                        {"bed depth (surface to floor)", d.bed_depth_m, d.sim_bed_depth_m, 1e3, "mm", 3},
+                        {"container inner width", d.container_width_m, d.sim_container_width_m, 1e3, "mm", 3},
+                        {"bed dry bulk density", d.bulk_density_kg_m3, d.sim_bulk_density_kg_m3, 1.0, "kg/m³", 4}};
+    html::Table t;
+    t.caption = "Test conditions as used (REAL: command-line options, else its metadata; SIM: its metadata)";
+    t.header = {"condition", "REAL", "SIM"};
+    bool any = false;
+    for (const Row& r : rows) {
+      auto cell = [&](double v) { return std::isnan(v) ? nc("unknown") : nc(f(v * r.scale, r.digits) + " " + r.unit); };
+      any = any || !std::isnan(r.real) || !std::isnan(r.sim);
+      t.rows.push_back({html::text_cell(r.what), cell(r.real), cell(r.sim)});
+    }
+    t.note = "A difference known on both sides documents the effect it causes; conditions known to be the same "
+             "rule it out (docs/diagnosis.md, §3).";
+    if (!std::isnan(d.verdict.documented_p))
+      t.note += " The verdict was accepted by one likelihood-ratio test of the documented difference against none, p = " +
+                f(d.verdict.documented_p, 2) + ".";
+    if (any) c.table(t);
+  }
+
   html::Section& k = page.add_section("candidates", "Candidate effects");
   html::Table t;
   t.caption = "Every candidate fitted to REAL as a correction of the smoothed SIM (weighted least squares; AICc with the effective sample size of the white + AR(1) noise)";

@@ -849,6 +849,10 @@ TEST(Diagnosis, ADocumentedDifferenceIsAcceptedByOneLikelihoodRatioTestWithoutAL
   EXPECT_GT(w.delta_aicc_none, -10.0);
   EXPECT_NE(d.verdict.text.find("likelihood-ratio test"), std::string::npos) << d.verdict.text;
   EXPECT_LT(d.rmse_after_N, 0.5 * d.rmse_before_N);
+  const std::string page = render_html(d, "dem_28");  // the conditions as used, and the test, in the report
+  EXPECT_NE(page.find("Test conditions as used"), std::string::npos);
+  EXPECT_NE(page.find("44.0 mm"), std::string::npos);
+  EXPECT_NE(page.find("one likelihood-ratio test of the documented difference"), std::string::npos);
   // The curves alone: not enough evidence for an unannounced effect.
   DiagnoseOptions curves_only;
   curves_only.use_curve_metadata = false;
