@@ -843,17 +843,20 @@ std::string mismatch_sentence(const Diagnosis& d) {
 
 }  // namespace
 
-std::string separating_measurement(Effect a, Effect b) {
+std::string separating_measurement(Effect a, Effect b, bool conditions_known) {
   auto is = [&](Effect x, Effect y) { return (a == x && b == y) || (a == y && b == x); };
+  auto or_metadata = [&](const std::string& test, const char* what) {
+    return conditions_known ? test : test + " (or " + what + " as metadata)";
+  };
   if (is(Effect::kCohesion, Effect::kInertia)) return "a test at a second intrusion speed (inertia scales with v², cohesion does not)";
   if (is(Effect::kCohesion, Effect::kOverburden)) return "a second foot size (cohesion scales with the area A, overburden with the volume V)";
   if (is(Effect::kCohesion, Effect::kShape) || is(Effect::kCohesion, Effect::kCompaction))
     return "a test on the same sand dried or with a shear-box cohesion measurement";
-  if (is(Effect::kFloor, Effect::kWall)) return "a test in a deeper bed or a wider container (or the bed depth and container width as metadata)";
+  if (is(Effect::kFloor, Effect::kWall)) return or_metadata("a test in a deeper bed or a wider container", "the bed depth and container width");
   if (is(Effect::kFloor, Effect::kCompaction) || is(Effect::kFloor, Effect::kOverburden) || is(Effect::kFloor, Effect::kShape))
-    return "a test in a deeper bed (or the bed depth as metadata)";
+    return or_metadata("a test in a deeper bed", "the bed depth");
   if (is(Effect::kWall, Effect::kCompaction) || is(Effect::kWall, Effect::kOverburden) || is(Effect::kWall, Effect::kShape))
-    return "a test in a wider container (or the container width as metadata)";
+    return or_metadata("a test in a wider container", "the container width");
   if (is(Effect::kShape, Effect::kCompaction) || is(Effect::kOverburden, Effect::kCompaction))
     return "the bed's bulk density or a cone-penetrometer profile (compaction changes both)";
   if (is(Effect::kShape, Effect::kOverburden)) return "a second foot size or shape (overburden scales with V(z), shape with the force)";
@@ -1282,13 +1285,9 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
       t << " explain" << (v.ambiguous_with.size() == 1 ? "s" : "")
         << " the data about equally well (within ΔAICc " << fmt(options.min_delta_aicc)
         << ", corrected curves closer than the noise, or ΔAICc < " << fmt(options.ambiguity_delta_aicc) << "); ";
-      v.separating_measurement = separating_measurement(v.effect, v.ambiguous_with[0]);
-      if (chosen->documented) {  // the test conditions already decided; say what would confirm it from curves
-        std::string test = v.separating_measurement;
-        const std::size_t open = test.find(" (or ");
-        if (open != std::string::npos && test.find("metadata", open) != std::string::npos) test.erase(open);
-        t << "the documented conditions decide, and " << test << " would confirm it from the curves.";
-      }
+      v.separating_measurement = separating_measurement(v.effect, v.ambiguous_with[0], chosen->documented);
+      if (chosen->documented)  // the test conditions already decided; say what would confirm it from the curves
+        t << "the documented conditions decide, and " << v.separating_measurement << " would confirm it from the curves.";
       else
         t << v.separating_measurement << " would separate them.";
     }

@@ -920,8 +920,8 @@ TEST(Diagnosis, CheckedInDemPairsRecordWhatALabKnowsAndPressedBedsAreDenser) {
 
 TEST(Diagnosis, NullPairsStayNoneWhenADifferenceIsWronglyDocumented) {
   // Same physics on other beds (dem_03 circular, dem_19 hemispherical), REAL's conditions given as a narrower
-  // box, a shallower bed, a faster intrusion or a 5 % denser bed than SIM's documented ones: the documented candidate must still
-  // pass the likelihood-ratio test, and on noise it does not.
+  // box, a shallower bed, a faster intrusion or a 5 % denser bed than SIM's documented ones: the documented
+  // candidate must still pass the likelihood-ratio test, and on noise it does not.
   for (const char* id : {"dem_03", "dem_19"}) {
     const Recording sim = dem_pair(id, "sim"), real = dem_pair(id, "real");
     const geometry::Foot foot = geometry::Foot::paper(
@@ -931,7 +931,7 @@ TEST(Diagnosis, NullPairsStayNoneWhenADifferenceIsWronglyDocumented) {
       if (which == 0) o.container_width_m = 0.04;
       if (which == 1) o.bed_depth_m = 0.0175;
       if (which == 2) o.speed_m_per_s = 0.5;
-      if (which == 3) o.bulk_density_kg_m3 = 1.05 * dem_pair(id, "sim").combined.meta.bulk_density_kg_m3;
+      if (which == 3) o.bulk_density_kg_m3 = 1.05 * sim.combined.meta.bulk_density_kg_m3;
       const Diagnosis d = diagnose(sim, real, foot, o);
       EXPECT_EQ(d.verdict.effect, Effect::kNone) << id << " " << which << ": " << d.verdict.text;
     }

@@ -177,7 +177,8 @@ std::string render_html(const Diagnosis& d, const std::string& title);
 // Plain-text summary (what the CLI prints).
 std::string summary_text(const Diagnosis& d);
 
-// What measurement would separate two effects (used for ambiguous verdicts).
-std::string separating_measurement(Effect a, Effect b);
+// What measurement would separate two effects (used for ambiguous verdicts). With `conditions_known` the test
+// conditions are already documented and are not suggested as metadata again.
+std::string separating_measurement(Effect a, Effect b, bool conditions_known = false);
 
 }  // namespace terrafit::diagnosis
