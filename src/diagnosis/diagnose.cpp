@@ -419,12 +419,15 @@ void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Conditi
           document("REAL's bed (" + fmt(bed.real * 1e3) + " mm) is shallower than SIM's (" + fmt(bed.sim * 1e3) + " mm)");
         if (H && !std::isnan(bed.real) && c.plausible) {
           // The exponential form is a stand-in for the stiffening ahead of a rigid base: its singularity H
-          // locates the floor only to within about one decay length lambda (plus the fit's own 3 sigma).
+          // locates the floor only to within about one decay length lambda (plus the fit's own 3 sigma). It is
+          // one-sided beyond that: the force diverges when the rigid core the foot pushes ahead of itself
+          // (Prandtl's rigid wedge or cone, height (B/2) tan(45 deg + phi/2) ~ B at phi ~ 35 deg) jams against the
+          // floor, so H may sit up to one foot width above the floor, never below it.
           const double tol = std::max(0.25 * bed.real, 3.0 * (std::isfinite(H->stderr_) ? H->stderr_ : 0.0) +
                                                            (lam ? lam->value : 0.0));
           if (bed.real > ctx.z_hi + 3.0 * ctx.width_m)
             bad("the given bed depth (" + fmt(bed.real * 1e3) + " mm) puts the floor too deep to be felt");
-          else if (std::fabs(H->value - bed.real) > tol)
+          else if (H->value > bed.real + tol || H->value < bed.real - tol - ctx.width_m)
             bad("fitted floor depth " + fmt(H->value * 1e3) + " mm disagrees with the given bed depth " +
                 fmt(bed.real * 1e3) + " mm");
           else {

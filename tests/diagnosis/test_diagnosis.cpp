@@ -830,6 +830,31 @@ TEST(Diagnosis, DocumentedShallowerBedAgreeingWithTheFittedFloorNamesFloor) {
   EXPECT_FALSE(candidate(d, "wall").plausible);
 }
 
+TEST(Diagnosis, AFittedFloorMaySitUpToAFootWidthAboveTheBedNeverBelowIt) {
+  // A flat 28 mm foot 10 mm deep in a bed whose rigid core jams against the floor: REAL = SIM / (1 - e^{-(H - z)/l})
+  // with the singularity H = 11 mm, l = 2 mm, both with 3 % replicate scatter. A bed documented 16 mm deep puts
+  // the floor 5 mm (31 %) below H, within a foot width: floor, corroborated (a symmetric 25 % tolerance rejected
+  // it). A bed documented 7 mm deep would put the fitted singularity below the rigid base: ruled out.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const double H = 0.011, l = 0.002;
+  auto real_mean = [&](double z) { return dem_like_force(z) / (1.0 - std::exp(-(H - z) / l)); };
+  const auto sim = replicated_curve(dem_like_force, 0.03, 4.0, 501);
+  const auto real = replicated_curve(real_mean, 0.03, 4.0, 601);
+  DiagnoseOptions o;
+  o.bed_depth_m = 0.016;
+  const Diagnosis deeper = diagnose(combine_replicates(sim), combine_replicates(real), foot, o, ReplicateCurves{sim, real});
+  EXPECT_EQ(deeper.verdict.effect, Effect::kFloor) << deeper.verdict.text;
+  EXPECT_TRUE(candidate(deeper, "floor").corroborated) << deeper.verdict.text;
+  const auto& fit = candidate(deeper, "floor").parameters;
+  const auto Hfit = std::find_if(fit.begin(), fit.end(), [](const auto& p) { return p.name == "H"; });
+  ASSERT_NE(Hfit, fit.end());
+  EXPECT_NEAR(Hfit->value, H, 1e-3);
+  o.bed_depth_m = 0.007;
+  const Diagnosis shallower = diagnose(combine_replicates(sim), combine_replicates(real), foot, o, ReplicateCurves{sim, real});
+  EXPECT_FALSE(candidate(shallower, "floor").plausible) << shallower.verdict.text;
+  EXPECT_NE(shallower.verdict.effect, Effect::kFloor) << shallower.verdict.text;
+}
+
 TEST(Diagnosis, ADocumentedDifferenceIsAcceptedByOneLikelihoodRatioTestWithoutALocatedInterval) {
   // Checked-in DEM pair dem_28 (REAL in a 44 mm box, SIM in 50 mm, hemispherical foot): the walls' stiffening is
   // small, no depth interval is located and the wall fit beats none by dAICc ~ -5 only (the gate for an
