@@ -64,6 +64,35 @@ TEST(ConcealedDem, MagnitudeSubsetKeepsTheNullPairsAndOneMagnitudeOfEveryEffect)
   EXPECT_THROW(plan_of("medium", 7), InputError);
 }
 
+TEST(ConcealedDem, OtherFeetGetEveryEffectOnTheSameBedsAndUnknownFeetAreRejected) {
+  // --dem-feet rectangular,semicylindrical: a fresh draw on the paper's other two feet; the beds are the
+  // circular plan's (a bed does not depend on the foot), the runs and pairs are the named feet's only.
+  DemSuiteOptions o;
+  o.out_dir = (fs::temp_directory_path() / "terrafit_dem_plan").string();
+  o.magnitude = "large";
+  o.seed = 8;
+  o.feet = {"rectangular", "semicylindrical"};
+  const DemSuitePlan p = dem_suite_plan(o);
+  ASSERT_EQ(p.pairs.size(), 16u);
+  std::map<std::string, std::set<std::string>> feet;
+  for (const auto& ps : p.pairs) feet[ps.effect].insert(ps.foot);
+  for (const char* e : {"none", "cohesion", "shape", "compaction", "floor", "wall", "inertia"})
+    EXPECT_EQ(feet[e], (std::set<std::string>{"rectangular", "semicylindrical"})) << e;
+  for (const auto& [key, js] : run_scenarios(p)) {
+    const std::string foot = js["foot"].get<std::string>();
+    EXPECT_TRUE(foot == "rectangular" || foot == "semicylindrical") << key;
+  }
+  DemSuiteOptions circ = o;
+  circ.feet = {"circular"};
+  EXPECT_EQ(dem_suite_plan(circ).beds.size(), p.beds.size());
+  o.feet = {"square"};
+  EXPECT_THROW(dem_suite_plan(o), InputError);
+  o.feet = {"circular", "circular"};
+  EXPECT_THROW(dem_suite_plan(o), InputError);
+  o.feet.clear();
+  EXPECT_THROW(dem_suite_plan(o), InputError);
+}
+
 TEST(ConcealedDem, PlanCoversEveryDemEffectForTwoFeetAndTwoMagnitudes) {
   const DemSuitePlan p = plan();
   std::map<std::string, std::set<std::string>> feet, mags;

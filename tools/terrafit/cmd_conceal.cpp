@@ -30,6 +30,11 @@ const bool registered = register_command(
       sub.add_option("--dem-magnitude", d->magnitude,
                      "with --dem: only the 'small' or the 'large' effect pairs (null pairs always); with another --seed "
                      "a cheaper fresh draw for validation");
+      sub.add_option("--dem-feet", d->feet,
+                     "with --dem: the feet, comma-separated (hemispherical, semicylindrical, rectangular, circular); with "
+                     "another --seed a fresh draw on other feet")
+          ->delimiter(',')
+          ->capture_default_str();
       auto dry = std::make_shared<bool>(false);
       sub.add_flag("--dem-dry-run", *dry, "with --dem: write the DEM key and pair folders only, run nothing");
       sub.footer(
@@ -38,7 +43,9 @@ const bool registered = register_command(
           "  terrafit conceal --out test_data/concealed --dem --dem-only                 # the DEM pairs, one process\n"
           "  terrafit conceal --out test_data/concealed --dem --dem-only --shards 2 --shard 0 &\n"
           "  terrafit conceal --out test_data/concealed --dem --dem-only --shards 2 --shard 1   # two processes\n"
-          "  terrafit conceal --out /tmp/dem-fresh --dem --dem-only --seed 7 --dem-magnitude large  # fresh subset");
+          "  terrafit conceal --out /tmp/dem-fresh --dem --dem-only --seed 7 --dem-magnitude large  # fresh subset\n"
+          "  terrafit conceal --out /tmp/dem-feet --dem --dem-only --seed 8 --dem-magnitude large \\\n"
+          "      --dem-feet rectangular,semicylindrical                                     # the other two feet");
       return Runner([o, d, dem, dem_only, dry] {
         if (!(*dem && *dem_only)) {
           const int n = diagnosis::generate_concealed_suite(*o);

@@ -98,6 +98,7 @@ struct DemSuiteOptions {
   int replicates = 5;                           // bed seeds per curve (replicate columns of one CSV; the paper: 5 repeats)
   std::string magnitude;                        // "" both; "small" / "large": only that magnitude's effect pairs
                                                 // (null pairs always), e.g. for a cheaper fresh validation draw
+  std::vector<std::string> feet = {"circular", "hemispherical"};  // paper feet at 1/4 scale, each with every effect
   bool IsValid(std::string* error) const;
 };
 struct DemRunInfo {
