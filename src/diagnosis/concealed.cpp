@@ -891,6 +891,7 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
     BenchCase bc;
     bc.id = id;
     bc.truth = eff;
+    bc.foot = foot_name;
     bc.verdict = std::string(to_string(d.verdict.effect));
     for (Effect e : d.verdict.ambiguous_with) bc.ambiguous_with.push_back(std::string(to_string(e)));
     bc.score = bc.verdict == eff ? 1.0
@@ -919,6 +920,12 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
   br.top1_effects = n_eff ? sum_eff / n_eff : 0.0;
   br.false_alarm_rate = br.n_null ? static_cast<double>(fa) / br.n_null : 0.0;
   br.rmse_reduction = n_tp ? red / n_tp : 0.0;
+  for (const auto& c : br.cases) {
+    auto& [mean, count] = br.by_foot[c.foot];
+    mean += c.score;
+    ++count;
+  }
+  for (auto& [foot, v] : br.by_foot) v.first /= v.second;
   return br;
 }
 
@@ -943,7 +950,16 @@ std::string BenchResult::table() const {
     os << "\n";
   }
   os << std::setprecision(1) << "\ntop-1 accuracy: " << 100 * top1 << " % over " << cases.size() << " pairs ("
-     << 100 * top1_effects << " % over effect pairs)\n"
+     << 100 * top1_effects << " % over effect pairs)\n";
+  if (by_foot.size() > 1) {
+    const char* sep = "top-1 by foot: ";
+    for (const auto& [foot, v] : by_foot) {
+      os << sep << foot << " " << 100 * v.first << " % (" << v.second << ")";
+      sep = ", ";
+    }
+    os << "\n";
+  }
+  os
      << "false-alarm rate on " << n_null << " null pairs: " << 100 * false_alarm_rate << " %\n"
      << "mean RMSE reduction on true positives: " << 100 * rmse_reduction << " %\n"
      << std::setprecision(0) << "slowest diagnosis: " << max_seconds * 1e3 << " ms\n";
@@ -953,11 +969,13 @@ std::string BenchResult::table() const {
 nlohmann::json BenchResult::to_json() const {
   nlohmann::json cs = nlohmann::json::array();
   for (const auto& c : cases)
-    cs.push_back({{"case", c.id}, {"truth", c.truth}, {"verdict", c.verdict}, {"ambiguous_with", c.ambiguous_with},
+    cs.push_back({{"case", c.id}, {"truth", c.truth}, {"foot", c.foot}, {"verdict", c.verdict}, {"ambiguous_with", c.ambiguous_with},
                   {"score", c.score}, {"rmse_before_N", c.rmse_before_N}, {"rmse_after_N", c.rmse_after_N},
                   {"seconds", c.seconds}});
+  nlohmann::json feet = nlohmann::json::object();
+  for (const auto& [foot, v] : by_foot) feet[foot] = {{"top1", v.first}, {"pairs", v.second}};
   return {{"top1", top1},           {"top1_effects", top1_effects}, {"false_alarm_rate", false_alarm_rate},
-          {"n_null", n_null},       {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
+          {"by_foot", feet},        {"n_null", n_null},       {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
           {"labels", labels},       {"confusion", confusion},       {"cases", cs}};
 }
 

@@ -386,6 +386,21 @@ TEST(DiagnosisConcealed, CiSubsetIsDiagnosedWithoutFalseAlarms) {
   EXPECT_EQ(r.false_alarm_rate, 0.0) << r.table();
   EXPECT_GE(r.top1, 0.8) << r.table();
   EXPECT_GE(r.rmse_reduction, 0.5) << r.table();
+  // The per-foot scores partition the pairs: each foot's pairs are those the key names it for, and their
+  // pair-weighted mean is the overall top-1.
+  std::map<std::string, int> feet;
+  for (const auto& c : key["cases"])
+    if (std::find(pick.begin(), pick.end(), c["case"].get<std::string>()) != pick.end()) ++feet[c["foot"].get<std::string>()];
+  double weighted = 0;
+  int total = 0;
+  ASSERT_EQ(r.by_foot.size(), feet.size()) << r.table();
+  for (const auto& [foot, v] : r.by_foot) {
+    EXPECT_EQ(v.second, feet[foot]) << foot;
+    weighted += v.first * v.second;
+    total += v.second;
+  }
+  EXPECT_EQ(total, static_cast<int>(r.cases.size()));
+  EXPECT_NEAR(weighted / total, r.top1, 1e-12);
 }
 
 // ---- Effective variance, parsimony, metadata (docs/diagnosis.md, "Explain") ------------------------------

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -127,6 +128,7 @@ int generate_dem_pairs(const DemSuiteOptions& options);
 struct BenchCase {
   std::string id;
   std::string truth;               // effect id from the answer key
+  std::string foot;                // the foot diagnosed with (from the curves' metadata, else the key)
   std::string verdict;             // diagnosed effect
   std::vector<std::string> ambiguous_with;
   double score = 0.0;              // 1 correct, 0.5 truth listed as ambiguous alternative, 0 wrong
@@ -143,6 +145,7 @@ struct BenchResult {
   int n_null = 0;
   double rmse_reduction = 0.0;                  // mean (1 - after/before) over true positives
   double max_seconds = 0.0;
+  std::map<std::string, std::pair<double, int>> by_foot;  // foot -> (mean score, pairs)
   std::string table() const;                    // printable summary
   nlohmann::json to_json() const;
 };
