@@ -17,7 +17,9 @@ Effects (one magnitude each): cohesion (SJKR k = 6e4 J/m^3 between grains only),
 0.05 instead of 0.2), compaction (bed pressed by a plate at 8 kPa), floor (bed 17.5 mm instead of 30 mm),
 wall (box 40 mm instead of 50 mm), inertia (0.5 m/s instead of 0.1 m/s), plus two null pairs; each for both feet
 (16 pairs). Cost with 5 replicates: 30 beds (terrafit) and 90 LIGGGHTS intrusions (20-40 s each), about 75 min
-of CPU (replicates 1-3 are the same beds and runs as with --replicates 3, and cached).
+of CPU (replicates 1-3 are the same beds and runs as with --replicates 3, and cached). --feet
+rectangular,semicylindrical runs the paper's other two feet on the same beds (write them to another --out, or the
+case ids collide).
 """
 import argparse
 import concurrent.futures
@@ -175,7 +177,16 @@ def main():
     ap.add_argument("--out", required=True, help="suite folder (pairs/, answer_key.json, work/ cache)")
     ap.add_argument("--jobs", type=int, default=2, help="LIGGGHTS runs at once (one core each)")
     ap.add_argument("--replicates", type=int, default=REPLICATES, help="beds per curve")
+    ap.add_argument("--feet", default=",".join(FEET),
+                    help="comma-separated feet (circular, hemispherical, rectangular, semicylindrical); default "
+                         "%(default)s")
     a = ap.parse_args()
+    feet = [f.strip() for f in a.feet.split(",") if f.strip()]
+    for f in feet:
+        if f not in ("circular", "hemispherical", "rectangular", "semicylindrical"):
+            ap.error("--feet: unknown foot '%s'" % f)
+    if not feet or len(set(feet)) != len(feet):
+        ap.error("--feet: name each foot once")
     os.makedirs(os.path.join(a.out, "pairs"), exist_ok=True)
     if a.replicates < 2:
         ap.error("--replicates must be at least 2 (the noise comes from the replicate SD)")
@@ -184,12 +195,12 @@ def main():
         # Beds first (each once; both feet meet the same beds), then every intrusion.
         beds = sorted({(RUNS[r][0], k) for r in RUNS for k in reps})
         list(pool.map(lambda fk: prepare_bed(a, *fk), beds))
-        jobs = sorted({(r, foot, k) for _, (_, sr, rr, _) in PAIRS.items() for r in (sr, rr) for foot in FEET
+        jobs = sorted({(r, foot, k) for _, (_, sr, rr, _) in PAIRS.items() for r in (sr, rr) for foot in feet
                        for k in reps})
         curves = dict(zip(jobs, pool.map(lambda j: liggghts_run(a, *j), jobs)))
     cases = []
     for n, (foot, (pid, (effect, sim_run, real_run, truth))) in enumerate(
-            ((f, item) for f in FEET for item in PAIRS.items()), 1):
+            ((f, item) for f in feet for item in PAIRS.items()), 1):
         cid = "lig_%02d" % n
         sims = [curves[(sim_run, foot, k)] for k in reps]
         reals = [curves[(real_run, foot, k)] for k in reps]

@@ -4,8 +4,9 @@
 Reads the prepared bed (terrafit JSON bed file) and the scenario JSON that `terrafit simulate` wrote beside its
 curve (it carries every parameter plus the run facts: time step, skin, free surface, intrusion steps), so that
 LIGGGHTS runs exactly the same bed, contact parameters, time step, foot motion and number of steps.
-Feet: circular (flat disc: its bottom is exact as a mesh, its rim a 96-gon) and hemispherical (the spherical cap
-of terrafit's foot geometry, faceted 96 x 24, with its vertical side above the rim).
+Feet: circular (flat disc: its bottom is exact as a mesh, its rim a 96-gon), hemispherical (the spherical cap
+of terrafit's foot geometry, faceted 96 x 24, with its vertical side above the rim), rectangular (a box, exact)
+and semicylindrical (the half cylinder faceted into 48 strips, axis along x, with a box above its rim).
 """
 import argparse
 import json
@@ -81,6 +82,59 @@ def stl_cap(cx, cy, z0, R, h, height, nphi=96, nth=24):
     return stl_text(tris)
 
 
+def oriented(tris, centre):
+    """(normal, v1, v2, v3) triangles of a convex solid, each wound so that its normal points away from
+    `centre`, a point inside the solid."""
+    out = []
+    for a, b, d in tris:
+        u = [b[i] - a[i] for i in range(3)]
+        v = [d[i] - a[i] for i in range(3)]
+        n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+        m = math.sqrt(sum(x * x for x in n)) or 1.0
+        g = [(a[i] + b[i] + d[i]) / 3.0 - centre[i] for i in range(3)]
+        if sum(n[i] * g[i] for i in range(3)) < 0:
+            b, d = d, b
+            n = [-x for x in n]
+        out.append((tuple(x / m for x in n), a, b, d))
+    return out
+
+
+def quad(p00, p10, p11, p01):
+    return [(p00, p10, p11), (p00, p11, p01)]
+
+
+def stl_box(cx, cy, z0, length, width, height):
+    """Flat-soled box, length along x, width along y, sole at z0: terrafit's rectangular foot."""
+    hx, hy, z1 = 0.5 * length, 0.5 * width, z0 + height
+    c = [(cx + sx * hx, cy + sy * hy) for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+    tris = quad(*[(x, y, z0) for x, y in c]) + quad(*[(x, y, z1) for x, y in c])
+    for k in range(4):
+        (ax, ay), (bx, by) = c[k], c[(k + 1) % 4]
+        tris += quad((ax, ay, z0), (bx, by, z0), (bx, by, z1), (ax, ay, z1))
+    return stl_text(oriented(tris, (cx, cy, z0 + 0.5 * height)))
+
+
+def stl_half_cylinder(cx, cy, z0, R, length, height, n=48):
+    """Half cylinder of radius R, axis along x at z0 + R, lowest line at z0, faceted into n strips; above the
+    axis a box of width 2R up to z0 + R + height: terrafit's semicylindrical foot (docs/geometry.md)."""
+    hx, za, z2 = 0.5 * length, z0 + R, z0 + R + height
+    arc = [(cy + R * math.sin(-0.5 * math.pi + math.pi * k / n), za - R * math.cos(-0.5 * math.pi + math.pi * k / n))
+           for k in range(n + 1)]
+    tris = []
+    for k in range(n):
+        (ya, za_), (yb, zb) = arc[k], arc[k + 1]
+        tris += quad((cx - hx, ya, za_), (cx + hx, ya, za_), (cx + hx, yb, zb), (cx - hx, yb, zb))
+        for x in (cx - hx, cx + hx):  # end faces of the half cylinder: fans from the axis
+            tris.append(((x, cy, za), (x, ya, za_), (x, yb, zb)))
+    lo, hi = cy - R, cy + R
+    tris += quad((cx - hx, lo, za), (cx - hx, lo, z2), (cx + hx, lo, z2), (cx + hx, lo, za))
+    tris += quad((cx - hx, hi, za), (cx - hx, hi, z2), (cx + hx, hi, z2), (cx + hx, hi, za))
+    for x in (cx - hx, cx + hx):
+        tris += quad((x, lo, za), (x, hi, za), (x, hi, z2), (x, lo, z2))
+    tris += quad((cx - hx, lo, z2), (cx + hx, lo, z2), (cx + hx, hi, z2), (cx - hx, hi, z2))
+    return stl_text(oriented(tris, (cx, cy, za)))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bed", required=True, help="terrafit bed file in JSON format")
@@ -92,8 +146,8 @@ def main():
     sc = json.load(open(a.scenario))
     run = sc["run"]
     sp = sc["sand_parameters"]
-    if sc["foot"] not in ("circular", "hemispherical"):
-        raise SystemExit("make_inputs.py: only the circular and hemispherical feet are supported for LIGGGHTS")
+    if sc["foot"] not in ("circular", "hemispherical", "rectangular", "semicylindrical"):
+        raise SystemExit("make_inputs.py: unknown foot '%s'" % sc["foot"])
     if any(b[0] != 0 for b in bed["bodies"]):
         raise SystemExit("make_inputs.py: the LIGGGHTS comparison needs a spheres-only bed")
     os.makedirs(a.out, exist_ok=True)
@@ -111,11 +165,16 @@ def main():
     z0 = run["foot_start_z_m"]
     gap = z0 - run["free_surface_z_m"]
     with open(os.path.join(a.out, "foot.stl"), "w") as f:
+        h = 0.035
         if sc["foot"] == "circular":
             f.write(stl_cylinder(0.5 * lx, 0.5 * ly, z0, math.sqrt(9815e-6 / math.pi) * scale, 0.03))
-        else:
-            h = 0.035
+        elif sc["foot"] == "hemispherical":
             f.write(stl_cap(0.5 * lx, 0.5 * ly, z0, 9815e-6 / (2 * math.pi * h) * scale, h * scale, 0.03))
+        elif sc["foot"] == "rectangular":  # L = 2 W, L W = 9815 mm^2
+            w = math.sqrt(9815e-6 / 2.0)
+            f.write(stl_box(0.5 * lx, 0.5 * ly, z0, 2.0 * w * scale, w * scale, 0.03))
+        else:  # radius = thickness, curved surface pi R L = 9815 mm^2
+            f.write(stl_half_cylinder(0.5 * lx, 0.5 * ly, z0, h * scale, 9815e-6 / (math.pi * h) * scale, 0.03))
 
     def young(m):
         return 2.0 * m["shear_modulus_Pa"] * (1.0 + m["poisson"])
