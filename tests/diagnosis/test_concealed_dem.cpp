@@ -73,11 +73,20 @@ TEST(ConcealedDem, OtherFeetGetEveryEffectOnTheSameBedsAndUnknownFeetAreRejected
   o.seed = 8;
   o.feet = {"rectangular", "semicylindrical"};
   const DemSuitePlan p = dem_suite_plan(o);
-  ASSERT_EQ(p.pairs.size(), 16u);
+  // The large wall pair of the rectangular foot is not drawn: its 35 mm sole plus two 3.2 mm grains does not fit
+  // the 40 mm box; the key's settings say so.
+  ASSERT_EQ(p.pairs.size(), 15u);
   std::map<std::string, std::set<std::string>> feet;
   for (const auto& ps : p.pairs) feet[ps.effect].insert(ps.foot);
-  for (const char* e : {"none", "cohesion", "shape", "compaction", "floor", "wall", "inertia"})
+  for (const char* e : {"none", "cohesion", "shape", "compaction", "floor", "inertia"})
     EXPECT_EQ(feet[e], (std::set<std::string>{"rectangular", "semicylindrical"})) << e;
+  EXPECT_EQ(feet["wall"], (std::set<std::string>{"semicylindrical"}));
+  ASSERT_TRUE(p.settings.contains("skipped"));
+  ASSERT_EQ(p.settings["skipped"].size(), 1u);
+  EXPECT_NE(p.settings["skipped"][0].get<std::string>().find("wall large on the rectangular foot"), std::string::npos);
+  o.magnitude = "small";  // the 44 mm box holds it
+  EXPECT_FALSE(dem_suite_plan(o).settings.contains("skipped"));
+  o.magnitude = "large";
   for (const auto& [key, js] : run_scenarios(p)) {
     const std::string foot = js["foot"].get<std::string>();
     EXPECT_TRUE(foot == "rectangular" || foot == "semicylindrical") << key;
@@ -95,6 +104,7 @@ TEST(ConcealedDem, OtherFeetGetEveryEffectOnTheSameBedsAndUnknownFeetAreRejected
 
 TEST(ConcealedDem, PlanCoversEveryDemEffectForTwoFeetAndTwoMagnitudes) {
   const DemSuitePlan p = plan();
+  EXPECT_FALSE(p.settings.contains("skipped"));  // both feet fit every box of the design
   std::map<std::string, std::set<std::string>> feet, mags;
   std::set<std::string> ids;
   int nulls = 0;
