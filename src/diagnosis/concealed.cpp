@@ -814,13 +814,21 @@ int generate_dem_pairs(const DemSuiteOptions& o) {
 }
 
 // ---- Bench --------------------------------------------------------------------------------------------------
-BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, const std::vector<std::string>& only) {
-  const fs::path root(dir);
-  // Answer key: answer_key.json (or key.json / answers.json) as {"cases": [{"case", "effect", ...}]}, a bare
-  // array of such objects, or an object {id: effect} / {id: {"effect": ...}}. "id" is accepted for "case".
+namespace {
+
+fs::path answer_key_of(const fs::path& root) {
   fs::path key_path = root / "answer_key.json";
   for (const char* alt : {"key.json", "answers.json"})
     if (!fs::exists(key_path) && fs::exists(root / alt)) key_path = root / alt;
+  return key_path;
+}
+
+// Diagnoses the cases of one folder's answer key (ids shown as prefix + id) and appends them to `out`.
+void run_bench_folder(const fs::path& root, const std::string& prefix, const DiagnoseOptions& options,
+                      const std::vector<std::string>& only, std::vector<BenchCase>& out) {
+  // Answer key: answer_key.json (or key.json / answers.json) as {"cases": [{"case", "effect", ...}]}, a bare
+  // array of such objects, or an object {id: effect} / {id: {"effect": ...}}. "id" is accepted for "case".
+  const fs::path key_path = answer_key_of(root);
   if (!fs::exists(key_path)) throw InputError(key_path.string() + ": expected the answer key, found no file");
   nlohmann::json key;
   try {
@@ -878,17 +886,9 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
     throw InputError(root.string() + ": case '" + id + "': expected pairs/" + id + "_sim.csv and _real.csv (or " + id +
                      "/sim.csv and real.csv), found none");
   };
-  BenchResult br;
-  br.labels.push_back("none");
-  for (Effect e : catalogue()) br.labels.push_back(std::string(to_string(e)));
-  std::map<std::string, int> li;
-  for (std::size_t i = 0; i < br.labels.size(); ++i) li[br.labels[i]] = static_cast<int>(i);
-  br.confusion.assign(br.labels.size(), std::vector<int>(br.labels.size(), 0));
-  double sum = 0, sum_eff = 0, red = 0;
-  int n_eff = 0, n_tp = 0, fa = 0;
   for (const auto& [id, entry] : entries) {
     const std::string& eff = entry.effect;
-    if (!only.empty() && std::find(only.begin(), only.end(), id) == only.end()) continue;
+    if (!only.empty() && std::find(only.begin(), only.end(), prefix + id) == only.end()) continue;
     fs::path sp, rp;
     find_pair(id, &sp, &rp);
     const Recording sim = io::read_curve_csv(sp.string());
@@ -905,7 +905,8 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
     const geometry::Foot foot = geometry::Foot::paper(foot_name, scale);
     const Diagnosis d = diagnose(sim.combined, rc, foot, options, ReplicateCurves{sim.replicates, real.replicates});
     BenchCase bc;
-    bc.id = id;
+    bc.id = prefix + id;
+    bc.suite = prefix.empty() ? "." : prefix.substr(0, prefix.size() - 1);
     bc.truth = eff;
     bc.foot = foot_name;
     bc.verdict = std::string(to_string(d.verdict.effect));
@@ -915,8 +916,26 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
     bc.rmse_before_N = d.rmse_before_N;
     bc.rmse_after_N = d.rmse_after_N;
     bc.seconds = d.seconds;
-    br.max_seconds = std::max(br.max_seconds, d.seconds);
-    if (li.count(eff) && li.count(bc.verdict)) br.confusion[static_cast<std::size_t>(li[eff])][static_cast<std::size_t>(li[bc.verdict])]++;
+    out.push_back(bc);
+  }
+}
+
+}  // namespace
+
+BenchResult summarise_bench(std::vector<BenchCase> cases) {
+  BenchResult br;
+  br.cases = std::move(cases);
+  br.labels.push_back("none");
+  for (Effect e : catalogue()) br.labels.push_back(std::string(to_string(e)));
+  std::map<std::string, std::size_t> li;
+  for (std::size_t i = 0; i < br.labels.size(); ++i) li[br.labels[i]] = i;
+  br.confusion.assign(br.labels.size(), std::vector<int>(br.labels.size(), 0));
+  double sum = 0, sum_eff = 0, red = 0;
+  int n_eff = 0, n_tp = 0, fa = 0;
+  for (const BenchCase& bc : br.cases) {
+    const std::string& eff = bc.truth;
+    br.max_seconds = std::max(br.max_seconds, bc.seconds);
+    if (li.count(eff) && li.count(bc.verdict)) br.confusion[li[eff]][li[bc.verdict]]++;
     sum += bc.score;
     if (eff == "none") {
       ++br.n_null;
@@ -929,20 +948,34 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
         red += 1.0 - bc.rmse_after_N / bc.rmse_before_N;
       }
     }
-    br.cases.push_back(bc);
+    for (auto* group : {&br.by_foot[bc.foot], &br.by_suite[bc.suite]}) {
+      group->first += bc.score;
+      ++group->second;
+    }
   }
-  if (br.cases.empty()) throw InputError(dir + ": expected pairs listed in the answer key, found none to run");
+  for (auto* groups : {&br.by_foot, &br.by_suite})
+    for (auto& [name, v] : *groups) v.first /= v.second;
   br.top1 = sum / static_cast<double>(br.cases.size());
   br.top1_effects = n_eff ? sum_eff / n_eff : 0.0;
   br.false_alarm_rate = br.n_null ? static_cast<double>(fa) / br.n_null : 0.0;
   br.rmse_reduction = n_tp ? red / n_tp : 0.0;
-  for (const auto& c : br.cases) {
-    auto& [mean, count] = br.by_foot[c.foot];
-    mean += c.score;
-    ++count;
-  }
-  for (auto& [foot, v] : br.by_foot) v.first /= v.second;
   return br;
+}
+
+BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, const std::vector<std::string>& only,
+                      bool subsuites) {
+  const fs::path root(dir);
+  std::vector<BenchCase> cases;
+  // Sub-suites: the folders directly under DIR that hold their own answer key (test_data/concealed/dem).
+  std::vector<fs::path> subs;
+  if (subsuites && fs::is_directory(root))
+    for (const auto& e : fs::directory_iterator(root))
+      if (e.is_directory() && fs::exists(answer_key_of(e.path()))) subs.push_back(e.path());
+  std::sort(subs.begin(), subs.end());
+  if (fs::exists(answer_key_of(root)) || subs.empty()) run_bench_folder(root, "", options, only, cases);
+  for (const auto& sp : subs) run_bench_folder(sp, sp.filename().string() + "/", options, only, cases);
+  if (cases.empty()) throw InputError(dir + ": expected pairs listed in the answer key, found none to run");
+  return summarise_bench(std::move(cases));
 }
 
 std::string BenchResult::table() const {
@@ -967,6 +1000,14 @@ std::string BenchResult::table() const {
   }
   os << std::setprecision(1) << "\ntop-1 accuracy: " << 100 * top1 << " % over " << cases.size() << " pairs ("
      << 100 * top1_effects << " % over effect pairs)\n";
+  if (by_suite.size() > 1) {
+    const char* sep = "top-1 by suite: ";
+    for (const auto& [suite, v] : by_suite) {
+      os << sep << (suite == "." ? "top level" : suite) << " " << 100 * v.first << " % (" << v.second << ")";
+      sep = ", ";
+    }
+    os << "\n";
+  }
   if (by_foot.size() > 1) {
     const char* sep = "top-1 by foot: ";
     for (const auto& [foot, v] : by_foot) {
@@ -985,13 +1026,15 @@ std::string BenchResult::table() const {
 nlohmann::json BenchResult::to_json() const {
   nlohmann::json cs = nlohmann::json::array();
   for (const auto& c : cases)
-    cs.push_back({{"case", c.id}, {"truth", c.truth}, {"foot", c.foot}, {"verdict", c.verdict}, {"ambiguous_with", c.ambiguous_with},
+    cs.push_back({{"case", c.id}, {"suite", c.suite}, {"truth", c.truth}, {"foot", c.foot}, {"verdict", c.verdict}, {"ambiguous_with", c.ambiguous_with},
                   {"score", c.score}, {"rmse_before_N", c.rmse_before_N}, {"rmse_after_N", c.rmse_after_N},
                   {"seconds", c.seconds}});
   nlohmann::json feet = nlohmann::json::object();
   for (const auto& [foot, v] : by_foot) feet[foot] = {{"top1", v.first}, {"pairs", v.second}};
+  nlohmann::json suites = nlohmann::json::object();
+  for (const auto& [suite, v] : by_suite) suites[suite] = {{"top1", v.first}, {"pairs", v.second}};
   return {{"top1", top1},           {"top1_effects", top1_effects}, {"false_alarm_rate", false_alarm_rate},
-          {"by_foot", feet},        {"n_null", n_null},       {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
+          {"by_foot", feet},        {"by_suite", suites},           {"n_null", n_null},       {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
           {"labels", labels},       {"confusion", confusion},       {"cases", cs}};
 }
 

@@ -368,6 +368,27 @@ TEST(DiagnosisConcealed, CheckedInSuiteMatchesItsGenerator) {
   fs::remove_all(tmp);
 }
 
+TEST(DiagnosisConcealed, TheBenchScoresTheSuiteWithItsSubSuites) {
+  // test_data/concealed holds the analytic key and, in dem/, the DEM-made suite's own key: both are scored,
+  // the sub-suite's ids prefixed with its folder; without sub-suites the DEM case is not found.
+  const BenchResult r = run_bench(concealed_dir(), {}, {"case_01", "dem/dem_06"});
+  ASSERT_EQ(r.cases.size(), 2u) << r.table();
+  EXPECT_EQ(r.cases[0].id, "case_01");
+  EXPECT_EQ(r.cases[0].suite, ".");
+  EXPECT_EQ(r.cases[1].id, "dem/dem_06");
+  EXPECT_EQ(r.cases[1].suite, "dem");
+  EXPECT_EQ(r.cases[1].truth, "floor");
+  ASSERT_EQ(r.by_suite.size(), 2u);
+  EXPECT_EQ(r.by_suite.at("dem").second, 1);
+  EXPECT_NE(r.table().find("top-1 by suite: top level"), std::string::npos) << r.table();
+  const BenchResult top = run_bench(concealed_dir(), {}, {"case_01", "dem/dem_06"}, false);
+  EXPECT_EQ(top.cases.size(), 1u);
+  // The summary of a case list is the same as the bench's own.
+  const BenchResult again = summarise_bench(r.cases);
+  EXPECT_EQ(again.top1, r.top1);
+  EXPECT_EQ(again.confusion, r.confusion);
+}
+
 TEST(DiagnosisConcealed, CiSubsetIsDiagnosedWithoutFalseAlarms) {
   // One pair of each of several effects and three null pairs of the checked-in suite (the full bench is
   // `terrafit diagnose-bench test_data/concealed`; its numbers are in docs/diagnosis.md).

@@ -15,6 +15,7 @@ struct BenchCli {
   std::string json;
   std::vector<std::string> only;
   bool ignore_metadata = false;
+  bool top_level_only = false;
 };
 
 const bool registered = register_command(
@@ -23,13 +24,15 @@ const bool registered = register_command(
       auto o = std::make_shared<BenchCli>();
       sub.add_option("dir", o->dir, "suite folder (pairs/ and answer_key.json)")->capture_default_str();
       sub.add_option("--json", o->json, "write the scores as JSON here");
-      sub.add_option("--case", o->only, "run only these case ids");
+      sub.add_option("--case", o->only, "run only these case ids (a sub-suite's as <folder>/<id>, e.g. dem/dem_06)");
+      sub.add_flag("--top-level-only", o->top_level_only,
+                   "score DIR's own answer key only, not the sub-suites in its folders (e.g. DIR/dem)");
       sub.add_flag("--ignore-metadata", o->ignore_metadata,
                    "diagnose from the curves alone (ignore their speed, bed depth and container width)");
       return Runner([o] {
         diagnosis::DiagnoseOptions opt;
         opt.use_curve_metadata = !o->ignore_metadata;
-        const diagnosis::BenchResult r = diagnosis::run_bench(o->dir, opt, o->only);
+        const diagnosis::BenchResult r = diagnosis::run_bench(o->dir, opt, o->only, !o->top_level_only);
         if (!o->json.empty()) io::write_file_atomic(o->json, r.to_json().dump(2) + "\n");
         std::cout << r.table();
         return kExitOk;

@@ -126,7 +126,8 @@ DemSuitePlan dem_suite_plan(const DemSuiteOptions& options);
 int generate_dem_pairs(const DemSuiteOptions& options);
 
 struct BenchCase {
-  std::string id;
+  std::string id;                  // "<sub-suite>/<case>" for a sub-suite's case
+  std::string suite;               // "." (the folder's own key) or the sub-suite folder's name
   std::string truth;               // effect id from the answer key
   std::string foot;                // the foot diagnosed with (from the curves' metadata, else the key)
   std::string verdict;             // diagnosed effect
@@ -145,7 +146,8 @@ struct BenchResult {
   int n_null = 0;
   double rmse_reduction = 0.0;                  // mean (1 - after/before) over true positives
   double max_seconds = 0.0;
-  std::map<std::string, std::pair<double, int>> by_foot;  // foot -> (mean score, pairs)
+  std::map<std::string, std::pair<double, int>> by_foot;   // foot -> (mean score, pairs)
+  std::map<std::string, std::pair<double, int>> by_suite;  // "." or sub-suite -> (mean score, pairs)
   std::string table() const;                    // printable summary
   nlohmann::json to_json() const;
 };
@@ -153,9 +155,13 @@ struct BenchResult {
 // {"cases": [{"case", "effect"}]} document, a bare array, or {id: effect}) and scores it. Pairs may be laid out
 // as pairs/<id>_sim.csv + pairs/<id>_real.csv (terrafit conceal), <id>_sim.csv + <id>_real.csv, <id>/sim.csv +
 // <id>/real.csv or pairs/<id>/{sim,real}.csv. The foot comes from the curves' `# foot` / `# foot_scale` metadata
-// (else the key's "foot" / "foot_scale"); the key's effect is used only for scoring. `only` (may be empty)
-// restricts the run to these case ids.
+// (else the key's "foot" / "foot_scale"); the key's effect is used only for scoring. With `subsuites`, every
+// folder directly under `dir` that holds its own answer key (test_data/concealed/dem) is scored too, its case
+// ids prefixed "<folder>/": the suite is scored as a whole, and by sub-suite. `only` (may be empty) restricts
+// the run to these case ids.
 BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options = {},
-                      const std::vector<std::string>& only = {});
+                      const std::vector<std::string>& only = {}, bool subsuites = true);
+// The scores of a list of diagnosed cases (confusion matrix, top-1 overall, by foot and by sub-suite, ...).
+BenchResult summarise_bench(std::vector<BenchCase> cases);
 
 }  // namespace terrafit::diagnosis
