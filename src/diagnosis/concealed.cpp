@@ -955,7 +955,7 @@ BenchResult summarise_bench(std::vector<BenchCase> cases) {
   }
   for (auto* groups : {&br.by_foot, &br.by_suite})
     for (auto& [name, v] : *groups) v.first /= v.second;
-  br.top1 = sum / static_cast<double>(br.cases.size());
+  br.top1 = br.cases.empty() ? 0.0 : sum / static_cast<double>(br.cases.size());
   br.top1_effects = n_eff ? sum_eff / n_eff : 0.0;
   br.false_alarm_rate = br.n_null ? static_cast<double>(fa) / br.n_null : 0.0;
   br.rmse_reduction = n_tp ? red / n_tp : 0.0;

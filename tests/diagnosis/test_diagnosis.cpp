@@ -387,6 +387,7 @@ TEST(DiagnosisConcealed, TheBenchScoresTheSuiteWithItsSubSuites) {
   const BenchResult again = summarise_bench(r.cases);
   EXPECT_EQ(again.top1, r.top1);
   EXPECT_EQ(again.confusion, r.confusion);
+  EXPECT_EQ(summarise_bench({}).top1, 0.0);  // no cases: zero scores, not NaN
 }
 
 TEST(DiagnosisConcealed, CiSubsetIsDiagnosedWithoutFalseAlarms) {
