@@ -350,6 +350,9 @@ std::string fmt(double v, int prec = 3) {
   return os.str();
 }
 
+// |r| from which two fitted parameters are reported as strongly correlated (CandidateFit::strong_correlations).
+constexpr double kStrongCorrelation = 0.9;
+
 // Bounds of a rate-dependent stress q_i <= rho (C_d,max dv^2 + c_max dv) (docs/physics.md, inertia).
 constexpr double kMaxDragCoefficient = 20.0;  // [-]
 constexpr double kMaxViscousSpeed = 100.0;    // [m/s]
@@ -612,6 +615,19 @@ CandidateFit evaluate_composite(const Problem& pb, const Composite& c, const std
     }
     out.parameters.push_back(q);
   }
+  // The correlation matrix runs over the varying parameters, in order.
+  std::vector<std::size_t> varying;
+  for (std::size_t j = 0; j < c.specs.size(); ++j)
+    if (!(j < c.fixed.size() && c.fixed[j])) varying.push_back(j);
+  const Eigen::MatrixXd& R = rf.fit.correlation;
+  if (rf.ok && rf.fit.statistics.covariance_ok && R.rows() == static_cast<Eigen::Index>(varying.size()) &&
+      R.cols() == R.rows())
+    for (std::size_t u = 0; u < varying.size(); ++u)
+      for (std::size_t w = u + 1; w < varying.size(); ++w) {
+        const double r = R(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(w));
+        if (std::isfinite(r) && std::fabs(r) >= kStrongCorrelation)
+          out.strong_correlations.push_back({c.specs[varying[u]].name, c.specs[varying[w]].name, r});
+      }
   check_plausibility(out, *pb.ctx, cond);
   return out;
 }
@@ -1269,6 +1285,14 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
     if (v.effects.size() > 1) t << ", together with " << explain_phrase(*chosen, v.effects[1], ctx.z_ref);
     t << " (ΔAICc = " << fmt(v.delta_aicc_next, 3) << " against the next candidate, " << fmt(v.delta_aicc_none, 3)
       << " against none); RMSE " << fmt(d.rmse_before_N) << " N → " << fmt(d.rmse_after_N) << " N.";
+    if (!chosen->strong_correlations.empty()) {
+      t << " Strongly correlated estimates:";
+      for (std::size_t i = 0; i < chosen->strong_correlations.size(); ++i) {
+        const ParameterCorrelation& pc = chosen->strong_correlations[i];
+        t << (i ? ", " : " ") << pc.a << "–" << pc.b << " (r = " << fmt(pc.r, 2) << ")";
+      }
+      t << "; the data fix the correction these parameters make together better than their separate intervals suggest.";
+    }
     if (chosen->documented)
       for (const auto& note : chosen->notes)
         if (note.rfind(kDocumentedNote, 0) == 0) {

@@ -21,6 +21,12 @@ nlohmann::json params_json(const std::vector<calibration::Parameter>& ps) {
   return j;
 }
 
+nlohmann::json correlations_json(const std::vector<ParameterCorrelation>& cs) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& c : cs) j.push_back({{"a", c.a}, {"b", c.b}, {"r", c.r}});
+  return j;
+}
+
 nlohmann::json interval_json(const MismatchInterval& iv) {
   return {{"from_m", iv.from_m},         {"to_m", iv.to_m},       {"mean_N", iv.mean_N},
           {"sd_mean_N", iv.sd_mean_N},   {"mean_pct", iv.mean_pct}, {"sd_pct", iv.sd_pct},
@@ -94,7 +100,8 @@ nlohmann::json to_json(const Diagnosis& d) {
                   {"corroborated", c.corroborated},
                   {"documented", c.documented},
                   {"notes", c.notes},
-                  {"parameters", params_json(c.parameters)}});
+                  {"parameters", params_json(c.parameters)},
+                  {"strong_correlations", correlations_json(c.strong_correlations)}});
     // Sub-form parameters held at their bound (not fitted; docs/physics.md, "Sub-forms").
     nlohmann::json held = nlohmann::json::array();
     for (std::size_t i = 0; i < c.parameters.size() && i < c.fixed.size(); ++i)

@@ -892,6 +892,26 @@ TEST(Diagnosis, AFittedFloorMaySitUpToAFootWidthAboveTheBedNeverBelowIt) {
   EXPECT_NE(shallower.verdict.effect, Effect::kFloor) << shallower.verdict.text;
 }
 
+TEST(Diagnosis, StronglyCorrelatedEstimatesAreReportedWithTheVerdict) {
+  // Checked-in dem_14: the cohesion fit's stress, depth factor and mobilisation length trade off against each
+  // other (q_c = 2.3 +/- 3.4 kPa although the correction is certain): the pairs with |r| >= 0.9 are listed, from
+  // the fit's correlation matrix, and the verdict says what they mean. A one-parameter candidate has none.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const Diagnosis d = diagnose(dem_pair("dem_14", "sim"), dem_pair("dem_14", "real"), foot);
+  const CandidateFit& coh = candidate(d, "cohesion");
+  bool q_l = false;
+  for (const auto& pc : coh.strong_correlations) {
+    EXPECT_GE(std::fabs(pc.r), 0.9);
+    EXPECT_LE(std::fabs(pc.r), 1.0);
+    if (pc.a == "q_c" && pc.b == "l_c") q_l = pc.r > 0;  // a larger stress needs a longer mobilisation
+  }
+  EXPECT_TRUE(q_l);
+  EXPECT_TRUE(candidate(d, "shape").strong_correlations.empty());
+  if (d.verdict.effect == Effect::kCohesion) {  // (the pair is rolling resistance; cohesion is named today)
+    EXPECT_NE(d.verdict.text.find("Strongly correlated estimates: q_c"), std::string::npos) << d.verdict.text;
+  }
+}
+
 TEST(Diagnosis, ADocumentedDifferenceIsAcceptedByOneLikelihoodRatioTestWithoutALocatedInterval) {
   // Checked-in DEM pair dem_28 (REAL in a 44 mm box, SIM in 50 mm, hemispherical foot): the walls' stiffening is
   // small, no depth interval is located and the wall fit beats none by dAICc ~ -5 only (the gate for an

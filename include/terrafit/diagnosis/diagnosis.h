@@ -74,10 +74,19 @@ struct DiagnoseOptions {
 };
 
 // One fitted candidate (a single effect or a pair).
+// Two fitted parameters whose estimates are strongly correlated (|r| >= 0.9 in the fit's correlation matrix).
+struct ParameterCorrelation {
+  std::string a, b;
+  double r = 0.0;
+};
+
 struct CandidateFit {
   std::vector<Effect> effects;                 // one, or two for a pair ({} = none)
   std::string id;                              // "cohesion", "floor+shape", "none"
   std::vector<calibration::Parameter> parameters;  // physical units, CIs from the GLS covariance
+  // Pairs of varying parameters with |r| >= 0.9: their separate CIs overstate how loosely the data fix the
+  // correction they make together (the verdict says so).
+  std::vector<ParameterCorrelation> strong_correlations;
   int k = 0;                                   // varying parameters
   std::vector<bool> fixed;                     // per parameter: held at its bound (the effect's sub-form)
   double rss_std = 0.0;                        // sum of squared standardised residuals ((REAL - M) / sigma)^2 [-]
