@@ -453,9 +453,11 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
   const std::vector<Mag> wall = {{"small", 0.044}, {"large", 0.040}};           // container width [m]
   const std::vector<Mag> inertia = {{"small", 0.25}, {"large", 0.5}};           // speed [m/s]
 
+  // Whether a pair of magnitude `mag` ("-" for nulls) belongs to this draw (--dem-magnitude).
+  auto drawn = [&](const std::string& mag) { return o.magnitude.empty() || mag == "-" || mag == o.magnitude; };
   auto add_pair = [&](const std::string& effect, const std::string& foot, const std::string& mag, nlohmann::json truth,
                       std::vector<std::string> sim, std::vector<std::string> real) {
-    if (!o.magnitude.empty() && mag != "-" && mag != o.magnitude) return;  // runs/beds of skipped pairs never run
+    if (!drawn(mag)) return;  // runs/beds of skipped pairs never run
     DemPairSpec ps;
     ps.effect = effect;
     ps.foot = foot;
@@ -522,8 +524,7 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
       fits.bed = prep.bed;
       std::string why;
       if (!fits.IsValid(&why)) {
-        if (o.magnitude.empty() || o.magnitude == wall[mi].label)
-          p.skipped.push_back("wall " + wall[mi].label + " on the " + foot + " foot: " + why);
+        if (drawn(wall[mi].label)) p.skipped.push_back("wall " + wall[mi].label + " on the " + foot + " foot: " + why);
         continue;
       }
       const auto bk = beds("W" + num_label(wall[mi].value * 1e3), prep, sd + 600 + 10 * mi);
@@ -823,9 +824,11 @@ fs::path answer_key_of(const fs::path& root) {
   return key_path;
 }
 
-// Diagnoses the cases of one folder's answer key (ids shown as prefix + id) and appends them to `out`.
-void run_bench_folder(const fs::path& root, const std::string& prefix, const DiagnoseOptions& options,
+// Diagnoses the cases of one folder's answer key and appends them to `out`; `suite` is "." for DIR itself, else
+// the sub-suite folder's name, which prefixes its case ids ("dem/dem_06").
+void run_bench_folder(const fs::path& root, const std::string& suite, const DiagnoseOptions& options,
                       const std::vector<std::string>& only, std::vector<BenchCase>& out) {
+  const std::string prefix = suite == "." ? "" : suite + "/";
   // Answer key: answer_key.json (or key.json / answers.json) as {"cases": [{"case", "effect", ...}]}, a bare
   // array of such objects, or an object {id: effect} / {id: {"effect": ...}}. "id" is accepted for "case".
   const fs::path key_path = answer_key_of(root);
@@ -906,7 +909,7 @@ void run_bench_folder(const fs::path& root, const std::string& prefix, const Dia
     const Diagnosis d = diagnose(sim.combined, rc, foot, options, ReplicateCurves{sim.replicates, real.replicates});
     BenchCase bc;
     bc.id = prefix + id;
-    bc.suite = prefix.empty() ? "." : prefix.substr(0, prefix.size() - 1);
+    bc.suite = suite;
     bc.truth = eff;
     bc.foot = foot_name;
     bc.verdict = std::string(to_string(d.verdict.effect));
@@ -972,8 +975,8 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
     for (const auto& e : fs::directory_iterator(root))
       if (e.is_directory() && fs::exists(answer_key_of(e.path()))) subs.push_back(e.path());
   std::sort(subs.begin(), subs.end());
-  if (fs::exists(answer_key_of(root)) || subs.empty()) run_bench_folder(root, "", options, only, cases);
-  for (const auto& sp : subs) run_bench_folder(sp, sp.filename().string() + "/", options, only, cases);
+  if (fs::exists(answer_key_of(root)) || subs.empty()) run_bench_folder(root, ".", options, only, cases);
+  for (const auto& sp : subs) run_bench_folder(sp, sp.filename().string(), options, only, cases);
   if (cases.empty()) throw InputError(dir + ": expected pairs listed in the answer key, found none to run");
   return summarise_bench(std::move(cases));
 }
@@ -1026,7 +1029,8 @@ std::string BenchResult::table() const {
 nlohmann::json BenchResult::to_json() const {
   nlohmann::json cs = nlohmann::json::array();
   for (const auto& c : cases)
-    cs.push_back({{"case", c.id}, {"suite", c.suite}, {"truth", c.truth}, {"foot", c.foot}, {"verdict", c.verdict}, {"ambiguous_with", c.ambiguous_with},
+    cs.push_back({{"case", c.id},           {"suite", c.suite},     {"truth", c.truth},
+                  {"foot", c.foot},         {"verdict", c.verdict}, {"ambiguous_with", c.ambiguous_with},
                   {"score", c.score}, {"rmse_before_N", c.rmse_before_N}, {"rmse_after_N", c.rmse_after_N},
                   {"seconds", c.seconds}});
   nlohmann::json feet = nlohmann::json::object();
@@ -1034,7 +1038,8 @@ nlohmann::json BenchResult::to_json() const {
   nlohmann::json suites = nlohmann::json::object();
   for (const auto& [suite, v] : by_suite) suites[suite] = {{"top1", v.first}, {"pairs", v.second}};
   return {{"top1", top1},           {"top1_effects", top1_effects}, {"false_alarm_rate", false_alarm_rate},
-          {"by_foot", feet},        {"by_suite", suites},           {"n_null", n_null},       {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
+          {"by_foot", feet},        {"by_suite", suites},           {"n_null", n_null},
+          {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
           {"labels", labels},       {"confusion", confusion},       {"cases", cs}};
 }
 

@@ -28,7 +28,7 @@ const bool registered = register_command(
       sub.add_flag("--top-level-only", o->top_level_only,
                    "score DIR's own answer key only, not the sub-suites in its folders (e.g. DIR/dem)");
       sub.add_flag("--ignore-metadata", o->ignore_metadata,
-                   "diagnose from the curves alone (ignore their speed, bed depth and container width)");
+                   "diagnose from the curves alone (ignore their speed, bed depth, container width and bulk density)");
       return Runner([o] {
         diagnosis::DiagnoseOptions opt;
         opt.use_curve_metadata = !o->ignore_metadata;

@@ -23,7 +23,8 @@ struct Command {
 std::vector<Command>& registry();
 bool register_command(std::string name, std::string description, Setup setup);
 
-// Option check: a finite number > 0 ("expected a positive number, found '-3'").
+// Option check: a finite number > 0 ("expected a positive number, found '-3'"). Not CLI::PositiveNumber: that
+// Range lets NaN through and words its error as a range, not as what was expected and found.
 inline const CLI::Validator kPositive(
     [](std::string& v) -> std::string {
       double x = 0.0;

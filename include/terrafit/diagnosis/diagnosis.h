@@ -33,7 +33,8 @@ struct DiagnoseOptions {
   double speed_m_per_s = std::numeric_limits<double>::quiet_NaN();     // intrusion speed [m/s]
   double bed_depth_m = std::numeric_limits<double>::quiet_NaN();       // free surface to container floor [m]
   double container_width_m = std::numeric_limits<double>::quiet_NaN(); // smallest inner width [m]
-  // Whether the curves' own `# speed_m_per_s`, `# bed_depth_m`, `# container_width_m` metadata are read
+  // Whether the curves' own `# speed_m_per_s`, `# bed_depth_m`, `# container_width_m`, `# bulk_density_kg_m3`
+  // metadata are read
   // (false: only the values above; what the curves alone can tell).
   bool use_curve_metadata = true;
   // REAL's dry bulk density: compaction is documented when REAL's bed is denser than SIM's (their
