@@ -681,7 +681,8 @@ CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& ef
 }
 
 // Whether candidate a contains candidate b as a special or limiting case: a pair contains its singles,
-// compaction contains shape (delta = 0), floor contains shape (H, lambda -> infinity at fixed (H - z)/lambda).
+// compaction contains a pure shape scale-up (delta = 0), floor contains it (H, lambda -> infinity at fixed
+// (H - z)/lambda).
 bool nests(const CandidateFit& a, const CandidateFit& b) {
   if (b.effects.empty() || a.effects.size() < b.effects.size()) return false;
   if (a.effects.size() > b.effects.size()) {
@@ -691,7 +692,11 @@ bool nests(const CandidateFit& a, const CandidateFit& b) {
   }
   if (a.effects.size() != 1) return false;
   const Effect x = a.effects[0], y = b.effects[0];
-  return y == Effect::kShape && (x == Effect::kCompaction || x == Effect::kFloor);
+  // Only the pure scale-up (l_s held at its bound) is such a limit; a mobilised factor is not.
+  bool pure = true;
+  for (std::size_t j = 0; j < b.parameters.size() && j < b.fixed.size(); ++j)
+    if (b.parameters[j].name == "l_s") pure = b.fixed[j];
+  return y == Effect::kShape && pure && (x == Effect::kCompaction || x == Effect::kFloor);
 }
 
 // Whether a's blocked out-of-sample error is lower than b's by more than its standard error (the paired
@@ -816,7 +821,7 @@ std::string explain_phrase(const CandidateFit& c, Effect e, double z_ref) {
     case Effect::kOverburden: return "an overburden (buoyancy-like) term of " + pm(P("g_v"), 1e-3, "kN/m³") + " times the displaced volume (depth factor 1 + 0.28 z/B)";
     case Effect::kFloor: return "rigid floor at " + pm(P("H"), 1e3, "mm") + " below the surface (decay length " + pm(P("lambda"), 1e3, "mm") + ")";
     case Effect::kWall: return "side-wall confinement from " + pm(P("z_w"), 1e3, "mm") + " down (stiffening " + pm(P("kappa"), 0.1, "%/mm") + ")";
-    case Effect::kShape: return "particle shape / interlocking: resistance × " + pm(P("s"), 1.0, "") + " at all depths";
+    case Effect::kShape: return "particle shape / interlocking: resistance × " + pm(P("s"), 1.0, "") + (held("l_s") ? std::string(" at all depths") : ", mobilised over " + pm(P("l_s"), 1e3, "mm"));
     case Effect::kCompaction: {
       std::string t = std::string(P("alpha").value >= 1 ? "a denser (compacted) bed" : "a looser bed") + ": resistance × " + pm(P("alpha"), 1.0, "") + (held("delta") ? std::string(" at all depths") : " at " + mm(z_ref) + " mm");
       if (!held("delta"))

@@ -50,7 +50,7 @@ const EffectInfo& info(Effect e) {
       {"overburden / buoyancy-like (Archimedes) term", "M = S + g_v V(z) (1 + 0.276 z / B), g_v = rho g N", "extra force proportional to the displaced volume"},
       {"rigid container floor", "M = S / (1 - exp(-(H - z) / lambda))", "stiffening that grows roughly exponentially as the foot nears the floor"},
       {"side-wall confinement", "M = S (1 + kappa w ln(1 + exp((z - z_w) / w)))", "extra resistance growing once the failure zone reaches the walls at depth z_w"},
-      {"particle shape / interlocking / rolling resistance", "M = s S", "a depth-uniform scale-up of the resistance"},
+      {"particle shape / interlocking / rolling resistance", "M = S (1 + (s - 1)(1 - exp(-z / l_s)))", "a depth-uniform scale-up of the resistance, mobilised over a small settlement"},
       {"denser packing (compaction)", "M = alpha S (z / z_ref)^delta + q_p A(z) (z / l_p) exp(1 - z / l_p)", "higher K and a changed exponent n: the gap grows (or shrinks) with depth; a dense bed adds a peak mobilised within a small settlement l_p and softening beyond it"},
       {"inertia / rate dependence at speed", "M = S + q_i A(z) (1 - exp(-z / l_m)) + F_t exp(-z / l_t), q_i = C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim)", "extra force on the cross-section growing with speed (drag ~ v^2, contact damping ~ v), built up over a mobilisation depth, with a transient at first contact"},
       {"variable cross-section left out of a constant-area model", "M = S (A(z) / A_full)^m", "a constant-area model over-predicts a curved foot until it is fully immersed (Han et al. 2020, Tables 5-6)"},
@@ -115,8 +115,16 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
       return {{"z_w", "m", "depth at which the failure zone reaches the walls (< 0: already at first contact)", c.z_lo, range,
                std::min(0.0, (-0.5 * B - c.z_lo) / range), 0.95, {0.1, 0.4, 0.7}},
               {"kappa", "1/m", "relative stiffening per metre of depth beyond z_w", 0.0, 1.0 / range, 0.0, 50.0, {0.3, 1.0}}};
-    case Effect::kShape:
-      return {{"s", "-", "uniform resistance factor", 0.0, 1.0, 0.1, 10.0, {1.0}}};
+    case Effect::kShape: {
+      // l_s: settlement over which the higher friction is mobilised. Lower bound 0.2 grid steps: the factor
+      // applies from the first point on (the sub-form, a pure scale-up); upper bound 0.1 B as for cohesion's
+      // l_c. Friction is mobilised at larger strain than the first elastic contacts, whose stiffness does not
+      // depend on rolling resistance or grain shape (docs/physics.md, shape).
+      const double ls_lo = std::min(0.01, 0.2 * c.dz / range), ls_hi = std::max(0.02, std::min(0.5, 0.1 * B / range));
+      return {{"s", "-", "resistance factor once mobilised", 0.0, 1.0, 0.1, 10.0, {1.0}},
+              {"l_s", "m", "settlement over which the factor is mobilised", 0.0, range, ls_lo, ls_hi,
+               {ls_lo, 0.5 * ls_hi}, true}};
+    }
     case Effect::kCompaction:
     {
       // Peak of a dense bed (general shear): mobilised at a settlement l_p of 2-25 % of B (Vesic 1973), at
@@ -210,7 +218,9 @@ double apply(Effect e, const EffectContext& c, const double* p, double z, const 
       const double zw = c.z_lo + p[0] * range, kappa = p[1] / range, w = 0.03 * range;
       return base(z) * (1.0 + kappa * w * softplus((z - zw) / w));
     }
-    case Effect::kShape: return p[0] * base(z);
+    case Effect::kShape:
+      // s S once mobilised: 1 + (s - 1)(1 - e^{-z/l_s}) (l_s at its lower bound: s S from first contact on).
+      return base(z) * (z > 0 ? 1.0 + (p[0] - 1.0) * -std::expm1(-z / (p[1] * range)) : 1.0);
     case Effect::kCompaction: {
       const double zz = std::max(z, std::max(c.z_lo, 0.02 * c.z_hi));
       // Packing factor and exponent change, plus the dense bed's peak q_p A(z) (z/l_p) e^{1 - z/l_p}

@@ -185,6 +185,16 @@ TEST(DiagnosisEffects, CorrectionsFollowTheirEquations) {
   EXPECT_GT((apply(Effect::kCohesion, ctx, pc0, ctx.z_lo, base) - linear_sim(ctx.z_lo)) /
                 (0.5 * ctx.force_ref_N / ctx.area_full_m2 * foot.cross_section_m2(ctx.z_lo)),
             0.99);
+  // shape: S (1 + (s - 1)(1 - e^{-z/l_s})), l_s = p1 range; l_s at its lower bound (the sub-form) is s S
+  // from the first grid point on
+  const auto sp = parameters(Effect::kShape, ctx);
+  ASSERT_EQ(sp.size(), 2u);
+  EXPECT_TRUE(sp[1].sub_form);
+  const double ps[2] = {1.4, 0.1};
+  EXPECT_NEAR(apply(Effect::kShape, ctx, ps, zq, base),
+              20.0 * (1.0 + 0.4 * (1.0 - std::exp(-zq / (0.1 * (ctx.z_hi - ctx.z_lo))))), 1e-9);
+  const double ps0[2] = {1.4, sp[1].lo};
+  EXPECT_NEAR(apply(Effect::kShape, ctx, ps0, ctx.z_lo, base) / linear_sim(ctx.z_lo), 1.4, 0.4 * 0.01);
   // floor: S / (1 - exp(-(H - z)/lambda)), H = z_hi + p0 B, lambda = p1 B
   const double pf[2] = {0.1, 0.05};
   const double H = ctx.z_hi + 0.1 * ctx.width_m, lam = 0.05 * ctx.width_m;
@@ -762,6 +772,37 @@ TEST(Diagnosis, CohesionMobilisedOverASettlementIsFittedWithItsMobilisationLengt
   for (const auto& jc : ja["candidates"])
     if (jc["id"] == "cohesion") listed = jc["fixed_parameters"] == nlohmann::json::array({"l_c"});
   EXPECT_TRUE(listed);
+}
+
+TEST(Diagnosis, ShapeFactorMobilisedOverASettlementIsFittedWithItsMobilisationLength) {
+  // REAL = SIM (1 + 0.6 (1 - e^{-z/l})), l = 1 mm, on a flat quarter-scale foot (3 % replicate scatter): a
+  // friction increase acts once the failure mechanism forms, not on the first elastic contacts. The mobilised
+  // form is kept (k = 2) and named, s and l recovered. A scale-up from first contact on (an analytic pair)
+  // keeps the one-parameter sub-form with l_s held at its bound.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const double l = 1e-3;
+  auto mobilised = [&](double z) { return dem_like_force(z) * (1.0 + 0.6 * -std::expm1(-z / l)); };
+  const Diagnosis d = diagnose_replicated(replicated_curve(dem_like_force, 0.03, 4.0, 811),
+                                          replicated_curve(mobilised, 0.03, 4.0, 812), foot);
+  EXPECT_EQ(d.verdict.effect, Effect::kShape) << d.verdict.text;
+  const CandidateFit& sh = candidate(d, "shape");
+  EXPECT_EQ(sh.k, 2);
+  for (const auto& p : sh.parameters) {
+    if (p.name == "l_s") {
+      EXPECT_NEAR(p.value, l, 0.5 * l);
+    } else if (p.name == "s") {
+      EXPECT_NEAR(p.value, 1.6, 0.05);
+    }
+  }
+  DiagnoseOptions o;  // the shape candidate alone: which of its forms is kept is what is tested here
+  o.effects = {Effect::kShape};
+  const Diagnosis a = diagnose_planted(93, [](AnalyticScenario& s) { s.shape_factor = 1.3; }, o);
+  EXPECT_EQ(a.verdict.effect, Effect::kShape) << a.verdict.text;
+  const CandidateFit& sa = candidate(a, "shape");
+  EXPECT_EQ(sa.k, 1);
+  ASSERT_EQ(sa.fixed.size(), 2u);
+  EXPECT_TRUE(sa.fixed[1]);
+  EXPECT_NE(a.verdict.text.find("at all depths"), std::string::npos) << a.verdict.text;
 }
 
 TEST(Diagnosis, DenseBedPeakUnderAFlatFootIsCompactionWithItsPeakSettlement) {

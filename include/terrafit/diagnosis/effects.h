@@ -10,7 +10,7 @@
 //   overburden    M = S + g_v V(z) (1 + 0.276 z / B)            g_v = rho g N [N/m^3] >= 0 (Brinch Hansen d_q, phi = 32 deg)
 //   floor         M = S / (1 - exp(-(H - z) / lambda))          H [m] > z_hi, lambda [m] > 0
 //   wall          M = S (1 + kappa w ln(1 + exp((z - z_w)/w)))  z_w [m] onset (>= -B/2), kappa [1/m] >= 0, w = 3 % range
-//   shape         M = s S                                       s [-]
+//   shape         M = S (1 + (s - 1)(1 - exp(-z / l_s)))        s [-], l_s [m] mobilisation settlement <= 0.1 B
 //   compaction    M = alpha S (z / z_ref)^delta                 alpha [-], delta [-] (K x alpha z_ref^-delta, n + delta)
 //   inertia       M = S + q_i A(z) (1 - exp(-z / l_m))          q_i = C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim) [Pa],
 //                       + F_t exp(-z / l_t)                     l_m [m] mobilisation depth, F_t [N], l_t [m]
