@@ -353,6 +353,11 @@ std::string fmt(double v, int prec = 3) {
 // |r| from which two fitted parameters are reported as strongly correlated (CandidateFit::strong_correlations).
 constexpr double kStrongCorrelation = 0.9;
 
+// Below this many independent values (n / tau) the none-sentence of an unreplicated pair says why: AICc's
+// small-sample term 2k(k+1)/(n_eff - k - 1) of a 3-4 parameter form is then 1.5-2.7 and grows without bound
+// as n_eff falls to k + 1, against the gate of 10 (measured on single DEM runs: n_eff = 4-8).
+constexpr double kFewIndependentPoints = 20.0;
+
 // Bounds of a rate-dependent stress q_i <= rho (C_d,max dv^2 + c_max dv) (docs/physics.md, inertia).
 constexpr double kMaxDragCoefficient = 20.0;  // [-]
 constexpr double kMaxViscousSpeed = 100.0;    // [m/s]
@@ -1279,6 +1284,13 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
         t << ". Against the replicate noise the best candidate still leaves χ²/dof = " << fmt(top->chi2_per_dof, 3)
           << " (overdispersion ĉ = " << fmt(pb.c_hat, 3) << " deflates every comparison): no form of the catalogue"
           << " reproduces this mismatch's depth signature";
+      // Without replicates the attribution rests on the curve's own fluctuation; when that is correlated over
+      // many points, few independent values are left to tell forms apart (each costs parameters).
+      const double n_eff = static_cast<double>(n) / d.noise.tau();
+      if (!d.noise.from_replicates && n_eff < kFewIndependentPoints)
+        t << ". With one curve on each side and a noise correlated over about " << fmt(d.noise.tau(), 2) << " points, the "
+          << n << " points carry only about " << fmt(n_eff, 2) << " independent values, too few to tell the forms apart;"
+          << " three or more runs per condition would measure the noise directly (replicate SD)";
       t << ". Verdict: none";
     }
     t << "; RMSE " << fmt(d.rmse_before_N) << " N.";

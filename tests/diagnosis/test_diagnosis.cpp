@@ -1081,3 +1081,23 @@ TEST(Diagnosis, DemPairsTakeTheirNoiseFromTheReplicates) {
     EXPECT_LT(d.rmse_after_N, 0.5 * d.rmse_before_N);
   }
 }
+
+TEST(Diagnosis, ASingleDemRunPerSideSaysHowFewIndependentValuesItCarries) {
+  // dem_13 (side walls, large, circular) with only the first run of each side: the mismatch is located, but
+  // the force of one run fluctuates over about a grain's travel, so 40 points carry about 4 independent values
+  // and no form clears the gate. The verdict stays none and says why and which measurement would settle it;
+  // the five-run pair names wall (CiSubsetIsDiagnosedWithoutFalseAlarms).
+  const Recording sim = dem_pair("dem_13", "sim"), real = dem_pair("dem_13", "real");
+  ASSERT_GE(sim.replicates.size(), 3u);
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const Diagnosis d = diagnose(sim.replicates[0], real.replicates[0], foot);
+  EXPECT_FALSE(d.noise.from_replicates);
+  EXPECT_FALSE(d.intervals.empty()) << d.verdict.text;
+  EXPECT_EQ(d.verdict.effect, Effect::kNone) << d.verdict.text;
+  EXPECT_LT(static_cast<double>(d.grid.z_m.size()) / d.noise.tau(), 20.0);
+  EXPECT_NE(d.verdict.text.find("independent values"), std::string::npos) << d.verdict.text;
+  EXPECT_NE(d.verdict.text.find("three or more runs per condition"), std::string::npos) << d.verdict.text;
+  // With the replicates the same sentence is not given.
+  const Diagnosis r = diagnose(sim, real, foot);
+  EXPECT_EQ(r.verdict.text.find("independent values"), std::string::npos) << r.verdict.text;
+}
