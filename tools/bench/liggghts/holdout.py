@@ -13,10 +13,11 @@ physics on beds S; REAL has one effect switched on, on other beds (R, or its own
   python3 tools/bench/liggghts/holdout.py --bin build/bin/terrafit --out /tmp/terrafit-liggghts-holdout
   build/bin/terrafit diagnose-bench /tmp/terrafit-liggghts-holdout
 
-Effects (one magnitude each): cohesion (SJKR k = 6e4 J/m^3 between grains only), shape (SIM rolling friction
-0.05 instead of 0.2), compaction (bed pressed by a plate at 8 kPa), floor (bed 17.5 mm instead of 30 mm),
+Effects (--magnitude large, the default): cohesion (SJKR k = 6e4 J/m^3 between grains only), shape (SIM rolling
+friction 0.05 instead of 0.2), compaction (bed pressed by a plate at 8 kPa), floor (bed 17.5 mm instead of 30 mm),
 wall (box 40 mm instead of 50 mm), inertia (0.5 m/s instead of 0.1 m/s), plus two null pairs; each for both feet
-(16 pairs). Cost with 5 replicates: 30 beds (terrafit) and 90 LIGGGHTS intrusions (20-40 s each), about 75 min
+(16 pairs). --magnitude small: 2e4 J/m^3, SIM rolling friction 0.1, 2 kPa, 20 mm bed, 44 mm box, 0.25 m/s.
+--draw N prepares fresh beds (seeds + 1000 N). Cost with 5 replicates: 30 beds (terrafit) and 90 LIGGGHTS intrusions (20-40 s each), about 75 min
 of CPU (replicates 1-3 are the same beds and runs as with --replicates 3, and cached). --feet
 rectangular,semicylindrical runs the paper's other two feet on the same beds (write them to another --out, or the
 case ids collide).
@@ -45,39 +46,52 @@ BASE = {
     "intrusion": {"foot_scale": 0.25, "speed_m_per_s": 0.1, "max_depth_m": 0.01, "depth_step_m": 0.00025,
                   "average_window_m": 0.00025, "start_gap_m": 0.001},
 }
-# Bed families: name -> (changes to the base scenario's "bed", first seed).
-BEDS = {
-    "S": ({}, 9101), "R": ({}, 9201), "N": ({}, 9301),
-    "F": ({"bed_depth_m": 0.0175}, 9401),
-    "W": ({"box_x_m": 0.04, "box_y_m": 0.04}, 9501),
-    "C": ({"compacted": True, "compaction_pressure_Pa": 8000.0}, 9601),
+# Effect magnitudes: "large" (the original draw) and "small" (as test_data/concealed/dem's small magnitude).
+MAGNITUDES = {
+    "large": {"k_coh": 6e4, "mur_sim": 0.05, "v_fast": 0.5, "floor_bed_m": 0.0175, "wall_box_m": 0.04,
+              "compaction_Pa": 8000.0},
+    "small": {"k_coh": 2e4, "mur_sim": 0.1, "v_fast": 0.25, "floor_bed_m": 0.02, "wall_box_m": 0.044,
+              "compaction_Pa": 2000.0},
 }
-K_COH = 6e4        # SJKR cohesion energy density for the cohesion pair [J/m^3]
-MUR_BASE, MUR_SHAPE_SIM = 0.2, 0.05
-V_BASE, V_FAST = 0.1, 0.5
-# Runs: name -> (bed family, rolling friction, cohesion k, speed).
-RUNS = {
-    "base_S": ("S", MUR_BASE, 0.0, V_BASE),
-    "base_R": ("R", MUR_BASE, 0.0, V_BASE),
-    "base_N": ("N", MUR_BASE, 0.0, V_BASE),
-    "lowroll_S": ("S", MUR_SHAPE_SIM, 0.0, V_BASE),
-    "coh_R": ("R", MUR_BASE, K_COH, V_BASE),
-    "fast_R": ("R", MUR_BASE, 0.0, V_FAST),
-    "base_F": ("F", MUR_BASE, 0.0, V_BASE),
-    "base_W": ("W", MUR_BASE, 0.0, V_BASE),
-    "base_C": ("C", MUR_BASE, 0.0, V_BASE),
-}
-# Pairs: id -> (effect, SIM run, REAL run, truth for the key).
-PAIRS = {
-    "lig_01": ("none", "base_S", "base_R", {}),
-    "lig_02": ("none", "base_S", "base_N", {}),
-    "lig_03": ("cohesion", "base_S", "coh_R", {"cohesion_energy_density_J_m3": K_COH}),
-    "lig_04": ("shape", "lowroll_S", "base_R", {"sim_rolling_friction": MUR_SHAPE_SIM, "rolling_friction": MUR_BASE}),
-    "lig_05": ("compaction", "base_S", "base_C", {"compaction_pressure_Pa": 8000.0}),
-    "lig_06": ("floor", "base_S", "base_F", {"bed_depth_target_m": 0.0175, "sim_bed_depth_target_m": 0.03}),
-    "lig_07": ("wall", "base_S", "base_W", {"box_m": 0.04, "sim_box_m": 0.05}),
-    "lig_08": ("inertia", "base_S", "fast_R", {"speed_m_per_s": V_FAST, "sim_speed_m_per_s": V_BASE}),
-}
+MUR_BASE, V_BASE = 0.2, 0.1
+BEDS, RUNS, PAIRS = {}, {}, {}
+
+
+def configure(magnitude, draw):
+    """Fills BEDS (name -> (changes to the base scenario's "bed", first seed)), RUNS (name -> (bed family,
+    rolling friction, cohesion k, speed)) and PAIRS (id -> (effect, SIM run, REAL run, truth)). Draw d > 0 moves
+    every bed seed by 1000 d (fresh beds; draw 0 is the original suite)."""
+    m = MAGNITUDES[magnitude]
+    off = 1000 * draw
+    BEDS.update({
+        "S": ({}, 9101 + off), "R": ({}, 9201 + off), "N": ({}, 9301 + off),
+        "F": ({"bed_depth_m": m["floor_bed_m"]}, 9401 + off),
+        "W": ({"box_x_m": m["wall_box_m"], "box_y_m": m["wall_box_m"]}, 9501 + off),
+        "C": ({"compacted": True, "compaction_pressure_Pa": m["compaction_Pa"]}, 9601 + off),
+    })
+    RUNS.update({
+        "base_S": ("S", MUR_BASE, 0.0, V_BASE),
+        "base_R": ("R", MUR_BASE, 0.0, V_BASE),
+        "base_N": ("N", MUR_BASE, 0.0, V_BASE),
+        "lowroll_S": ("S", m["mur_sim"], 0.0, V_BASE),
+        "coh_R": ("R", MUR_BASE, m["k_coh"], V_BASE),
+        "fast_R": ("R", MUR_BASE, 0.0, m["v_fast"]),
+        "base_F": ("F", MUR_BASE, 0.0, V_BASE),
+        "base_W": ("W", MUR_BASE, 0.0, V_BASE),
+        "base_C": ("C", MUR_BASE, 0.0, V_BASE),
+    })
+    PAIRS.update({
+        "lig_01": ("none", "base_S", "base_R", {}),
+        "lig_02": ("none", "base_S", "base_N", {}),
+        "lig_03": ("cohesion", "base_S", "coh_R", {"cohesion_energy_density_J_m3": m["k_coh"]}),
+        "lig_04": ("shape", "lowroll_S", "base_R", {"sim_rolling_friction": m["mur_sim"], "rolling_friction": MUR_BASE}),
+        "lig_05": ("compaction", "base_S", "base_C", {"compaction_pressure_Pa": m["compaction_Pa"]}),
+        "lig_06": ("floor", "base_S", "base_F", {"bed_depth_target_m": m["floor_bed_m"], "sim_bed_depth_target_m": 0.03}),
+        "lig_07": ("wall", "base_S", "base_W", {"box_m": m["wall_box_m"], "sim_box_m": 0.05}),
+        "lig_08": ("inertia", "base_S", "fast_R", {"speed_m_per_s": m["v_fast"], "sim_speed_m_per_s": V_BASE}),
+    })
+
+
 REPLICATES = 5
 FEET = ("circular", "hemispherical")
 
@@ -180,7 +194,21 @@ def main():
     ap.add_argument("--feet", default=",".join(FEET),
                     help="comma-separated feet (circular, hemispherical, rectangular, semicylindrical); default "
                          "%(default)s")
+    ap.add_argument("--magnitude", choices=sorted(MAGNITUDES), default="large",
+                    help="effect magnitudes (default %(default)s; small: SJKR 2e4 J/m^3, SIM rolling friction 0.1, "
+                         "0.25 m/s, 20 mm bed, 44 mm box, 2 kPa)")
+    ap.add_argument("--draw", type=int, default=0,
+                    help="fresh beds: every bed seed + 1000 x DRAW (default 0, the original beds)")
     a = ap.parse_args()
+    if a.draw < 0:
+        ap.error("--draw must be 0 or positive")
+    configure(a.magnitude, a.draw)
+    # One --out holds one configuration: the bed and run caches are named by family, not by magnitude or draw.
+    os.makedirs(os.path.join(a.out, "work"), exist_ok=True)
+    cfg_path, cfg = os.path.join(a.out, "work", "config.json"), {"magnitude": a.magnitude, "draw": a.draw}
+    if os.path.exists(cfg_path) and json.load(open(cfg_path)) != cfg:
+        ap.error("--out %s was made with %s; use another folder" % (a.out, json.load(open(cfg_path))))
+    json.dump(cfg, open(cfg_path, "w"))
     feet = [f.strip() for f in a.feet.split(",") if f.strip()]
     for f in feet:
         if f not in ("circular", "hemispherical", "rectangular", "semicylindrical"):
@@ -209,7 +237,8 @@ def main():
         write_curve(os.path.join(pd, "sim.csv"), sims, foot)
         write_curve(os.path.join(pd, "real.csv"), reals, foot)
         open(os.path.join(pd, "foot"), "w").write(foot + "\n")
-        cases.append({"case": cid, "effect": effect, "foot": foot, "foot_scale": 0.25,
+        cases.append({"case": cid, "effect": effect, "foot": foot, "foot_scale": 0.25, "magnitude": a.magnitude,
+                      "draw": a.draw,
                       "sim_runs": [run_name(sim_run, foot, k) for k in reps],
                       "real_runs": [run_name(real_run, foot, k) for k in reps], "truth": truth})
         print("%s %-13s %-10s" % (cid, foot, effect), flush=True)
