@@ -90,20 +90,32 @@ EffectContext make_context(const geometry::Foot& foot, const std::vector<double>
   return c;
 }
 
+namespace {
+
+// Internal bounds of a mobilisation settlement (cohesion's l_c, shape's l_s): from 0.2 grid steps (1 - e^{-z/l}
+// > 0.99 from the first point on: the sub-form, no build-up) to 0.1 B (bearing capacity is mobilised within a
+// settlement of 5-25 % of B, Vesic 1973, i.e. 3 l <= 0.3 B).
+struct Bounds {
+  double lo, hi;
+};
+Bounds mobilisation_bounds(const EffectContext& c, double range, double B) {
+  return {std::min(0.01, 0.2 * c.dz / range), std::max(0.02, std::min(0.5, 0.1 * B / range))};
+}
+
+}  // namespace
+
 std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
   const double range = std::max(c.z_hi - c.z_lo, 1e-9);
   const double B = std::max(c.width_m, 1e-9);
+  const Bounds mob = mobilisation_bounds(c, range, B);
   switch (e) {
     case Effect::kNone: return {};
     case Effect::kCohesion:
       return {{"q_c", "Pa", "cohesive bearing stress c N_c at the surface", 0.0, c.force_ref_N / c.area_full_m2, 0.0, 100.0, {0.05, 0.3}},
               // beta_c <= 0.5: Hansen's 0.4, Meyerhof's 0.2 sqrt(K_p) = 0.33-0.48 for phi = 30-45 deg (docs/physics.md)
               {"beta_c", "-", "depth factor d_c = 1 + beta_c z / B (Brinch Hansen: 0.4)", 0.0, 1.0, 0.0, 0.5, {0.0, 0.4}},
-              // lower bound 0.2 grid steps: mobilised from the first point on; upper bound 0.1 B: bearing capacity
-              // is mobilised within a settlement of 5-25 % of B (Vesic 1973), i.e. 3 l_c <= 0.3 B
-              {"l_c", "m", "settlement over which the cohesive stress is mobilised", 0.0, range,
-               std::min(0.01, 0.2 * c.dz / range), std::max(0.02, std::min(0.5, 0.1 * B / range)),
-               {std::min(0.01, 0.2 * c.dz / range), std::max(0.02, std::min(0.5, 0.1 * B / range)) / 2}, true}};
+              {"l_c", "m", "settlement over which the cohesive stress is mobilised", 0.0, range, mob.lo, mob.hi,
+               {mob.lo, 0.5 * mob.hi}, true}};
     case Effect::kOverburden:
       return {{"g_v", "N/m^3", "overburden weight factor rho g N per displaced volume", 0.0, c.force_ref_N / c.volume_hi_m3, 0.0, 200.0, {0.05, 0.3}}};
     case Effect::kFloor:
@@ -115,16 +127,13 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
       return {{"z_w", "m", "depth at which the failure zone reaches the walls (< 0: already at first contact)", c.z_lo, range,
                std::min(0.0, (-0.5 * B - c.z_lo) / range), 0.95, {0.1, 0.4, 0.7}},
               {"kappa", "1/m", "relative stiffening per metre of depth beyond z_w", 0.0, 1.0 / range, 0.0, 50.0, {0.3, 1.0}}};
-    case Effect::kShape: {
-      // l_s: settlement over which the higher friction is mobilised. Lower bound 0.2 grid steps: the factor
-      // applies from the first point on (the sub-form, a pure scale-up); upper bound 0.1 B as for cohesion's
-      // l_c. Friction is mobilised at larger strain than the first elastic contacts, whose stiffness does not
-      // depend on rolling resistance or grain shape (docs/physics.md, shape).
-      const double ls_lo = std::min(0.01, 0.2 * c.dz / range), ls_hi = std::max(0.02, std::min(0.5, 0.1 * B / range));
+    case Effect::kShape:
+      // l_s: settlement over which the higher friction is mobilised (at its lower bound: a pure scale-up from
+      // the first point on). Friction acts at larger strain than the first elastic contacts, whose stiffness
+      // does not depend on rolling resistance or grain shape (docs/physics.md, shape).
       return {{"s", "-", "resistance factor once mobilised", 0.0, 1.0, 0.1, 10.0, {1.0}},
-              {"l_s", "m", "settlement over which the factor is mobilised", 0.0, range, ls_lo, ls_hi,
-               {ls_lo, 0.5 * ls_hi}, true}};
-    }
+              {"l_s", "m", "settlement over which the factor is mobilised", 0.0, range, mob.lo, mob.hi,
+               {mob.lo, 0.5 * mob.hi}, true}};
     case Effect::kCompaction:
     {
       // Peak of a dense bed (general shear): mobilised at a settlement l_p of 2-25 % of B (Vesic 1973), at
