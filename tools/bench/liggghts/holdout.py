@@ -17,8 +17,9 @@ Effects (--magnitude large, the default): cohesion (SJKR k = 6e4 J/m^3 between g
 friction 0.05 instead of 0.2), compaction (bed pressed by a plate at 8 kPa), floor (bed 17.5 mm instead of 30 mm),
 wall (box 40 mm instead of 50 mm), inertia (0.5 m/s instead of 0.1 m/s), plus two null pairs; each for both feet
 (16 pairs). --magnitude small: 2e4 J/m^3, SIM rolling friction 0.1, 2 kPa, 20 mm bed, 44 mm box, 0.25 m/s.
---draw N prepares fresh beds (seeds + 1000 N). Cost with 5 replicates: 30 beds (terrafit) and 90 LIGGGHTS intrusions (20-40 s each), about 75 min
-of CPU (replicates 1-3 are the same beds and runs as with --replicates 3, and cached). --feet
+--draw N prepares fresh beds (seeds + 1000 N). Cost with 5 replicates: 30 beds (terrafit) and 90 LIGGGHTS
+intrusions (20-40 s each), about 75 min of CPU (replicates 1-3 are the same beds and runs as with --replicates 3,
+and cached). --feet
 rectangular,semicylindrical runs the paper's other two feet on the same beds (write them to another --out, or the
 case ids collide).
 """
