@@ -131,9 +131,10 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
       // l_s: settlement over which the higher friction is mobilised (at its lower bound: a pure scale-up from
       // the first point on). Friction acts at larger strain than the first elastic contacts, whose stiffness
       // does not depend on rolling resistance or grain shape (docs/physics.md, shape).
+      // One start for l_s: the start at its lower bound would repeat the sub-form's fit, which is made anyway.
       return {{"s", "-", "resistance factor once mobilised", 0.0, 1.0, 0.1, 10.0, {1.0}},
               {"l_s", "m", "settlement over which the factor is mobilised", 0.0, range, mob.lo, mob.hi,
-               {mob.lo, 0.5 * mob.hi}, true}};
+               {0.5 * mob.hi}, true}};
     case Effect::kCompaction:
     {
       // Peak of a dense bed (general shear): mobilised at a settlement l_p of 2-25 % of B (Vesic 1973), at
