@@ -1003,22 +1003,19 @@ std::string BenchResult::table() const {
   }
   os << std::setprecision(1) << "\ntop-1 accuracy: " << 100 * top1 << " % over " << cases.size() << " pairs ("
      << 100 * top1_effects << " % over effect pairs)\n";
-  if (by_suite.size() > 1) {
-    const char* sep = "top-1 by suite: ";
-    for (const auto& [suite, v] : by_suite) {
-      os << sep << (suite == "." ? "top level" : suite) << " " << 100 * v.first << " % (" << v.second << ")";
+  // "top-1 by suite: top level 93.0 % (50), dem 85.7 % (28)", when there is more than one group.
+  auto groups = [&os](const char* what, const std::map<std::string, std::pair<double, int>>& by) {
+    if (by.size() < 2) return;
+    const char* sep = ": ";
+    os << "top-1 by " << what;
+    for (const auto& [name, v] : by) {
+      os << sep << (name == "." ? "top level" : name) << " " << 100 * v.first << " % (" << v.second << ")";
       sep = ", ";
     }
     os << "\n";
-  }
-  if (by_foot.size() > 1) {
-    const char* sep = "top-1 by foot: ";
-    for (const auto& [foot, v] : by_foot) {
-      os << sep << foot << " " << 100 * v.first << " % (" << v.second << ")";
-      sep = ", ";
-    }
-    os << "\n";
-  }
+  };
+  groups("suite", by_suite);
+  groups("foot", by_foot);
   os
      << "false-alarm rate on " << n_null << " null pairs: " << 100 * false_alarm_rate << " %\n"
      << "mean RMSE reduction on true positives: " << 100 * rmse_reduction << " %\n"
@@ -1033,12 +1030,13 @@ nlohmann::json BenchResult::to_json() const {
                   {"foot", c.foot},         {"verdict", c.verdict}, {"ambiguous_with", c.ambiguous_with},
                   {"score", c.score}, {"rmse_before_N", c.rmse_before_N}, {"rmse_after_N", c.rmse_after_N},
                   {"seconds", c.seconds}});
-  nlohmann::json feet = nlohmann::json::object();
-  for (const auto& [foot, v] : by_foot) feet[foot] = {{"top1", v.first}, {"pairs", v.second}};
-  nlohmann::json suites = nlohmann::json::object();
-  for (const auto& [suite, v] : by_suite) suites[suite] = {{"top1", v.first}, {"pairs", v.second}};
+  auto groups = [](const std::map<std::string, std::pair<double, int>>& by) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [name, v] : by) j[name] = {{"top1", v.first}, {"pairs", v.second}};
+    return j;
+  };
   return {{"top1", top1},           {"top1_effects", top1_effects}, {"false_alarm_rate", false_alarm_rate},
-          {"by_foot", feet},        {"by_suite", suites},           {"n_null", n_null},
+          {"by_foot", groups(by_foot)}, {"by_suite", groups(by_suite)}, {"n_null", n_null},
           {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
           {"labels", labels},       {"confusion", confusion},       {"cases", cs}};
 }

@@ -343,6 +343,13 @@ const Parameter* find_param(const CandidateFit& c, const std::string& name) {
   return nullptr;
 }
 
+// Whether the (sub-form) parameter `name` was held at its bound rather than fitted (false when absent).
+bool held_at_bound(const CandidateFit& c, const std::string& name) {
+  for (std::size_t j = 0; j < c.parameters.size() && j < c.fixed.size(); ++j)
+    if (c.parameters[j].name == name) return c.fixed[j];
+  return false;
+}
+
 std::string fmt(double v, int prec = 3) {
   std::ostringstream os;
   os.precision(prec);
@@ -698,10 +705,7 @@ bool nests(const CandidateFit& a, const CandidateFit& b) {
   if (a.effects.size() != 1) return false;
   const Effect x = a.effects[0], y = b.effects[0];
   // Only the pure scale-up (l_s held at its bound) is such a limit; a mobilised factor is not.
-  bool pure = true;
-  for (std::size_t j = 0; j < b.parameters.size() && j < b.fixed.size(); ++j)
-    if (b.parameters[j].name == "l_s") pure = b.fixed[j];
-  return y == Effect::kShape && pure && (x == Effect::kCompaction || x == Effect::kFloor);
+  return y == Effect::kShape && held_at_bound(b, "l_s") && (x == Effect::kCompaction || x == Effect::kFloor);
 }
 
 // Whether a's blocked out-of-sample error is lower than b's by more than its standard error (the paired
@@ -816,11 +820,7 @@ std::string explain_phrase(const CandidateFit& c, Effect e, double z_ref) {
     return p ? *p : empty;
   };
   // Whether a (sub-form) parameter was held at its bound rather than fitted.
-  auto held = [&](const char* n) {
-    for (std::size_t j = 0; j < c.parameters.size() && j < c.fixed.size(); ++j)
-      if (c.parameters[j].name == n) return static_cast<bool>(c.fixed[j]);
-    return false;
-  };
+  auto held = [&](const char* n) { return held_at_bound(c, n); };
   switch (e) {
     case Effect::kCohesion: return "cohesion, a cohesive bearing stress c·N_c = " + pm(P("q_c"), 1e-3, "kPa") + " acting on the cross-section (depth factor 1 + " + fmt(P("beta_c").value, 2) + " z/B" + (held("l_c") ? std::string() : ", mobilised over " + pm(P("l_c"), 1e3, "mm")) + ")";
     case Effect::kOverburden: return "an overburden (buoyancy-like) term of " + pm(P("g_v"), 1e-3, "kN/m³") + " times the displaced volume (depth factor 1 + 0.28 z/B)";

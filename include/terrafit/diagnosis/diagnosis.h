@@ -34,8 +34,7 @@ struct DiagnoseOptions {
   double bed_depth_m = std::numeric_limits<double>::quiet_NaN();       // free surface to container floor [m]
   double container_width_m = std::numeric_limits<double>::quiet_NaN(); // smallest inner width [m]
   // Whether the curves' own `# speed_m_per_s`, `# bed_depth_m`, `# container_width_m`, `# bulk_density_kg_m3`
-  // metadata are read
-  // (false: only the values above; what the curves alone can tell).
+  // metadata are read (false: only the values above; what the curves alone can tell).
   bool use_curve_metadata = true;
   // REAL's dry bulk density: compaction is documented when REAL's bed is denser than SIM's (their
   // `# bulk_density_kg_m3`) and ruled out when it is not; also rho of the inertia check (kAssumedBulkDensity
@@ -74,13 +73,13 @@ struct DiagnoseOptions {
   bool IsValid(std::string* error) const;
 };
 
-// One fitted candidate (a single effect or a pair).
 // Two fitted parameters whose estimates are strongly correlated (|r| >= 0.9 in the fit's correlation matrix).
 struct ParameterCorrelation {
   std::string a, b;
   double r = 0.0;
 };
 
+// One fitted candidate (a single effect or a pair).
 struct CandidateFit {
   std::vector<Effect> effects;                 // one, or two for a pair ({} = none)
   std::string id;                              // "cohesion", "floor+shape", "none"
