@@ -855,7 +855,10 @@ void run_bench_folder(const fs::path& root, const std::string& suite, const Diag
     } else {
       throw InputError(key_path.string() + ": case '" + id + "': expected an \"effect\" string");
     }
-    effect_from_string(k.effect);  // validates the id
+    // The key is someone else's file: an id spelled otherwise ("Variable_Area") or named by its physics
+    // ("rolling-resistance") is read as the catalogue's; a label outside the catalogue stays as given and can
+    // only be missed (docs/decisions.md).
+    if (const auto e = effect_from_label(k.effect)) k.effect = std::string(to_string(*e));
     entries[id] = k;
   };
   const nlohmann::json* list = nullptr;
@@ -892,33 +895,43 @@ void run_bench_folder(const fs::path& root, const std::string& suite, const Diag
   for (const auto& [id, entry] : entries) {
     const std::string& eff = entry.effect;
     if (!only.empty() && std::find(only.begin(), only.end(), prefix + id) == only.end()) continue;
-    fs::path sp, rp;
-    find_pair(id, &sp, &rp);
-    const Recording sim = io::read_curve_csv(sp.string());
-    const Recording real = io::read_curve_csv(rp.string());
-    Curve rc = real.combined;
-    if (rc.meta.foot.empty() && !real.replicates.empty()) rc.meta = real.replicates.front().meta;
-    // Foot and scale are test metadata: from REAL's (else SIM's) `# foot` / `# foot_scale`, else the key's.
-    std::string foot_name = rc.meta.foot.empty() ? sim.combined.meta.foot : rc.meta.foot;
-    if (foot_name.empty()) foot_name = entry.foot;
-    if (foot_name.empty()) throw InputError(rp.string() + ": expected '# foot:' metadata, found none");
-    const double scale = geometry::foot_scale_from_metadata(
-        rc.meta, geometry::foot_scale_from_metadata(sim.combined.meta, entry.scale > 0 ? entry.scale : 1.0, sp.string()),
-        rp.string());
-    const geometry::Foot foot = geometry::Foot::paper(foot_name, scale);
-    const Diagnosis d = diagnose(sim.combined, rc, foot, options, ReplicateCurves{sim.replicates, real.replicates});
     BenchCase bc;
     bc.id = prefix + id;
     bc.suite = suite;
     bc.truth = eff;
-    bc.foot = foot_name;
-    bc.verdict = std::string(to_string(d.verdict.effect));
-    for (Effect e : d.verdict.ambiguous_with) bc.ambiguous_with.push_back(std::string(to_string(e)));
+    bc.foot = entry.foot;
+    // A pair that cannot be read or diagnosed is one row of the table with its reason (scored as a miss),
+    // not the end of the suite.
+    try {
+      fs::path sp, rp;
+      find_pair(id, &sp, &rp);
+      const Recording sim = io::read_curve_csv(sp.string());
+      const Recording real = io::read_curve_csv(rp.string());
+      Curve rc = real.combined;
+      if (rc.meta.foot.empty() && !real.replicates.empty()) rc.meta = real.replicates.front().meta;
+      // Foot and scale are test metadata: from REAL's (else SIM's) `# foot` / `# foot_scale`, else the key's.
+      std::string foot_name = rc.meta.foot.empty() ? sim.combined.meta.foot : rc.meta.foot;
+      if (foot_name.empty()) foot_name = entry.foot;
+      if (foot_name.empty()) throw InputError(rp.string() + ": expected '# foot:' metadata, found none");
+      const double scale = geometry::foot_scale_from_metadata(
+          rc.meta,
+          geometry::foot_scale_from_metadata(sim.combined.meta, entry.scale > 0 ? entry.scale : 1.0, sp.string()),
+          rp.string());
+      const geometry::Foot foot = geometry::Foot::paper(foot_name, scale);
+      bc.foot = std::string(geometry::to_string(foot.shape));
+      const Diagnosis d = diagnose(sim.combined, rc, foot, options, ReplicateCurves{sim.replicates, real.replicates});
+      bc.verdict = std::string(to_string(d.verdict.effect));
+      for (Effect e : d.verdict.ambiguous_with) bc.ambiguous_with.push_back(std::string(to_string(e)));
+      bc.rmse_before_N = d.rmse_before_N;
+      bc.rmse_after_N = d.rmse_after_N;
+      bc.seconds = d.seconds;
+    } catch (const std::exception& e) {
+      bc.verdict = "error";
+      bc.error = e.what();
+      bc.ambiguous_with.clear();
+    }
     bc.score = bc.verdict == eff ? 1.0
                : (std::find(bc.ambiguous_with.begin(), bc.ambiguous_with.end(), eff) != bc.ambiguous_with.end() ? 0.5 : 0.0);
-    bc.rmse_before_N = d.rmse_before_N;
-    bc.rmse_after_N = d.rmse_after_N;
-    bc.seconds = d.seconds;
     out.push_back(bc);
   }
 }
@@ -930,6 +943,14 @@ BenchResult summarise_bench(std::vector<BenchCase> cases) {
   br.cases = std::move(cases);
   br.labels.push_back("none");
   for (Effect e : catalogue()) br.labels.push_back(std::string(to_string(e)));
+  // Truths outside the catalogue are one row "other"; pairs not diagnosed one column "error".
+  bool other = false, error = false;
+  for (const BenchCase& bc : br.cases) {
+    other = other || !effect_from_label(bc.truth);
+    error = error || !bc.error.empty();
+  }
+  if (other) br.labels.push_back("other");
+  if (error) br.labels.push_back("error");
   std::map<std::string, std::size_t> li;
   for (std::size_t i = 0; i < br.labels.size(); ++i) li[br.labels[i]] = i;
   br.confusion.assign(br.labels.size(), std::vector<int>(br.labels.size(), 0));
@@ -938,11 +959,14 @@ BenchResult summarise_bench(std::vector<BenchCase> cases) {
   for (const BenchCase& bc : br.cases) {
     const std::string& eff = bc.truth;
     br.max_seconds = std::max(br.max_seconds, bc.seconds);
-    if (li.count(eff) && li.count(bc.verdict)) br.confusion[li[eff]][li[bc.verdict]]++;
+    const std::size_t row = li.count(eff) ? li[eff] : li["other"];
+    const std::size_t col = bc.error.empty() ? li[bc.verdict] : li["error"];
+    br.confusion[row][col]++;
     sum += bc.score;
+    if (!bc.error.empty()) ++br.n_errors;
     if (eff == "none") {
       ++br.n_null;
-      if (bc.verdict != "none") ++fa;
+      if (bc.error.empty() && bc.verdict != "none") ++fa;
     } else {
       ++n_eff;
       sum_eff += bc.score;
@@ -978,6 +1002,8 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
   if (fs::exists(answer_key_of(root)) || subs.empty()) run_bench_folder(root, ".", options, only, cases);
   for (const auto& sp : subs) run_bench_folder(sp, sp.filename().string(), options, only, cases);
   if (cases.empty()) throw InputError(dir + ": expected pairs listed in the answer key, found none to run");
+  if (std::all_of(cases.begin(), cases.end(), [](const BenchCase& c) { return !c.error.empty(); }))
+    throw InputError(cases.front().error + " (no pair of " + dir + " could be diagnosed)");
   return summarise_bench(std::move(cases));
 }
 
@@ -1017,8 +1043,13 @@ std::string BenchResult::table() const {
   groups("suite", by_suite);
   groups("foot", by_foot);
   os
-     << "false-alarm rate on " << n_null << " null pairs: " << 100 * false_alarm_rate << " %\n"
-     << "mean RMSE reduction on true positives: " << 100 * rmse_reduction << " %\n"
+     << "false-alarm rate on " << n_null << " null pairs: " << 100 * false_alarm_rate << " %\n";
+  if (n_errors > 0) {
+    os << "not diagnosed (scored as misses): " << n_errors << " of " << cases.size() << " pairs\n";
+    for (const auto& c : cases)
+      if (!c.error.empty()) os << "  " << c.id << ": " << c.error << "\n";
+  }
+  os << "mean RMSE reduction on true positives: " << 100 * rmse_reduction << " %\n"
      << std::setprecision(0) << "slowest diagnosis: " << max_seconds * 1e3 << " ms\n";
   return os.str();
 }
@@ -1029,14 +1060,14 @@ nlohmann::json BenchResult::to_json() const {
     cs.push_back({{"case", c.id},           {"suite", c.suite},     {"truth", c.truth},
                   {"foot", c.foot},         {"verdict", c.verdict}, {"ambiguous_with", c.ambiguous_with},
                   {"score", c.score}, {"rmse_before_N", c.rmse_before_N}, {"rmse_after_N", c.rmse_after_N},
-                  {"seconds", c.seconds}});
+                  {"seconds", c.seconds}, {"error", c.error}});
   auto groups = [](const std::map<std::string, std::pair<double, int>>& by) {
     nlohmann::json j = nlohmann::json::object();
     for (const auto& [name, v] : by) j[name] = {{"top1", v.first}, {"pairs", v.second}};
     return j;
   };
   return {{"top1", top1},           {"top1_effects", top1_effects}, {"false_alarm_rate", false_alarm_rate},
-          {"by_foot", groups(by_foot)}, {"by_suite", groups(by_suite)}, {"n_null", n_null},
+          {"by_foot", groups(by_foot)}, {"by_suite", groups(by_suite)}, {"n_null", n_null}, {"n_errors", n_errors},
           {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
           {"labels", labels},       {"confusion", confusion},       {"cases", cs}};
 }

@@ -2,7 +2,9 @@
 #include "terrafit/diagnosis/effects.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <string>
 
 #include "terrafit/error.h"
 
@@ -33,13 +35,45 @@ const std::vector<Effect>& catalogue() {
   return all;
 }
 
+namespace {
+// Lower-case letters and digits only: "Variable_Area", "variable-area" and "variable area" are one name.
+std::string name_key(std::string_view name) {
+  std::string key;
+  for (char ch : name)
+    if (std::isalnum(static_cast<unsigned char>(ch))) key += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return key;
+}
+}  // namespace
+
+std::optional<Effect> effect_from_label(std::string_view name) {
+  const std::string key = name_key(name);
+  if (key == name_key(to_string(Effect::kNone))) return Effect::kNone;
+  for (Effect e : catalogue())
+    if (key == name_key(to_string(e))) return e;
+  // The physics each id stands for, in the words of the table and of docs/physics.md.
+  static const std::pair<const char*, Effect> kSynonyms[] = {
+      {"null", Effect::kNone},          {"noeffect", Effect::kNone},
+      {"baseline", Effect::kNone},      {"capillary", Effect::kCohesion},
+      {"capillarybonds", Effect::kCohesion}, {"buoyancy", Effect::kOverburden},
+      {"archimedes", Effect::kOverburden}, {"rigidfloor", Effect::kFloor},
+      {"containerfloor", Effect::kFloor}, {"sidewall", Effect::kWall},
+      {"sidewalls", Effect::kWall},     {"walls", Effect::kWall},
+      {"confinement", Effect::kWall},   {"particleshape", Effect::kShape},
+      {"interlocking", Effect::kShape}, {"rollingresistance", Effect::kShape},
+      {"rollingfriction", Effect::kShape}, {"densepacking", Effect::kCompaction},
+      {"denserpacking", Effect::kCompaction}, {"inertialdrag", Effect::kInertia},
+      {"drag", Effect::kInertia},       {"speed", Effect::kInertia},
+      {"crosssection", Effect::kVariableArea}, {"depthoffset", Effect::kDatum},
+      {"zerooffset", Effect::kDatum},   {"rigcompliance", Effect::kCompliance}};
+  for (const auto& [alias, e] : kSynonyms)
+    if (key == alias) return e;
+  return std::nullopt;
+}
+
 Effect effect_from_string(std::string_view name) {
-  if (name == "none") return Effect::kNone;
+  if (const auto e = effect_from_label(name)) return *e;
   std::string names = "none";
-  for (Effect e : catalogue()) {
-    if (name == to_string(e)) return e;
-    names += ", " + std::string(to_string(e));
-  }
+  for (Effect e : catalogue()) names += ", " + std::string(to_string(e));
   throw InputError("unknown effect '" + std::string(name) + "': expected one of " + names);
 }
 

@@ -1,6 +1,7 @@
 // Exact geometry of the paper's four feet. Derivations: docs/geometry.md.
 #include "terrafit/geometry/foot.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -31,12 +32,19 @@ std::string_view to_string(FootShape shape) {
 }
 
 FootShape foot_shape_from_string(std::string_view name) {
+  // Spelling is not the user's problem: case, surrounding blanks and the separators in "Semi-cylindrical",
+  // "semi_cylindrical", "half cylinder" are ignored.
+  std::string key;
+  for (char ch : name)
+    if (std::isalnum(static_cast<unsigned char>(ch))) key += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   for (FootShape s : kAllShapes)
-    if (name == to_string(s)) return s;
-  if (name == "hemisphere" || name == "spherical") return FootShape::kHemispherical;
-  if (name == "semicylinder" || name == "cylindrical") return FootShape::kSemicylindrical;
-  if (name == "rectangle" || name == "box") return FootShape::kRectangular;
-  if (name == "circle" || name == "disc" || name == "plate") return FootShape::kCircular;
+    if (key == to_string(s)) return s;
+  if (key == "hemisphere" || key == "spherical" || key == "sphere" || key == "spheretip") return FootShape::kHemispherical;
+  if (key == "semicylinder" || key == "cylindrical" || key == "halfcylinder" || key == "halfcylindrical")
+    return FootShape::kSemicylindrical;
+  if (key == "rectangle" || key == "box" || key == "rectangularplate") return FootShape::kRectangular;
+  if (key == "circle" || key == "disc" || key == "disk" || key == "plate" || key == "circularplate")
+    return FootShape::kCircular;
   throw InputError("unknown foot '" + std::string(name) +
                    "': expected one of hemispherical, semicylindrical, rectangular, circular");
 }

@@ -228,10 +228,16 @@ TEST(DiagnosisEffects, CorrectionsFollowTheirEquations) {
   EXPECT_GT(apply(Effect::kWall, ctx, pw, ctx.z_lo, base) / linear_sim(ctx.z_lo), 1.0 + 0.9 * kappa * 0.5 * ctx.width_m);
 }
 
-TEST(DiagnosisEffects, NamesRoundTripAndUnknownNamesAreRejected) {
+TEST(DiagnosisEffects, NamesRoundTripWhateverTheirSpellingAndUnknownNamesAreRejected) {
   for (Effect e : catalogue()) EXPECT_EQ(effect_from_string(to_string(e)), e);
   EXPECT_EQ(effect_from_string("none"), Effect::kNone);
   EXPECT_THROW(effect_from_string("magic"), InputError);
+  // Spellings and the physics' own names are read; labels outside the catalogue are not.
+  EXPECT_EQ(effect_from_label("Variable_Area"), Effect::kVariableArea);
+  EXPECT_EQ(effect_from_label(" rolling resistance "), Effect::kShape);
+  EXPECT_EQ(effect_from_label("buoyancy"), Effect::kOverburden);
+  EXPECT_EQ(effect_from_label("null"), Effect::kNone);
+  EXPECT_FALSE(effect_from_label("humidity").has_value());
   EXPECT_FALSE(applies_to(Effect::kVariableArea, geometry::Foot::paper(geometry::FootShape::kCircular)));
 }
 
@@ -398,6 +404,62 @@ TEST(DiagnosisConcealed, TheBenchScoresTheSuiteWithItsSubSuites) {
   EXPECT_EQ(again.top1, r.top1);
   EXPECT_EQ(again.confusion, r.confusion);
   EXPECT_EQ(summarise_bench({}).top1, 0.0);  // no cases: zero scores, not NaN
+}
+
+TEST(DiagnosisConcealed, TheBenchReadsAForeignKeyAndScoresAnUnreadablePairAsAMissWithItsReason) {
+  // A hold-out suite is someone else's files: its key spells ids its own way, may name physics outside the
+  // catalogue, and one pair may be broken. The bench reads the spellings, keeps going past the broken pair
+  // (one row with its one-line reason, a miss but no false alarm) and scores the rest.
+  const fs::path tmp = fs::temp_directory_path() / ("terrafit_foreign_" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  for (const char* c : {"case_01", "case_02", "case_07"}) {
+    fs::create_directories(tmp / c);
+    for (const char* f : {"sim.csv", "real.csv"})
+      fs::copy_file(fs::path(concealed_dir()) / "pairs" / c / f, tmp / c / f);
+  }
+  fs::create_directories(tmp / "broken");
+  fs::copy_file(fs::path(concealed_dir()) / "pairs" / "case_02" / "sim.csv", tmp / "broken" / "sim.csv");
+  io::write_file_atomic((tmp / "broken" / "real.csv").string(), "# foot: circular\ndepth_mm,force_N\n1,2\n2,abc\n");
+  // case_07 is a null pair labelled with an effect outside the catalogue: it can only be missed.
+  io::write_file_atomic((tmp / "answers.json").string(),
+                        R"({"case_01": "Overburden", "case_02": {"effect": "NULL"}, "case_07": "humidity",
+                            "broken": "no_effect"})");
+  const BenchResult r = run_bench(tmp.string(), {});
+  ASSERT_EQ(r.cases.size(), 4u) << r.table();
+  std::map<std::string, BenchCase> by_id;
+  for (const auto& c : r.cases) by_id[c.id] = c;
+  EXPECT_EQ(by_id["case_01"].truth, "overburden");
+  EXPECT_EQ(by_id["case_01"].score, 1.0) << r.table();
+  EXPECT_EQ(by_id["case_02"].truth, "none");
+  EXPECT_EQ(by_id["case_02"].verdict, "none");
+  EXPECT_EQ(by_id["case_07"].truth, "humidity");
+  EXPECT_EQ(by_id["case_07"].score, 0.0);
+  const BenchCase& b = by_id["broken"];
+  EXPECT_EQ(b.verdict, "error");
+  EXPECT_EQ(b.score, 0.0);
+  EXPECT_NE(b.error.find("real.csv:4"), std::string::npos) << b.error;
+  EXPECT_NE(b.error.find("abc"), std::string::npos) << b.error;
+  EXPECT_EQ(r.n_errors, 1);
+  EXPECT_EQ(r.n_null, 2);              // case_02 and the broken pair
+  EXPECT_EQ(r.false_alarm_rate, 0.0);  // the broken null pair is a miss, not an alarm
+  EXPECT_DOUBLE_EQ(r.top1, 0.5);       // 2 of 4
+  ASSERT_EQ(r.labels.back(), "error");
+  ASSERT_EQ(r.labels[r.labels.size() - 2], "other");
+  EXPECT_EQ(r.confusion[r.labels.size() - 2][0], 1);      // humidity -> none
+  EXPECT_EQ(r.confusion[0][r.labels.size() - 1], 1);      // none -> error
+  EXPECT_NE(r.table().find("not diagnosed (scored as misses): 1 of 4 pairs"), std::string::npos) << r.table();
+  EXPECT_EQ(r.to_json()["n_errors"], 1);
+  // A suite none of whose pairs can be diagnosed is bad input, named by the first pair's reason.
+  fs::remove_all(tmp / "case_01");
+  fs::remove_all(tmp / "case_02");
+  fs::remove_all(tmp / "case_07");
+  try {
+    run_bench(tmp.string(), {});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("could be diagnosed"), std::string::npos) << e.what();
+  }
+  fs::remove_all(tmp);
 }
 
 TEST(DiagnosisConcealed, CiSubsetIsDiagnosedWithoutFalseAlarms) {

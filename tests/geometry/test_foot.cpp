@@ -107,9 +107,14 @@ TEST(Foot, ScalingScalesAreasAndVolumes) {
   }
 }
 
-TEST(Foot, NamesRoundTripAndBadInputIsRejected) {
+TEST(Foot, NamesAreReadWhateverTheirCaseOrSeparatorsAndUnknownOnesAreRejected) {
   for (FootShape s : kShapes) EXPECT_EQ(terrafit::geometry::foot_shape_from_string(to_string(s)), s);
   EXPECT_EQ(terrafit::geometry::foot_shape_from_string("plate"), FootShape::kCircular);
+  // Case, blanks and separators are not part of the name.
+  EXPECT_EQ(terrafit::geometry::foot_shape_from_string(" Hemispherical "), FootShape::kHemispherical);
+  EXPECT_EQ(terrafit::geometry::foot_shape_from_string("Semi-cylindrical"), FootShape::kSemicylindrical);
+  EXPECT_EQ(terrafit::geometry::foot_shape_from_string("half_cylinder"), FootShape::kSemicylindrical);
+  EXPECT_EQ(terrafit::geometry::foot_shape_from_string("CIRCULAR"), FootShape::kCircular);
   try {
     terrafit::geometry::foot_shape_from_string("hoof");
     FAIL();

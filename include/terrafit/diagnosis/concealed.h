@@ -128,9 +128,10 @@ int generate_dem_pairs(const DemSuiteOptions& options);
 struct BenchCase {
   std::string id;                  // "<sub-suite>/<case>" for a sub-suite's case
   std::string suite;               // "." (the folder's own key) or the sub-suite folder's name
-  std::string truth;               // effect id from the answer key
+  std::string truth;               // effect id from the answer key (a label outside the catalogue is kept as given)
   std::string foot;                // the foot diagnosed with (from the curves' metadata, else the key)
-  std::string verdict;             // diagnosed effect
+  std::string verdict;             // diagnosed effect; "error" when the pair could not be read or diagnosed
+  std::string error;               // that one-line reason (empty otherwise)
   std::vector<std::string> ambiguous_with;
   double score = 0.0;              // 1 correct, 0.5 truth listed as ambiguous alternative, 0 wrong
   double rmse_before_N = 0.0, rmse_after_N = 0.0;
@@ -144,6 +145,7 @@ struct BenchResult {
   double top1_effects = 0.0;                    // mean score over non-null pairs
   double false_alarm_rate = 0.0;                // nulls diagnosed as an effect
   int n_null = 0;
+  int n_errors = 0;                             // pairs not read or not diagnosed (scored 0, not false alarms)
   double rmse_reduction = 0.0;                  // mean (1 - after/before) over true positives
   double max_seconds = 0.0;
   std::map<std::string, std::pair<double, int>> by_foot;   // foot -> (mean score, pairs)

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,7 +45,11 @@ enum class Effect {
 // "none", "cohesion", "overburden", "floor", "wall", "shape", "compaction", "inertia", "variable-area",
 // "datum", "compliance".
 std::string_view to_string(Effect e);
-// Throws InputError naming the accepted values.
+// The effect a label names, whatever its case and separators ("Variable_Area"), or a synonym from the
+// physics it stands for ("rolling-resistance" -> shape, "buoyancy" -> overburden, "null" -> none);
+// nullopt for a label outside the catalogue.
+std::optional<Effect> effect_from_label(std::string_view name);
+// As effect_from_label; throws InputError naming the accepted values for a label outside the catalogue.
 Effect effect_from_string(std::string_view name);
 // Every effect except none, in catalogue order.
 const std::vector<Effect>& catalogue();
