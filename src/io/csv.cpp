@@ -58,14 +58,14 @@ std::string printable(std::string_view s) {
   return out;
 }
 
-std::vector<std::string> split_csv_line(std::string_view line) {
+std::vector<std::string> split_csv_line(std::string_view line, char delimiter = ',') {
   std::vector<std::string> cells;
   std::string cur;
   bool quoted = false;
   for (char c : line) {
     if (c == '"') {
       quoted = !quoted;
-    } else if (c == ',' && !quoted) {
+    } else if (c == delimiter && !quoted) {
       cells.push_back(trim(cur));
       cur.clear();
     } else {
@@ -310,7 +310,7 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
   CurveMetadata meta;
   std::size_t li = 0;
   auto blank = [](std::string_view l) {
-    return std::all_of(l.begin(), l.end(), [](char c) { return c == ' ' || c == '\t' || c == ','; });
+    return std::all_of(l.begin(), l.end(), [](char c) { return c == ' ' || c == '\t' || c == ',' || c == ';'; });
   };
   for (; li < lines.size(); ++li) {
     std::string_view l = lines[li];
@@ -330,7 +330,14 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
   }
   if (li >= lines.size()) throw InputError(name, 0, "", "empty file: expected a header line and data rows");
   const long header_line = static_cast<long>(li + 1);
-  const std::vector<std::string> header = split_csv_line(lines[li]);
+  // The delimiter is the header's: a comma, else a semicolon (a spreadsheet export where the comma is the
+  // decimal mark: "1,5" then reads as 1.5), else a tab.
+  char delim = ',';
+  if (lines[li].find(',') == std::string::npos) {
+    if (lines[li].find(';') != std::string::npos) delim = ';';
+    else if (lines[li].find('\t') != std::string::npos) delim = '\t';
+  }
+  const std::vector<std::string> header = split_csv_line(lines[li], delim);
   {
     double dummy;
     if (!header.empty() && parse_double(header[0], dummy))
@@ -396,7 +403,7 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
     std::string_view l = lines[r];
     if (blank(l) || l.front() == '#') continue;
     const long lineno = static_cast<long>(r + 1);
-    const std::vector<std::string> cells = split_csv_line(l);
+    const std::vector<std::string> cells = split_csv_line(l, delim);
     if (cells.size() < header.size())
       throw InputError(name, lineno, "",
                        "expected " + std::to_string(header.size()) + " cells, found " + std::to_string(cells.size()));
@@ -406,7 +413,8 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
     RepRows& g = groups[it->second];
     g.line.push_back(lineno);
     for (const Used& u : used) {
-      const std::string& cell = cells[u.col];
+      std::string cell = cells[u.col];
+      if (delim != ',') std::replace(cell.begin(), cell.end(), ',', '.');  // decimal comma
       double v = 0.0;
       if (!parse_double(cell, v))
         throw InputError(name, lineno, header[u.col], "expected a number, found '" + printable(cell) + "'");

@@ -34,6 +34,21 @@ TEST(CsvReader, ConvertsHeaderUnitsToSi) {
   EXPECT_DOUBLE_EQ(c.pressure_Pa[0], 10000.0);
 }
 
+TEST(CsvReader, ReadsSemicolonExportsWithDecimalCommasAndTabSeparatedFiles) {
+  // A spreadsheet in a locale whose decimal mark is the comma writes ';' between cells.
+  auto semi = parse_curve_csv("# foot: circular\nDepth [mm];Force [N]\n1,5;0,25\n2;1\n3,0;2,5\n", "x.csv");
+  ASSERT_EQ(semi.combined.size(), 3u);
+  EXPECT_DOUBLE_EQ(semi.combined.depth_m[0], 0.0015);
+  EXPECT_DOUBLE_EQ(semi.combined.force_N[0], 0.25);
+  EXPECT_DOUBLE_EQ(semi.combined.force_N[2], 2.5);
+  auto tab = parse_curve_csv("depth_mm\tforce_N\n1\t0.5\n2\t1.5\n3\t2.5\n", "x.csv");
+  ASSERT_EQ(tab.combined.size(), 3u);
+  EXPECT_DOUBLE_EQ(tab.combined.depth_m[2], 0.003);
+  EXPECT_DOUBLE_EQ(tab.combined.force_N[1], 1.5);
+  // A comma header keeps the comma as the delimiter: "1,5" is then two cells, not a number.
+  EXPECT_THROW(parse_curve_csv("depth_mm,force_N,sd_N\n1,5\n2,6\n3,7\n", "x.csv"), InputError);
+}
+
 TEST(CsvReader, AcceptsBomCrlfAndMetadataComments) {
   const std::string text = "\xEF\xBB\xBF# foot: circular\r\n# medium: quartz-sand-2\r\n# speed_m_per_s: 0.002\r\n"
                            "# operator: ann\r\nsinkage_m,force_N,time_s\r\n0.001,1,0\r\n0.002,2,1\r\n0.003,3,2\r\n";
