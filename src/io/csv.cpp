@@ -507,6 +507,18 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
       rec.warnings.push_back(name + who + ": cut " + std::to_string(n - imax - 1) +
                              " unloading rows after the deepest point (line " + std::to_string(g.line[imax]) + ")");
     }
+    // Sign convention: terrafit's resistance is compression positive. A loading curve whose resistance at the
+    // deepest point and whose median are both negative was recorded tension positive (a load cell's or a DEM
+    // wall's force along +z): read it with the sign turned, and say so.
+    for (auto* v : {&c.force_N, &c.pressure_Pa}) {
+      if (v->size() < 3 || !(v->back() < 0.0)) continue;
+      std::vector<double> sorted = *v;
+      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+      if (!(sorted[sorted.size() / 2] < 0.0)) continue;
+      for (double& x : *v) x = -x;
+      rec.warnings.push_back(name + who + ": " + (v == &c.force_N ? "forces" : "pressures") +
+                             " are negative (tension-positive convention): read as compression positive");
+    }
     if (c.depth_m.size() < options.min_points)
       throw InputError(name, g.line.empty() ? header_line : g.line.back(), "",
                        "expected at least " + std::to_string(options.min_points) + " points" + who + ", found " +

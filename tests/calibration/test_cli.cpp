@@ -66,12 +66,14 @@ TEST(CalibrationCli, BadInputExitsTwoWithoutOutputFile) {
 }
 
 TEST(CalibrationCli, UnusableFitExitsOne) {
-  // A decreasing "force" drives K to its lower bound 0: flagged, exit 1, report still printed.
+  // A "force" that is negative down to the last point (so not a tension-positive record, which the reader
+  // would turn) drives K to its lower bound 0: flagged, exit 1, report still printed.
   const fs::path csv = tmp("decreasing.csv");
   {
     std::ofstream o(csv);
     o << "depth_mm,force_N\n";
-    for (int i = 1; i <= 30; ++i) o << i << "," << (-5.0 * i + 0.3 * (i % 3)) << "\n";
+    for (int i = 1; i < 30; ++i) o << i << "," << (-5.0 * i + 0.3 * (i % 3)) << "\n";
+    o << "30,0.1\n";
   }
   const CliRun r = run("fit " + csv.string() + " --foot circular --model pressure-sinkage");
   EXPECT_EQ(r.code, 1) << r.out << r.err;

@@ -49,6 +49,18 @@ TEST(CsvReader, ReadsSemicolonExportsWithDecimalCommasAndTabSeparatedFiles) {
   EXPECT_THROW(parse_curve_csv("depth_mm,force_N,sd_N\n1,5\n2,6\n3,7\n", "x.csv"), InputError);
 }
 
+TEST(CsvReader, TensionPositiveCurvesAreReadCompressionPositiveWithAWarning) {
+  auto rec = parse_curve_csv("depth_mm,force_N\n1,0.1\n2,-1\n3,-2\n4,-4\n", "x.csv");
+  EXPECT_DOUBLE_EQ(rec.combined.force_N[0], -0.1);
+  EXPECT_DOUBLE_EQ(rec.combined.force_N[3], 4.0);
+  ASSERT_EQ(rec.warnings.size(), 1u);
+  EXPECT_NE(rec.warnings[0].find("tension-positive"), std::string::npos) << rec.warnings[0];
+  // A compression-positive curve with a negative reading near the surface (noise) is left as it is.
+  auto pos = parse_curve_csv("depth_mm,force_N\n1,-0.1\n2,1\n3,2\n4,4\n", "x.csv");
+  EXPECT_DOUBLE_EQ(pos.combined.force_N[0], -0.1);
+  EXPECT_TRUE(pos.warnings.empty());
+}
+
 TEST(CsvReader, AcceptsBomCrlfAndMetadataComments) {
   const std::string text = "\xEF\xBB\xBF# foot: circular\r\n# medium: quartz-sand-2\r\n# speed_m_per_s: 0.002\r\n"
                            "# operator: ann\r\nsinkage_m,force_N,time_s\r\n0.001,1,0\r\n0.002,2,1\r\n0.003,3,2\r\n";
