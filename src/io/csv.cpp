@@ -399,6 +399,8 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
                    std::map<int, std::vector<double>> cols; std::map<int, std::vector<std::string>> extra; };
   std::vector<RepRows> groups;
   std::map<std::string, std::size_t> group_of;
+  struct { long line = 0; std::string cell; } first_negative_depth;
+  long first_positive_depth = 0;
   for (std::size_t r = li + 1; r < lines.size(); ++r) {
     std::string_view l = lines[r];
     if (blank(l) || l.front() == '#') continue;
@@ -422,9 +424,8 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
         throw InputError(name, lineno, header[u.col], "expected a finite number, found '" + printable(cell) + "'");
       v *= u.spec.to_si;
       if (u.col == depth_col) {
-        if (v < 0.0)
-          throw InputError(name, lineno, header[u.col],
-                           "depth must be >= 0 (positive down from the surface), found " + printable(cell));
+        if (v < 0.0 && first_negative_depth.line == 0) first_negative_depth = {lineno, printable(cell)};
+        if (v > 0.0 && first_positive_depth == 0) first_positive_depth = lineno;
         g.depth.push_back(v);
       } else {
         if ((u.spec.quantity == Quantity::kSdForce || u.spec.quantity == Quantity::kSdPressure) && v < 0.0)
@@ -435,9 +436,22 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
     for (int c : extra_cols) g.extra[c].push_back(cells[c]);
   }
   if (groups.empty()) throw InputError(name, header_line, "", "no data rows after the header");
+  // Depth is positive down from the surface. A file whose every depth is <= 0 measures the foot's position
+  // along +z up (a DEM's or a rig's coordinate): read with the sign turned, and say so. Mixed signs are an error.
+  bool depth_turned = false;
+  if (first_negative_depth.line != 0) {
+    if (first_positive_depth != 0)
+      throw InputError(name, first_negative_depth.line, header[depth_col],
+                       "depth must be >= 0 (positive down from the surface), found " + first_negative_depth.cell);
+    for (RepRows& g : groups)
+      for (double& z : g.depth) z = -z;
+    depth_turned = true;
+  }
 
   Recording rec;
   rec.path = name;
+  if (depth_turned)
+    rec.warnings.push_back(name + ": depths are <= 0 (a position along +z up): read as depth positive down");
   auto build = [&](const RepRows& g, const std::string& rep_id, const std::string& label) {
     Curve c;
     c.meta = meta;

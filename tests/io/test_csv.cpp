@@ -55,6 +55,11 @@ TEST(CsvReader, TensionPositiveCurvesAreReadCompressionPositiveWithAWarning) {
   EXPECT_DOUBLE_EQ(rec.combined.force_N[3], 4.0);
   ASSERT_EQ(rec.warnings.size(), 1u);
   EXPECT_NE(rec.warnings[0].find("tension-positive"), std::string::npos) << rec.warnings[0];
+  // Depths all <= 0 are a position along +z up, with the force of a DEM wall along +z: both turned.
+  auto dem = parse_curve_csv("z_mm,force_N\n0,0\n-1,-1\n-2,-2\n-3,-4\n", "x.csv");
+  EXPECT_DOUBLE_EQ(dem.combined.depth_m[3], 0.003);
+  EXPECT_DOUBLE_EQ(dem.combined.force_N[3], 4.0);
+  EXPECT_EQ(dem.warnings.size(), 2u);
   // A compression-positive curve with a negative reading near the surface (noise) is left as it is.
   auto pos = parse_curve_csv("depth_mm,force_N\n1,-0.1\n2,1\n3,2\n4,4\n", "x.csv");
   EXPECT_DOUBLE_EQ(pos.combined.force_N[0], -0.1);
