@@ -138,6 +138,9 @@ def liggghts_run(a, run, foot, k):
     sc["foot"] = foot
     sc["intrusion"]["max_depth_m"] = 0.01
     sc["intrusion"]["speed_m_per_s"] = speed
+    # Sampling: one point per depth step, the mean force over that step (the bed preparation does not use it).
+    sc["intrusion"]["depth_step_m"] = a.depth_step
+    sc["intrusion"]["average_window_m"] = a.depth_step
     gap = sc["run"]["foot_start_z_m"] - sc["run"]["free_surface_z_m"]
     sc["run"]["intrusion_steps"] = int(math.ceil((gap + 0.01) / (speed * sc["run"]["dt_s"]))) + 20
     sc["sand_parameters"]["particle_particle"]["rolling_friction"] = mur
@@ -200,13 +203,20 @@ def main():
                          "0.25 m/s, 20 mm bed, 44 mm box, 2 kPa)")
     ap.add_argument("--draw", type=int, default=0,
                     help="fresh beds: every bed seed + 1000 x DRAW (default 0, the original beds)")
+    ap.add_argument("--depth-step", type=float, default=BASE["intrusion"]["depth_step_m"],
+                    help="sampling of the curves [m]: one point per step, the mean force over it (default "
+                         "%(default)s; an independent simulator may write denser curves)")
     a = ap.parse_args()
     if a.draw < 0:
         ap.error("--draw must be 0 or positive")
+    if not (1e-6 <= a.depth_step <= 1e-3):
+        ap.error("--depth-step must lie in [1e-6, 1e-3] m")
     configure(a.magnitude, a.draw)
     # One --out holds one configuration: the bed and run caches are named by family, not by magnitude or draw.
     os.makedirs(os.path.join(a.out, "work"), exist_ok=True)
     cfg_path, cfg = os.path.join(a.out, "work", "config.json"), {"magnitude": a.magnitude, "draw": a.draw}
+    if a.depth_step != BASE["intrusion"]["depth_step_m"]:
+        cfg["depth_step_m"] = a.depth_step
     if os.path.exists(cfg_path) and json.load(open(cfg_path)) != cfg:
         ap.error("--out %s was made with %s; use another folder" % (a.out, json.load(open(cfg_path))))
     json.dump(cfg, open(cfg_path, "w"))
