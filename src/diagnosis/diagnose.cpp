@@ -1272,7 +1272,7 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
   if (v.effect == Effect::kNone) {
     if (d.intervals.empty()) {
       t << "No systematic mismatch beyond the noise: REAL - SIM stays within the estimated noise (SD "
-        << fmt(rms_sigma) << " N, lag-one autocorrelation " << fmt(d.noise.rho, 2) << ") at every depth. Verdict: none";
+        << fmt(rms_sigma) << " N, " << correlation_text(d) << ") at every depth. Verdict: none";
     } else {
       t << where << " No effect of the catalogue explains this beyond the noise";
       const CandidateFit* top = plaus.empty() ? nullptr : plaus[0];

@@ -83,7 +83,7 @@ const EffectInfo& info(Effect e) {
       {"cohesion / capillary bonds", "M = S + q_c A(z) (1 + beta_c z / B) (1 - exp(-z / l_c)), q_c = c N_c", "extra force proportional to the cross-section, mobilised over a small settlement; strongest relative effect near the surface"},
       {"overburden / buoyancy-like (Archimedes) term", "M = S + g_v V(z) (1 + 0.276 z / B), g_v = rho g N", "extra force proportional to the displaced volume"},
       {"rigid container floor", "M = S / (1 - exp(-(H - z) / lambda))", "stiffening that grows roughly exponentially as the foot nears the floor"},
-      {"side-wall confinement", "M = S (1 + kappa w ln(1 + exp((z - z_w) / w)))", "extra resistance growing once the failure zone reaches the walls at depth z_w"},
+      {"side-wall confinement", "M = S (1 + kappa w ln(1 + exp((z - z_w) / w)) (1 - exp(-z / l_w)))", "extra resistance growing once the failure zone reaches the walls at depth z_w, mobilised over a small settlement"},
       {"particle shape / interlocking / rolling resistance", "M = S (1 + (s - 1)(1 - exp(-z / l_s)))", "a depth-uniform scale-up of the resistance, mobilised over a small settlement"},
       {"denser packing (compaction)", "M = alpha S (z / z_ref)^delta + q_p A(z) (z / l_p) exp(1 - z / l_p)", "higher K and a changed exponent n: the gap grows (or shrinks) with depth; a dense bed adds a peak mobilised within a small settlement l_p and softening beyond it"},
       {"inertia / rate dependence at speed", "M = S + q_i A(z) (1 - exp(-z / l_m)) + F_t exp(-z / l_t), q_i = C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim)", "extra force on the cross-section growing with speed (drag ~ v^2, contact damping ~ v), built up over a mobilisation depth, with a transient at first contact"},
@@ -126,7 +126,7 @@ EffectContext make_context(const geometry::Foot& foot, const std::vector<double>
 
 namespace {
 
-// Internal bounds of a mobilisation settlement (cohesion's l_c, shape's l_s): from 0.2 grid steps (1 - e^{-z/l}
+// Internal bounds of a mobilisation settlement (cohesion's l_c, shape's l_s, wall's l_w): from 0.2 grid steps (1 - e^{-z/l}
 // > 0.99 from the first point on: the sub-form, no build-up) to 0.1 B (bearing capacity is mobilised within a
 // settlement of 5-25 % of B, Vesic 1973, i.e. 3 l <= 0.3 B).
 struct Bounds {
@@ -160,7 +160,9 @@ std::vector<ParameterSpec> parameters(Effect e, const EffectContext& c) {
       // 4.8 (B/2 + z) meets walls closer than 2.4 B before first contact, and the walls confine from the surface on.
       return {{"z_w", "m", "depth at which the failure zone reaches the walls (< 0: already at first contact)", c.z_lo, range,
                std::min(0.0, (-0.5 * B - c.z_lo) / range), 0.95, {0.1, 0.4, 0.7}},
-              {"kappa", "1/m", "relative stiffening per metre of depth beyond z_w", 0.0, 1.0 / range, 0.0, 50.0, {0.3, 1.0}}};
+              {"kappa", "1/m", "relative stiffening per metre of depth beyond z_w", 0.0, 1.0 / range, 0.0, 50.0, {0.3, 1.0}},
+              {"l_w", "m", "settlement over which the wall's confinement is mobilised", 0.0, range, mob.lo, mob.hi,
+               {0.5 * mob.hi}, true}};
     case Effect::kShape:
       // l_s: settlement over which the higher friction is mobilised (at its lower bound: a pure scale-up from
       // the first point on). Friction acts at larger strain than the first elastic contacts, whose stiffness
@@ -259,8 +261,11 @@ double apply(Effect e, const EffectContext& c, const double* p, double z, const 
       return base(z) / (-std::expm1(-x));
     }
     case Effect::kWall: {
+      // Walls within the failure zone's reach confine the plastic resistance, which is mobilised over l_w as
+      // shape's factor is (l_w at its lower bound: confinement from first contact on). docs/physics.md, wall.
       const double zw = c.z_lo + p[0] * range, kappa = p[1] / range, w = 0.03 * range;
-      return base(z) * (1.0 + kappa * w * softplus((z - zw) / w));
+      const double mobilised = z > 0 ? -std::expm1(-z / (p[2] * range)) : 0.0;
+      return base(z) * (1.0 + kappa * w * softplus((z - zw) / w) * mobilised);
     }
     case Effect::kShape:
       // s S once mobilised: 1 + (s - 1)(1 - e^{-z/l_s}) (l_s at its lower bound: s S from first contact on).

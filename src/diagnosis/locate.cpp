@@ -385,6 +385,34 @@ ReplicateDeviations replicate_deviations(const std::vector<Curve>& reps, const s
   return out;
 }
 
+// Integrated autocorrelation time tau = 1 + 2 sum_k rho_k of stationary series (in grid points), estimated by
+// Geyer's initial monotone sequence (Geyer 1992, Statist. Sci. 7, 473): the sums Gamma_m = gamma_{2m} +
+// gamma_{2m+1} of the pooled autocovariances are kept while positive and made non-increasing. Model-free:
+// the same physical correlation gives the same tau x spacing at any sampling.
+double integrated_autocorrelation_time(const std::vector<const std::vector<double>*>& series, std::size_t n) {
+  auto gamma = [&](std::size_t k) {
+    double s = 0;
+    std::size_t cnt = 0;
+    for (const auto* u : series)
+      for (std::size_t i = 0; i + k < n; ++i) {
+        s += (*u)[i] * (*u)[i + k];
+        ++cnt;
+      }
+    return cnt ? s / static_cast<double>(cnt) : 0.0;
+  };
+  const double g0 = gamma(0);
+  if (!(g0 > 0)) return 1.0;
+  double sum = 0, prev = std::numeric_limits<double>::infinity();
+  for (std::size_t m = 0; 2 * m + 1 < n / 2; ++m) {
+    double G = gamma(2 * m) + gamma(2 * m + 1);
+    if (!(G > 0)) break;
+    G = std::min(G, prev);
+    prev = G;
+    sum += G;
+  }
+  return std::max(1.0, (2.0 * sum - g0) / g0);
+}
+
 NoiseModel replicate_noise(const std::vector<const ReplicateDeviations*>& curves, const std::vector<double>& sigma_N) {
   const std::size_t n = sigma_N.size();
   NoiseModel nm;
@@ -422,7 +450,21 @@ NoiseModel replicate_noise(const std::vector<const ReplicateDeviations*>& curves
   fit_variogram(lags, v, sample_var, rho_max, &w, &c, &rho);
   nm.rho = rho;
   nm.white_fraction = w + c > 0 ? w / (w + c) : 1.0;
-  nm.method = "replicate SD of each mean curve; white/AR(1) variogram of the within-curve replicate deviations (" +
+  // The correlation time is the integrated one of the deviations themselves (model-free): the force
+  // fluctuation of a granular bed is smooth at the origin and has a negative lobe (a force chain builds up and
+  // collapses over about a grain's travel), which an exponential fitted to the variogram reads as a longer
+  // correlation the finer the sampling (LIGGGHTS draw 0 at 0.25 and 0.0625 mm: rho 0.73 and 0.97, i.e. 1.6 and
+  // 4.1 mm; Geyer's tau: 1.0 mm at both; docs/diagnosis.md). rho is then the AR(1) value with that tau and the
+  // variogram's white share, for the uses that need a correlation per step.
+  const double tau = integrated_autocorrelation_time(series, n);
+  const double wf = nm.white_fraction;
+  nm.rho = 0.0;
+  if (wf < 1.0 && tau > 1.0) {
+    const double tc = std::max(1.0, (tau - wf) / (1.0 - wf));
+    nm.rho = std::clamp((tc - 1.0) / (tc + 1.0), 0.0, rho_max);
+  }
+  nm.method = "replicate SD of each mean curve; integrated correlation time (Geyer's initial monotone sequence) "
+              "and white share (variogram) of the within-curve replicate deviations (" +
               std::to_string(series.size()) + " series)";
   return nm;
 }

@@ -122,6 +122,13 @@ nlohmann::json to_json(const Diagnosis& d) {
   return j;
 }
 
+std::string correlation_text(const Diagnosis& d) {
+  const std::size_t n = d.grid.size();
+  const double step_mm = n > 1 ? (d.grid.z_m.back() - d.grid.z_m.front()) / static_cast<double>(n - 1) * 1e3 : 0.0;
+  const double tau = d.noise.tau();
+  return "correlation time " + f(tau, 3) + " grid steps = " + f(tau * step_mm, 3) + " mm";
+}
+
 std::string summary_text(const Diagnosis& d) {
   std::ostringstream os;
   os << "verdict: " << to_string(d.verdict.effect);
@@ -131,7 +138,7 @@ std::string summary_text(const Diagnosis& d) {
     for (Effect e : d.verdict.ambiguous_with) os << " " << to_string(e);
   }
   os << "\n" << d.verdict.text << "\n\n";
-  os << "noise: SD " << f(d.noise.rms_sigma_N(), 3) << " N (rms), lag-one autocorrelation " << f(d.noise.rho, 3) << " ("
+  os << "noise: SD " << f(d.noise.rms_sigma_N(), 3) << " N (rms), " << correlation_text(d) << " ("
      << d.noise.method << ")\n";
   os << "located intervals: " << d.intervals.size() << "\n";
   for (const auto& iv : d.intervals)
@@ -165,7 +172,7 @@ std::string render_html(const Diagnosis& d, const std::string& title) {
             none ? html::Mark::kNeutral : (d.verdict.ambiguous_with.empty() ? html::Mark::kGood : html::Mark::kBad),
             d.verdict.text,
             "RMSE " + f(d.rmse_before_N, 3) + " N → " + f(d.rmse_after_N, 3) + " N; noise SD " +
-                f(d.noise.rms_sigma_N(), 3) + " N, lag-one autocorrelation " + f(d.noise.rho, 3));
+                f(d.noise.rms_sigma_N(), 3) + " N, " + correlation_text(d));
 
   std::vector<svg::Interval> shaded;
   for (const auto& iv : d.intervals)

@@ -218,14 +218,24 @@ TEST(DiagnosisEffects, CorrectionsFollowTheirEquations) {
               20.0 + qi * foot.cross_section_m2(zq) * (1.0 - std::exp(-zq / (0.1 * range))) +
                   0.2 * ctx.force_ref_N * std::exp(-zq / (0.05 * range)),
               1e-9);
-  // wall: S (1 + kappa w softplus((z - z_w)/w)); z_w may lie above the surface down to -B/2 (walls within the
-  // failure zone's reach at first contact), where the factor at the surface already exceeds 1.
+  // wall: S (1 + kappa w softplus((z - z_w)/w) (1 - e^{-z/l_w})); z_w may lie above the surface down to -B/2
+  // (walls within the failure zone's reach at first contact), where the factor at the surface already exceeds 1
+  // in the sub-form (l_w at its lower bound, 0.2 grid steps) and is mobilised over l_w in the full form.
   const auto wp = parameters(Effect::kWall, ctx);
+  ASSERT_EQ(wp.size(), 3u);
+  EXPECT_TRUE(wp[2].sub_form);
   EXPECT_NEAR(ctx.z_lo + wp[0].scale * wp[0].lo, -0.5 * ctx.width_m, 1e-12);
-  const double pw[2] = {wp[0].lo, 0.5};  // z_w = -B/2, kappa = 0.5 / range
+  const double pw[3] = {wp[0].lo, 0.5, wp[2].lo};  // z_w = -B/2, kappa = 0.5 / range, no build-up
   const double zw = -0.5 * ctx.width_m, kappa = 0.5 / range, w = 0.03 * range;
-  EXPECT_NEAR(apply(Effect::kWall, ctx, pw, zq, base), 20.0 * (1.0 + kappa * w * std::log1p(std::exp((zq - zw) / w))), 1e-9);
+  auto wall = [&](double z, double lw) {
+    return 20.0 * (1.0 + kappa * w * std::log1p(std::exp((z - zw) / w)) * (1.0 - std::exp(-z / lw)));
+  };
+  EXPECT_NEAR(apply(Effect::kWall, ctx, pw, zq, base), wall(zq, wp[2].lo * range), 1e-9);
+  EXPECT_NEAR(apply(Effect::kWall, ctx, pw, zq, base), 20.0 * (1.0 + kappa * w * std::log1p(std::exp((zq - zw) / w))), 1e-6);
   EXPECT_GT(apply(Effect::kWall, ctx, pw, ctx.z_lo, base) / linear_sim(ctx.z_lo), 1.0 + 0.9 * kappa * 0.5 * ctx.width_m);
+  const double pwm[3] = {wp[0].lo, 0.5, 0.1};  // mobilised over l_w = 0.1 range
+  EXPECT_NEAR(apply(Effect::kWall, ctx, pwm, zq, base), wall(zq, 0.1 * range), 1e-9);
+  EXPECT_LT(apply(Effect::kWall, ctx, pwm, ctx.z_lo, base), apply(Effect::kWall, ctx, pw, ctx.z_lo, base));
 }
 
 TEST(DiagnosisEffects, NamesRoundTripWhateverTheirSpellingAndUnknownNamesAreRejected) {
@@ -926,9 +936,10 @@ TEST(Diagnosis, KnownSpeedDifferenceNamesInertiaAmongCandidatesTheDataCannotSepa
 }
 
 TEST(Diagnosis, DocumentedNarrowerContainerNamesWallUnlessTheCurvesStronglyFavourAnother) {
-  // Checked-in DEM pair dem_13 (REAL in a 40 mm box, SIM in 50 mm, circular foot): on a flat foot the wall's
-  // stiffening grows ~ z like overburden, and the curves alone favour overburden by dAICc ~ 9 (< 10). Both
-  // containers documented (REAL narrower): wall is named, overburden stays listed. The curves alone: not wall.
+  // Checked-in DEM pair dem_13 (REAL in a 40 mm box, SIM in 50 mm, circular foot): REAL/SIM rises to 2.1 within
+  // 3 mm and then stays, which a mobilised scale-up (shape) or overburden (V = A z on a flat foot) follows as
+  // well as the walls do: the curves alone favour shape by dAICc ~ 7 (< 10). Both containers documented (REAL
+  // narrower): wall is named, shape and overburden stay listed. The curves alone: not wall.
   // REAL documented in the same box as SIM: wall is ruled out.
   const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
   const Recording sim = dem_pair("dem_13", "sim"), real = dem_pair("dem_13", "real");
@@ -938,9 +949,11 @@ TEST(Diagnosis, DocumentedNarrowerContainerNamesWallUnlessTheCurvesStronglyFavou
   EXPECT_EQ(d.verdict.effect, Effect::kWall) << d.verdict.text;
   EXPECT_NE(std::find(d.verdict.ambiguous_with.begin(), d.verdict.ambiguous_with.end(), Effect::kOverburden),
             d.verdict.ambiguous_with.end()) << d.verdict.text;
-  // The sentence says why wall is named although the curves favour overburden, and prints 9.7 % as "10".
+  EXPECT_NE(std::find(d.verdict.ambiguous_with.begin(), d.verdict.ambiguous_with.end(), Effect::kShape),
+            d.verdict.ambiguous_with.end()) << d.verdict.text;
+  // The sentence says why wall is named although the curves favour another candidate.
   EXPECT_NE(d.verdict.text.find("documented difference in the test conditions: REAL's container (40 mm) is narrower"
-                                " than SIM's (50 mm); the curves alone favour overburden by"),
+                                " than SIM's (50 mm); the curves alone favour shape by"),
             std::string::npos) << d.verdict.text;
   EXPECT_EQ(d.verdict.text.find("e+"), std::string::npos) << d.verdict.text;
   EXPECT_TRUE(candidate(d, "wall").documented);
@@ -1015,19 +1028,18 @@ TEST(Diagnosis, StronglyCorrelatedEstimatesAreReportedWithTheVerdict) {
   }
 }
 
-TEST(Diagnosis, ADocumentedDifferenceIsAcceptedByOneLikelihoodRatioTestWithoutALocatedInterval) {
+TEST(Diagnosis, ADocumentedDifferenceIsAcceptedByOneLikelihoodRatioTestBelowTheGateOfAnUnannouncedEffect) {
   // Checked-in DEM pair dem_28 (REAL in a 44 mm box, SIM in 50 mm, hemispherical foot): the walls' stiffening is
-  // small, no depth interval is located and the wall fit beats none by dAICc ~ -5 only (the gate for an
-  // unannounced effect is -10). With both boxes documented, wall is a stated hypothesis: one likelihood-ratio
+  // small and the wall fit beats none by dAICc ~ -9 only (the gate for an unannounced effect is -10; the
+  // acceptance does not need a located interval either, docs/diagnosis.md §3 rule 5). With both boxes documented, wall is a stated hypothesis: one likelihood-ratio
   // test against none (2 parameters) at 5 %. 2 ln LR = -dAICc + 2 dk with a known noise level, so the p-value is
   // the chi^2(2) tail exp(-LR / 2) in closed form.
   const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kHemispherical, 0.25);
   const Recording sim = dem_pair("dem_28", "sim"), real = dem_pair("dem_28", "real");
   const Diagnosis d = diagnose(sim, real, foot);
   ASSERT_EQ(d.verdict.effect, Effect::kWall) << d.verdict.text;
-  EXPECT_TRUE(d.intervals.empty());
   const CandidateFit& w = candidate(d, "wall");
-  ASSERT_EQ(w.k, 2);
+  ASSERT_EQ(w.k, 2);  // the sub-form (l_w held): confinement from first contact on
   const double lr = -w.delta_aicc_none + 2.0 * w.k;
   EXPECT_NEAR(d.verdict.documented_p, std::exp(-0.5 * lr), 1e-9);
   EXPECT_LT(d.verdict.documented_p, 0.05);

@@ -185,6 +185,9 @@ nlohmann::json to_json(const Diagnosis& d);
 std::string render_html(const Diagnosis& d, const std::string& title);
 // Plain-text summary (what the CLI prints).
 std::string summary_text(const Diagnosis& d);
+// The noise's correlation as a reader needs it: "correlation time 3.6 grid steps = 0.91 mm" (tau = 1 + 2 sum of
+// the autocorrelations; the mean of m points has the variance of m / tau independent ones).
+std::string correlation_text(const Diagnosis& d);
 
 // What measurement would separate two effects (used for ambiguous verdicts). With `conditions_known` the test
 // conditions are already documented and are not suggested as metadata again.
