@@ -679,6 +679,48 @@ TEST(DiagnosisNoise, ReplicateDeviationsRecoverTheSdOfTheMeanAndTheCorrelation) 
   EXPECT_FALSE(replicate_deviations({reps[0], reps[0], reps[0]}, z).usable());
 }
 
+TEST(DiagnosisNoise, ReplicateCorrelationTimeIsTheSameInMillimetresAtAnySampling) {
+  // Noise smooth at the origin (white noise through a Gaussian kernel of L = 6 fine steps: rho(h) =
+  // exp(-h^2 / (4 L^2))), as a granular bed's force fluctuation is, read on a fine grid and on every fourth
+  // point of it. The correlation time is the integrated one, tau = 1 + 2 sum_h rho(h): 21.3 fine steps, 5.8
+  // coarse ones, one length in depth. (An exponential fitted to such a variogram reads a longer correlation
+  // the finer the sampling: on LIGGGHTS runs 1.6 mm at 0.25 mm steps, 4.1 mm at 0.0625 mm, docs/diagnosis.md.)
+  const double L = 6.0;
+  auto tau_true = [&](int stride) {
+    double t = 1.0;
+    for (int h = 1; h < 400; ++h) t += 2.0 * std::exp(-std::pow(h * stride, 2) / (4.0 * L * L));
+    return t;
+  };
+  const std::size_t n_fine = 2000, R = 12;
+  std::mt19937_64 rng(77);
+  std::normal_distribution<double> g(0, 1);
+  std::vector<double> kernel;
+  for (int k = -30; k <= 30; ++k) kernel.push_back(std::exp(-0.5 * k * k / (L * L)));
+  double knorm = 0;
+  for (double k : kernel) knorm += k * k;
+  ReplicateDeviations fine, coarse;
+  fine.replicates = coarse.replicates = static_cast<int>(R);
+  for (std::size_t r = 0; r < R; ++r) {
+    std::vector<double> w(n_fine + kernel.size());
+    for (double& x : w) x = g(rng);
+    std::vector<double> u(n_fine), uc;
+    for (std::size_t i = 0; i < n_fine; ++i) {
+      double x = 0;
+      for (std::size_t k = 0; k < kernel.size(); ++k) x += kernel[k] * w[i + k];
+      u[i] = x / std::sqrt(knorm);
+      if (i % 4 == 0) uc.push_back(u[i]);
+    }
+    fine.u.push_back(u);
+    coarse.u.push_back(uc);
+  }
+  fine.se_N.assign(n_fine, 1.0);
+  coarse.se_N.assign(n_fine / 4, 1.0);
+  const double tf = replicate_noise({&fine}, fine.se_N).tau(), tc = replicate_noise({&coarse}, coarse.se_N).tau();
+  EXPECT_NEAR(tf, tau_true(1), 0.2 * tau_true(1));
+  EXPECT_NEAR(tc, tau_true(4), 0.2 * tau_true(4));
+  EXPECT_NEAR(tf / (4.0 * tc), tau_true(1) / (4.0 * tau_true(4)), 0.15);  // the same length in depth
+}
+
 TEST(Diagnosis, ReplicatedNullPairWithCorrelatedNoiseStaysNone) {
   // DEM-like null pairs: 12 % bed-to-bed scatter correlated over ~4 samples; the noise comes from the
   // replicates (not from the difference), and nothing is named.
