@@ -2,11 +2,11 @@
 #include "terrafit/diagnosis/effects.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <string>
 
 #include "terrafit/error.h"
+#include "terrafit/name_key.h"
 
 namespace terrafit::diagnosis {
 
@@ -34,16 +34,6 @@ const std::vector<Effect>& catalogue() {
                                        Effect::kCompliance};
   return all;
 }
-
-namespace {
-// Lower-case letters and digits only: "Variable_Area", "variable-area" and "variable area" are one name.
-std::string name_key(std::string_view name) {
-  std::string key;
-  for (char ch : name)
-    if (std::isalnum(static_cast<unsigned char>(ch))) key += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return key;
-}
-}  // namespace
 
 std::optional<Effect> effect_from_label(std::string_view name) {
   const std::string key = name_key(name);

@@ -385,6 +385,7 @@ ReplicateDeviations replicate_deviations(const std::vector<Curve>& reps, const s
   return out;
 }
 
+namespace {
 // Integrated autocorrelation time tau = 1 + 2 sum_k rho_k of stationary series (in grid points), estimated by
 // Geyer's initial monotone sequence (Geyer 1992, Statist. Sci. 7, 473): the sums Gamma_m = gamma_{2m} +
 // gamma_{2m+1} of the pooled autocovariances are kept while positive and made non-increasing. Model-free:
@@ -412,6 +413,7 @@ double integrated_autocorrelation_time(const std::vector<const std::vector<doubl
   }
   return std::max(1.0, (2.0 * sum - g0) / g0);
 }
+}  // namespace
 
 NoiseModel replicate_noise(const std::vector<const ReplicateDeviations*>& curves, const std::vector<double>& sigma_N) {
   const std::size_t n = sigma_N.size();
@@ -448,7 +450,6 @@ NoiseModel replicate_noise(const std::vector<const ReplicateDeviations*>& curves
   const double rho_max = std::exp(-1.0 / std::max(1.0, static_cast<double>(n) / 4.0));
   double w = 0, c = 0, rho = 0;
   fit_variogram(lags, v, sample_var, rho_max, &w, &c, &rho);
-  nm.rho = rho;
   nm.white_fraction = w + c > 0 ? w / (w + c) : 1.0;
   // The correlation time is the integrated one of the deviations themselves (model-free): the force
   // fluctuation of a granular bed is smooth at the origin and has a negative lobe (a force chain builds up and
@@ -456,10 +457,12 @@ NoiseModel replicate_noise(const std::vector<const ReplicateDeviations*>& curves
   // correlation the finer the sampling (LIGGGHTS draw 0 at 0.25 and 0.0625 mm: rho 0.73 and 0.97, i.e. 1.6 and
   // 4.1 mm; Geyer's tau: 1.0 mm at both; docs/diagnosis.md). rho is then the AR(1) value with that tau and the
   // variogram's white share, for the uses that need a correlation per step.
+  // (A variogram that saw no correlated part cannot carry a tau > 1: the share is then given to it.)
   const double tau = integrated_autocorrelation_time(series, n);
+  if (tau > 1.0 && nm.white_fraction > 0.999) nm.white_fraction = 0.0;
   const double wf = nm.white_fraction;
   nm.rho = 0.0;
-  if (wf < 1.0 && tau > 1.0) {
+  if (tau > 1.0) {
     const double tc = std::max(1.0, (tau - wf) / (1.0 - wf));
     nm.rho = std::clamp((tc - 1.0) / (tc + 1.0), 0.0, rho_max);
   }

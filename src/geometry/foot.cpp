@@ -1,7 +1,6 @@
 // Exact geometry of the paper's four feet. Derivations: docs/geometry.md.
 #include "terrafit/geometry/foot.h"
 
-#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -9,6 +8,7 @@
 #include <string>
 
 #include "terrafit/error.h"
+#include "terrafit/name_key.h"
 
 namespace terrafit::geometry {
 
@@ -34,9 +34,7 @@ std::string_view to_string(FootShape shape) {
 FootShape foot_shape_from_string(std::string_view name) {
   // Spelling is not the user's problem: case, surrounding blanks and the separators in "Semi-cylindrical",
   // "semi_cylindrical", "half cylinder" are ignored.
-  std::string key;
-  for (char ch : name)
-    if (std::isalnum(static_cast<unsigned char>(ch))) key += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  const std::string key = name_key(name);
   for (FootShape s : kAllShapes)
     if (key == to_string(s)) return s;
   if (key == "hemisphere" || key == "spherical" || key == "sphere" || key == "spheretip") return FootShape::kHemispherical;
