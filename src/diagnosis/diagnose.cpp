@@ -1068,6 +1068,37 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
       for (std::size_t i = 0; i < n; ++i) ratio[i] = rn.sigma_N[i] / d.noise.sigma_N[i];
       refined = rn;
       pb.known_level = true;
+    } else if (!d.grid.real_sd_N.empty()) {
+      // Mean +- SD curves without their runs (the paper's form: five repeats as mean +- SD): the level is the
+      // stated SD of the mean (SD / sqrt(n), n from `# n_replicates`, else 1: conservative), SIM's part its own
+      // SD of the mean when it has one, else its share of the residual's estimate; the correlation is the
+      // residual's (the only estimate without the runs; misfit in it makes it conservative). Measured on
+      // every DEM-made and LIGGGHTS suite turned into mean +- SD files: top-1 35.7-56.2 % with the level
+      // profiled out, 75.0-93.3 % with it known, 0 false alarms (docs/diagnosis.md, decision 28).
+      std::vector<double> sig(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double a = d.grid.real_sd_N[i];
+        const double b = !d.grid.sim_sd_N.empty() ? d.grid.sim_sd_N[i] : std::sqrt(pb.sim_share[i]) * refined.sigma_N[i];
+        sig[i] = std::max(std::hypot(a, b), 1e-12);
+      }
+      {  // an SD from a few runs has few degrees of freedom: averaged as a variance over +/- max(3, n/40) points
+        const std::size_t h = std::max<std::size_t>(3, n / 40);
+        std::vector<double> sm(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const std::size_t a = i > h ? i - h : 0, b = std::min(n, i + h + 1);
+          double v = 0;
+          for (std::size_t j = a; j < b; ++j) v += sig[j] * sig[j];
+          sm[i] = std::sqrt(v / static_cast<double>(b - a));
+        }
+        std::vector<double> sorted = sm;
+        std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+        for (std::size_t i = 0; i < n; ++i) sig[i] = std::max(sm[i], 0.1 * sorted[n / 2]);
+      }
+      for (std::size_t i = 0; i < n; ++i) ratio[i] = sig[i] / d.noise.sigma_N[i];
+      refined.sigma_N = sig;
+      refined.from_replicates = true;
+      refined.method = "stated SD of each mean curve; correlation from the residual of '" + b0->id + "'";
+      pb.known_level = true;
     }
     for (auto& c : cands)
       for (std::size_t i = 0; i < n; ++i) c.sd_N[i] *= ratio[i];

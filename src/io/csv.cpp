@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -308,6 +309,7 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
     }
   }
   CurveMetadata meta;
+  int declared_replicates = 0;  // `# n_replicates:` of a file holding one combined curve (0: not given)
   std::size_t li = 0;
   auto blank = [](std::string_view l) {
     return std::all_of(l.begin(), l.end(), [](char c) { return c == ' ' || c == '\t' || c == ',' || c == ';'; });
@@ -324,7 +326,16 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
     if (key == "foot") meta.foot = val;
     else if (key == "medium" || key == "sand") meta.medium = val;
     else if (key == "source") meta.source = val;
-    else if (!unit_metadata(name, li, key, val, meta)) {
+    else if (key == "n_replicates" || key == "replicates" || key == "repeats") {
+      // How many runs a mean +- SD file combines (the writer's `# n_replicates:`): the SD of its mean is
+      // sd / sqrt(n). An integer >= 1.
+      char* end = nullptr;
+      const long v = std::strtol(val.c_str(), &end, 10);
+      if (val.empty() || end != val.c_str() + val.size() || v < 1 || v > 1000000)
+        throw InputError(name, static_cast<long>(li + 1), key,
+                         "expected a whole number of replicates >= 1, found '" + printable(val) + "'");
+      declared_replicates = static_cast<int>(v);
+    } else if (!unit_metadata(name, li, key, val, meta)) {
       meta.extra[key] = val;
     }
   }
@@ -552,6 +563,12 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
   }
   rec.combined = combine_replicates(rec.replicates, options.combine_points);
   if (rec.replicates.size() == 1) rec.combined.replicate.clear();
+  // One curve with a declared count: a mean of that many runs (its SD column is the runs' SD). With the runs
+  // themselves in the file their number is what counts.
+  if (rec.replicates.size() == 1 && declared_replicates > 0) {
+    rec.combined.n_replicates = declared_replicates;
+    rec.replicates.front().n_replicates = declared_replicates;
+  }
   return rec;
 }
 

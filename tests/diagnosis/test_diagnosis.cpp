@@ -1070,6 +1070,33 @@ TEST(Diagnosis, StronglyCorrelatedEstimatesAreReportedWithTheVerdict) {
   }
 }
 
+TEST(Diagnosis, MeanAndSdCurvesWithoutTheirRunsUseTheStatedSdOfTheMean) {
+  // Checked-in DEM pairs given as the paper gives its tests: each side only as mean +- SD of its five runs
+  // (`# n_replicates: 5`). The noise level is then the stated SD of the mean, sqrt(SD_real^2 + SD_sim^2) / sqrt(5)
+  // (smoothed over depth), not a level profiled out of the residual, and the effect is found as with the runs.
+  const geometry::Foot foot = geometry::Foot::paper(geometry::FootShape::kCircular, 0.25);
+  const Recording sim = dem_pair("dem_06", "sim"), real = dem_pair("dem_06", "real");  // a floor, circular foot
+  ASSERT_EQ(real.replicates.size(), 5u);
+  const Curve sim_c = combine_replicates(sim.replicates), real_c = combine_replicates(real.replicates);
+  ASSERT_EQ(real_c.n_replicates, 5);
+  const Diagnosis d = diagnose(sim_c, real_c, foot);  // no runs passed
+  EXPECT_EQ(d.verdict.effect, Effect::kFloor) << d.verdict.text;
+  EXPECT_TRUE(d.noise.from_replicates);
+  EXPECT_NE(d.noise.method.find("stated SD of each mean curve"), std::string::npos) << d.noise.method;
+  double expected = 0;
+  for (std::size_t i = 0; i < d.grid.size(); ++i)
+    expected += (std::pow(d.grid.real_sd_N[i], 2) + std::pow(d.grid.sim_sd_N[i], 2)) / static_cast<double>(d.grid.size());
+  EXPECT_NEAR(d.noise.rms_sigma_N(), std::sqrt(expected), 0.15 * std::sqrt(expected));
+  EXPECT_NEAR(d.grid.real_sd_N[d.grid.size() / 2],
+              interpolate_linear(real_c.depth_m, real_c.sd_N, d.grid.z_m[d.grid.size() / 2]) / std::sqrt(5.0), 1e-9);
+  // The same with the runs: the same effect.
+  EXPECT_EQ(diagnose(sim, real, foot).verdict.effect, Effect::kFloor);
+  // A null pair so given stays none.
+  const Recording s0 = dem_pair("dem_03", "sim"), r0 = dem_pair("dem_03", "real");
+  EXPECT_EQ(diagnose(combine_replicates(s0.replicates), combine_replicates(r0.replicates), foot).verdict.effect,
+            Effect::kNone);
+}
+
 TEST(Diagnosis, ADocumentedDifferenceIsAcceptedByOneLikelihoodRatioTestBelowTheGateOfAnUnannouncedEffect) {
   // Checked-in DEM pair dem_28 (REAL in a 44 mm box, SIM in 50 mm, hemispherical foot): the walls' stiffening is
   // small and the wall fit beats none by dAICc ~ -9 only (the gate for an unannounced effect is -10; the

@@ -66,6 +66,20 @@ TEST(CsvReader, TensionPositiveCurvesAreReadCompressionPositiveWithAWarning) {
   EXPECT_TRUE(pos.warnings.empty());
 }
 
+TEST(CsvReader, AMeanAndSdFileKeepsHowManyRunsItCombines) {
+  // The writer's `# n_replicates:` of a combined curve is read back: the SD of the mean is sd / sqrt(n).
+  auto rec = parse_curve_csv("# n_replicates: 5\ndepth_mm,force_N,sd_N\n1,1,0.1\n2,2,0.2\n3,3,0.3\n", "x.csv");
+  EXPECT_EQ(rec.combined.n_replicates, 5);
+  EXPECT_EQ(rec.combined.sd_N.size(), 3u);
+  EXPECT_EQ(parse_curve_csv("# repeats: 3\ndepth_mm,force_N\n1,1\n2,2\n3,3\n", "x.csv").combined.n_replicates, 3);
+  // With the runs themselves in the file, their number counts.
+  auto runs = parse_curve_csv("# n_replicates: 9\nrun,depth_mm,force_N\na,1,1\na,2,2\na,3,3\nb,1,1\nb,2,2\nb,3,3\n",
+                              "x.csv");
+  EXPECT_EQ(runs.combined.n_replicates, 2);
+  expect_error("# n_replicates: five\ndepth_mm,force_N\n1,1\n2,2\n3,3\n", {"data.csv:1", "n_replicates", "five"});
+  expect_error("# n_replicates: 0\ndepth_mm,force_N\n1,1\n2,2\n3,3\n", {"data.csv:1", ">= 1"});
+}
+
 TEST(CsvReader, AcceptsBomCrlfAndMetadataComments) {
   const std::string text = "\xEF\xBB\xBF# foot: circular\r\n# medium: quartz-sand-2\r\n# speed_m_per_s: 0.002\r\n"
                            "# operator: ann\r\nsinkage_m,force_N,time_s\r\n0.001,1,0\r\n0.002,2,1\r\n0.003,3,2\r\n";
@@ -217,9 +231,12 @@ TEST(CsvWriter, RoundTripsAndWritesAtomically) {
   c.sd_N = {0.1, 0.2, 0.3};
   c.meta.foot = "circular";
   c.meta.extra["seed"] = "7";
+  c.n_replicates = 5;  // a mean of five runs: written as `# n_replicates: 5` and read back
   const std::string path = (dir / "c.csv").string();
   terrafit::io::write_curve_csv(path, c);
   auto rec = terrafit::io::read_curve_csv(path);
+  EXPECT_EQ(rec.combined.n_replicates, 5);
+  EXPECT_EQ(rec.combined.meta.extra.count("n_replicates"), 0u);
   EXPECT_EQ(rec.combined.depth_m, c.depth_m);
   EXPECT_EQ(rec.combined.force_N, c.force_N);
   EXPECT_EQ(rec.combined.sd_N, c.sd_N);
