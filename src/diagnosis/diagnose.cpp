@@ -1081,19 +1081,7 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
         const double b = !d.grid.sim_sd_N.empty() ? d.grid.sim_sd_N[i] : std::sqrt(pb.sim_share[i]) * refined.sigma_N[i];
         sig[i] = std::max(std::hypot(a, b), 1e-12);
       }
-      {  // an SD from a few runs has few degrees of freedom: averaged as a variance over +/- max(3, n/40) points
-        const std::size_t h = std::max<std::size_t>(3, n / 40);
-        std::vector<double> sm(n);
-        for (std::size_t i = 0; i < n; ++i) {
-          const std::size_t a = i > h ? i - h : 0, b = std::min(n, i + h + 1);
-          double v = 0;
-          for (std::size_t j = a; j < b; ++j) v += sig[j] * sig[j];
-          sm[i] = std::sqrt(v / static_cast<double>(b - a));
-        }
-        std::vector<double> sorted = sm;
-        std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-        for (std::size_t i = 0; i < n; ++i) sig[i] = std::max(sm[i], 0.1 * sorted[n / 2]);
-      }
+      sig = smoothed_sd_profile(sig);  // an SD from a few runs has few degrees of freedom
       for (std::size_t i = 0; i < n; ++i) ratio[i] = sig[i] / d.noise.sigma_N[i];
       refined.sigma_N = sig;
       refined.from_replicates = true;

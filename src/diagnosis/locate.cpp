@@ -340,6 +340,18 @@ NoiseModel estimate_noise(const std::vector<double>& d, const std::vector<double
 }
 
 // ---- Noise from replicates --------------------------------------------------------------------------------
+std::vector<double> smoothed_sd_profile(const std::vector<double>& sd) {
+  const std::size_t n = sd.size();
+  if (n == 0) return {};
+  std::vector<double> var(n);
+  for (std::size_t i = 0; i < n; ++i) var[i] = sd[i] * sd[i];
+  std::vector<double> sm = moving_mean(var, std::max<std::size_t>(3, n / 40));
+  for (double& x : sm) x = std::sqrt(x);
+  const double floor = 0.1 * median_of(sm);
+  for (double& x : sm) x = std::max(x, floor);
+  return sm;
+}
+
 ReplicateDeviations replicate_deviations(const std::vector<Curve>& reps, const std::vector<double>& z) {
   ReplicateDeviations out;
   const std::size_t n = z.size();
@@ -364,20 +376,14 @@ ReplicateDeviations replicate_deviations(const std::vector<Curve>& reps, const s
     }
     var[i] /= static_cast<double>(R - 1);
   }
-  // The SD at one depth from R replicates has only R - 1 degrees of freedom: average the variance over a
-  // moving window (+/- max(3, n/40) points, as the noise profile elsewhere) and keep it away from zero.
-  std::vector<double> sm = moving_mean(var, std::max<std::size_t>(3, n / 40));
-  for (double& x : sm) x = std::sqrt(x);
+  for (double& x : var) x = std::sqrt(x);
+  const std::vector<double> sm = smoothed_sd_profile(var);
   // Replicates that do not scatter (copies of one curve) carry no noise information: not usable.
   if (!(median_of(sm) > 1e-9 * median_of(level))) return out;
-  const double floor = 0.1 * median_of(sm);
   out.replicates = static_cast<int>(R);
-  out.sd_N.resize(n);
+  out.sd_N = sm;
   out.se_N.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    out.sd_N[i] = std::max(sm[i], floor);
-    out.se_N[i] = out.sd_N[i] / std::sqrt(static_cast<double>(R));
-  }
+  for (std::size_t i = 0; i < n; ++i) out.se_N[i] = out.sd_N[i] / std::sqrt(static_cast<double>(R));
   const double k = std::sqrt(static_cast<double>(R) / static_cast<double>(R - 1));
   out.u.assign(R, std::vector<double>(n));
   for (std::size_t r = 0; r < R; ++r)

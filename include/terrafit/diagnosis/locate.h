@@ -93,6 +93,9 @@ struct ReplicateDeviations {
   std::vector<std::vector<double>> u;       // standardised deviations, one series per replicate [-]
   bool usable() const { return replicates >= 2 && !se_N.empty(); }
 };
+// An SD profile from few runs (R - 1 degrees of freedom per depth) averaged as a variance over +/- max(3, n/40)
+// points and kept above 0.1 x its median (a zero SD would make any residual infinitely significant) [N].
+std::vector<double> smoothed_sd_profile(const std::vector<double>& sd_N);
 // `replicates` may be empty or hold a single curve: the result is then not usable(). Replicates are read over
 // their own depth range and clamped outside it.
 ReplicateDeviations replicate_deviations(const std::vector<Curve>& replicates, const std::vector<double>& z_m);
