@@ -67,11 +67,13 @@ std::vector<double> smooth_local_quadratic(const std::vector<double>& y, std::si
 //     and rho is capped there.
 struct NoiseModel {
   std::vector<double> sigma_N;     // marginal SD of the noise at each grid point [N]
-  double rho = 0.0;                // lag-one autocorrelation of the correlated part per grid step [-]
+  double rho = 0.0;                // correlation per grid step of the correlated part (AR(1); with replicates
+                                   // the value that gives their integrated correlation time) [-]
   double white_fraction = 1.0;     // share of the variance that is white [-]
   std::string method;              // how it was estimated
-  // True when the level sigma_N comes from replicate deviations (pure bed-to-bed noise, no model misfit in
-  // it): the decisions then treat sigma as known (AIC = chi^2 / tau + 2k) and report the lack of fit.
+  // True when the level sigma_N comes from replicates — their deviations (pure bed-to-bed noise, no model
+  // misfit in it) or a mean +- SD curve's stated SD of the mean: the decisions then treat sigma as known
+  // (AIC = chi^2 / tau + 2k) and report the lack of fit.
   bool from_replicates = false;
   // Variance inflation of a mean over many points: w + (1 - w)(1 + rho)/(1 - rho) [-].
   double tau() const { return white_fraction + (1.0 - white_fraction) * (1.0 + rho) / (1.0 - rho); }
