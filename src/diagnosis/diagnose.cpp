@@ -1074,7 +1074,7 @@ Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& fo
       // SD of the mean when it has one, else its share of the residual's estimate; the correlation is the
       // residual's (the only estimate without the runs; misfit in it makes it conservative). Measured on
       // every DEM-made and LIGGGHTS suite turned into mean +- SD files: top-1 35.7-56.2 % with the level
-      // profiled out, 75.0-93.3 % with it known, 0 false alarms (docs/diagnosis.md, decision 28).
+      // profiled out, 75.0-93.8 % with it known, 0 false alarms (docs/diagnosis.md, decision 28).
       std::vector<double> sig(n);
       for (std::size_t i = 0; i < n; ++i) {
         const double a = d.grid.real_sd_N[i];

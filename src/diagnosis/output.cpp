@@ -123,8 +123,7 @@ nlohmann::json to_json(const Diagnosis& d) {
 }
 
 std::string correlation_text(const Diagnosis& d) {
-  const std::size_t n = d.grid.size();
-  const double step_mm = n > 1 ? (d.grid.z_m.back() - d.grid.z_m.front()) / static_cast<double>(n - 1) * 1e3 : 0.0;
+  const double step_mm = d.grid.size() > 1 ? d.grid.step_m() * 1e3 : 0.0;
   const double tau = d.noise.tau();
   return "correlation time " + f(tau, 3) + " grid steps = " + f(tau * step_mm, 3) + " mm";
 }
