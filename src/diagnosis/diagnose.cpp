@@ -825,7 +825,9 @@ std::string explain_phrase(const CandidateFit& c, Effect e, double z_ref) {
     case Effect::kCohesion: return "cohesion, a cohesive bearing stress c·N_c = " + pm(P("q_c"), 1e-3, "kPa") + " acting on the cross-section (depth factor 1 + " + fmt(P("beta_c").value, 2) + " z/B" + (held("l_c") ? std::string() : ", mobilised over " + pm(P("l_c"), 1e3, "mm")) + ")";
     case Effect::kOverburden: return "an overburden (buoyancy-like) term of " + pm(P("g_v"), 1e-3, "kN/m³") + " times the displaced volume (depth factor 1 + 0.28 z/B)";
     case Effect::kFloor: return "rigid floor at " + pm(P("H"), 1e3, "mm") + " below the surface (decay length " + pm(P("lambda"), 1e3, "mm") + ")";
-    case Effect::kWall: return "side-wall confinement from " + pm(P("z_w"), 1e3, "mm") + " down (stiffening " + pm(P("kappa"), 0.1, "%/mm") + ")";
+    case Effect::kWall:
+      return "side-wall confinement from " + pm(P("z_w"), 1e3, "mm") + " down (stiffening " + pm(P("kappa"), 0.1, "%/mm") +
+             (held("l_w") ? std::string(")") : ", mobilised over " + pm(P("l_w"), 1e3, "mm") + ")");
     case Effect::kShape: return "particle shape / interlocking: resistance × " + pm(P("s"), 1.0, "") + (held("l_s") ? std::string(" at all depths") : ", mobilised over " + pm(P("l_s"), 1e3, "mm"));
     case Effect::kCompaction: {
       std::string t = std::string(P("alpha").value >= 1 ? "a denser (compacted) bed" : "a looser bed") + ": resistance × " + pm(P("alpha"), 1.0, "") + (held("delta") ? std::string(" at all depths") : " at " + mm(z_ref) + " mm");
