@@ -66,6 +66,11 @@ bool applies_to(Effect e, const geometry::Foot& foot) {
   return m && (!m->applies_to || m->applies_to(foot));
 }
 
+bool available(Effect e, const EffectContext& ctx) {
+  const EffectModel* m = find_model(e);
+  return m && (!m->available || m->available(ctx));
+}
+
 bool is_instrument(Effect e) {
   const EffectModel* m = find_model(e);
   return m && m->instrument;

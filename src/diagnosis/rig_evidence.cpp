@@ -138,7 +138,10 @@ RigEvidence rig_evidence(const Recording& recording) {
     std::string rate;
     if (drift_dt.size() == drift.size()) {
       const double dt = median(drift_dt);
-      if (dt > 0.0) ev.drift_rate_N_per_s = m / dt, rate = " (" + g(ev.drift_rate_N_per_s) + " N/s over " + g(dt) + " s)";
+      if (dt > 0.0) {
+        ev.drift_rate_N_per_s = m / dt, ev.drift_rate_noise_N_per_s = sd / dt;
+        rate = " (" + g(ev.drift_rate_N_per_s) + " N/s over " + g(dt) + " s)";
+      }
     }
     ev.notes.push_back("load-cell zero after lift-off minus before contact " + g(m) + " +/- " + g(sd) + " N" + rate);
   }

@@ -1,5 +1,5 @@
-// Stage candidates: none and every single effect of the catalogue that applies to the foot, each fitted in
-// each of its forms (docs/diagnosis.md, 2).
+// Stage candidates: none and every single effect of the catalogue that applies to the foot and that the
+// recordings allow (drift needs REAL's time column), each fitted in each of its forms (docs/diagnosis.md, 2).
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -19,7 +19,7 @@ void stage_candidates(Pipeline& s) {
   std::vector<Effect> effects = options.effects.empty() ? catalogue() : options.effects;
   cands.push_back(evaluate_candidate(pb, {}, options, conditions));
   for (Effect e : effects)
-    if (applies_to(e, foot))
+    if (applies_to(e, foot) && available(e, s.ctx))
       for (auto& f : evaluate_forms(pb, {e}, options, conditions)) cands.push_back(std::move(f));
 }
 

@@ -103,6 +103,9 @@ void stage_noise(Pipeline& s) {
   s.sim_interp = MonotoneInterpolant(zs, fs);
   const MonotoneInterpolant& sim_interp = s.sim_interp;
   ctx = make_context(foot, d.grid.z_m, d.grid.sim_smooth_N);
+  // REAL's clock (its time column, not a stated speed): what an effect in time needs.
+  if (std::isfinite(replicates.real_rig.speed_m_per_s) && replicates.real_rig.speed_m_per_s > 0.0)
+    ctx.time_per_depth_s_per_m = 1.0 / replicates.real_rig.speed_m_per_s;
   pb.grid = &d.grid;
   pb.noise = &d.noise;
   pb.ctx = &ctx;

@@ -409,3 +409,84 @@ TEST(DiagnosisRigEvidence, ARecordingsPreContactRowsReachTheDiagnosisThroughTheR
       << d.rig_evidence.front();
   EXPECT_EQ(d.verdict.effect, Effect::kOffset) << d.verdict.text;
 }
+
+namespace {
+// Three trials per side as CSV text with a time column, the rig pressing at 5 mm/s: 5 rows just above the
+// surface (0.01 mm apart) reading the tare 0, the loading rows, then the foot lifted out in 24 rows of 0.5 mm.
+// The cell's zero drifts at `rate` N/s from the tare on (`rate` 0: no drift); `extra(z)` is a force of the sand
+// added to the loading rows only (gone once the foot is out).
+std::string timed_csv(const std::vector<Curve>& reps, double rate, const std::function<double(double)>& extra,
+                      bool with_time = true) {
+  constexpr double v = 5e-3;  // [m/s]
+  std::ostringstream os;
+  os.precision(10);
+  os << (with_time ? "trial,depth_m,force_N,time_s\n" : "trial,depth_m,force_N\n");
+  for (std::size_t r = 0; r < reps.size(); ++r) {
+    auto row = [&](double z, double f, double t) {
+      os << r + 1 << "," << z << "," << f;
+      if (with_time) os << "," << t;
+      os << "\n";
+    };
+    const double t_c = 5 * 1e-5 / v;  // contact time; the tare's median row is 0.006 s before it
+    for (int i = 5; i >= 1; --i) row(-1e-5 * i, (i % 2 ? 0.01 : -0.01) + rate * (t_c - 1e-5 * i / v - 0.006), t_c - 1e-5 * i / v);
+    double t = t_c;
+    for (std::size_t i = 0; i < reps[r].size(); ++i) {
+      t = t_c + reps[r].depth_m[i] / v;
+      row(reps[r].depth_m[i], reps[r].force_N[i] + extra(reps[r].depth_m[i]) + rate * (t - t_c + 0.006), t);
+    }
+    const double z_end = reps[r].depth_m.back();
+    for (int j = 1; j <= 24; ++j) {
+      const double tj = t + j * 0.5e-3 / v;
+      row(z_end - j * 0.5e-3, (j % 2 ? 0.01 : -0.01) + rate * (tj - t_c + 0.006), tj);
+    }
+  }
+  return os.str();
+}
+}  // namespace
+
+TEST(DiagnosisRigEvidence, AZeroDriftingInTimeIsNamedDriftWhenTheZeroAfterLiftOffShowsIt) {
+  // REAL = SIM read through a cell whose zero drifts 3 N/s (6 N over the 2 s loading, 19 % of the force at
+  // 10 mm): on the flat foot r z / v is a force linear in depth like overburden's; the zero after lift-off
+  // (here 3 N/s x 2.4 s) measures the rate and names the drift.
+  const auto sim = replicated_curve(dem_like_force, 0.03, 4.0, 1701);
+  const auto real = replicated_curve(dem_like_force, 0.03, 4.0, 1702);
+  const auto none = [](double) { return 0.0; };
+  const Recording rs = io::parse_curve_csv(timed_csv(sim, 0.0, none), "sim.csv");
+  const Recording rr = io::parse_curve_csv(timed_csv(real, 3.0, none), "real.csv");
+  const Diagnosis d = diagnose(rs, rr, quarter_circular());
+  ASSERT_EQ(d.verdict.effect, Effect::kDrift) << d.verdict.text;
+  EXPECT_NEAR(d.verdict.parameters.front().value, 3.0, 0.3);
+  EXPECT_EQ(d.verdict.parameters.front().unit, "N/s");
+  EXPECT_NE(d.verdict.text.find("after lift-off"), std::string::npos) << d.verdict.text;
+}
+
+TEST(DiagnosisRigEvidence, ALinearForceOfTheSandWithTheZeroBackAfterLiftOffRulesOutDrift) {
+  // The same 6 N ramp, now a force of the sand (overburden-like, 600 N/m of depth): the cell reads the tare
+  // again after lift-off, so the drift it would need is ruled out.
+  const auto sim = replicated_curve(dem_like_force, 0.03, 4.0, 1701);
+  const auto real = replicated_curve(dem_like_force, 0.03, 4.0, 1702);
+  const auto ramp = [](double z) { return 600.0 * z; };
+  const Recording rs = io::parse_curve_csv(timed_csv(sim, 0.0, [](double) { return 0.0; }), "sim.csv");
+  const Recording rr = io::parse_curve_csv(timed_csv(real, 0.0, ramp), "real.csv");
+  const Diagnosis d = diagnose(rs, rr, quarter_circular());
+  ASSERT_NE(d.verdict.effect, Effect::kNone) << d.verdict.text;
+  EXPECT_FALSE(listed(d, Effect::kDrift)) << d.verdict.text;
+  const CandidateFit* dr = candidate(d, "drift");
+  ASSERT_NE(dr, nullptr);
+  EXPECT_FALSE(dr->plausible);
+  EXPECT_TRUE(has_note(*dr, "after lift-off")) << (dr->notes.empty() ? "" : dr->notes.front());
+}
+
+TEST(DiagnosisRigEvidence, WithoutATimeColumnDriftIsNoCandidate) {
+  // The drifting recording of the first drift test without its time column: nothing tells time from depth, so
+  // drift is not fitted (a force linear in depth stays the sand's look-alikes').
+  const auto sim = replicated_curve(dem_like_force, 0.03, 4.0, 1701);
+  const auto real = replicated_curve(dem_like_force, 0.03, 4.0, 1702);
+  const auto none = [](double) { return 0.0; };
+  const Recording rs = io::parse_curve_csv(timed_csv(sim, 0.0, none, false), "sim.csv");
+  const Recording rr = io::parse_curve_csv(timed_csv(real, 3.0, none, false), "real.csv");
+  const Diagnosis d = diagnose(rs, rr, quarter_circular());
+  EXPECT_EQ(candidate(d, "drift"), nullptr);
+  EXPECT_NE(d.verdict.effect, Effect::kDrift);
+  EXPECT_NE(d.verdict.effect, Effect::kNone) << d.verdict.text;
+}

@@ -32,8 +32,8 @@ bool DemSuiteOptions::IsValid(std::string* error) const {
   if (threads < 0) return fail("threads must be >= 0");
   if (shards < 1 || shard < 0 || shard >= shards) return fail("shard must lie in 0..shards-1 (shards >= 1)");
   if (replicates < 2 || replicates > 8) return fail("replicates must lie in 2..8 (the diagnosis needs a replicate SD)");
-  if (!magnitude.empty() && magnitude != "small" && magnitude != "large")
-    return fail("magnitude must be empty, \"small\" or \"large\"");
+  if (!magnitude.empty() && magnitude != "small" && magnitude != "large" && magnitude != "random")
+    return fail("magnitude must be empty, \"small\", \"large\" or \"random\"");
   if (feet.empty()) return fail("feet must name at least one foot");
   for (std::size_t i = 0; i < feet.size(); ++i) {
     try {
@@ -169,7 +169,101 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
     p.pairs.push_back(std::move(ps));
   };
   const std::vector<std::string>& feet = o.feet;
-  for (std::size_t fi = 0; fi < feet.size(); ++fi) {
+  if (o.magnitude == "random") {
+    // A validation draw (docs/concealed-dem.md, "Random draws with decoys"): per foot, one pair per effect with
+    // its magnitude drawn from a continuous range, and stated conditions (speed, bed depth, container width)
+    // changed on pairs that do not carry the matching effect, by amounts whose effect on the force is below the
+    // replicate noise (the decoys), so that a verdict cannot follow the changed field.
+    std::mt19937_64 mrng(o.seed ^ 0xA5A5F00DULL);
+    auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(mrng); };
+    auto log_uniform = [&](double lo, double hi) { return std::exp(uniform(std::log(lo), std::log(hi))); };
+    auto sig3 = [](double v) { return std::stod(num_label(v)); };  // the value the run key names
+    // Decoy conditions: 0.07 m/s (the inertial drag rho A v^2 changes by < 0.01 N against SIM's 0.1 m/s);
+    // a 36 mm bed (the floor 6 mm farther than SIM's, where SIM's floor is already outside the 17.5-20 mm range
+    // that shows in these beds); a 60 mm box (walls farther than SIM's 50 mm, where 44 mm shows little).
+    constexpr double kDecoySpeed = 0.07, kDecoyBed = 0.036, kDecoyBox = 0.060;
+    dem::Scenario deep = base;
+    deep.bed.bed_depth_m = kDecoyBed;
+    dem::Scenario wide = base;
+    wide.bed.box_x_m = wide.bed.box_y_m = kDecoyBox;
+    const auto bedsD = beds("D36", deep, sd + 700);
+    const auto bedsX = beds("X60", wide, sd + 800);
+    const std::string rnd = "random";
+    for (std::size_t fi = 0; fi < feet.size(); ++fi) {
+      const std::string& foot = feet[fi];
+      const dem::Scenario b = dem_base(foot, o.threads);
+      dem::Scenario slow = b;
+      slow.intrusion.speed_m_per_s = kDecoySpeed;
+      const auto sim = runs(foot + "_base", b, bedsA);
+      add_pair("none", foot, "-", {{"real", "same physics, bed seeds B"}}, sim, runs(foot + "_base", b, bedsB));
+      add_pair("none", foot, "-", {{"real", "same physics, bed seeds C"}, {"decoy_speed_m_per_s", kDecoySpeed}}, sim,
+               runs(foot + "_v" + num_label(kDecoySpeed), slow, bedsC));
+      add_pair("none", foot, "-", {{"real", "same physics, bed seeds D"}, {"decoy_bed_depth_target_m", kDecoyBed}}, sim,
+               runs(foot + "_base", b, bedsD));
+      const auto realX = runs(foot + "_base", b, bedsX);
+      add_pair("none", foot, "-", {{"real", "same physics, bed seeds X"}, {"decoy_box_m", kDecoyBox}}, sim, realX);
+      {
+        const double k = sig3(log_uniform(1.5e4, 8.0e4));
+        dem::Scenario r = b;
+        r.physics.cohesion = dem::CohesionModel::kSjkr;
+        r.sand.particle_particle.cohesion_energy_density_J_m3 = k;
+        r.sand.particle_wall.cohesion_energy_density_J_m3 = k;
+        r.sand.particle_foot.cohesion_energy_density_J_m3 = 0.0;
+        add_pair("cohesion", foot, rnd,
+                 {{"sjkr_particle_particle_J_m3", k}, {"sjkr_particle_wall_J_m3", k}, {"sjkr_particle_foot_J_m3", 0.0},
+                  {"decoy_bed_depth_target_m", kDecoyBed}},
+                 sim, runs(foot + "_coh" + num_label(k), r, bedsD));
+      }
+      {
+        const double mu = sig3(uniform(0.03, 0.12));
+        dem::Scenario sm = b;
+        sm.sand.particle_particle.rolling_friction = mu;
+        add_pair("shape", foot, rnd,
+                 {{"real_rolling_friction", b.sand.particle_particle.rolling_friction}, {"sim_rolling_friction", mu},
+                  {"decoy_box_m", kDecoyBox}},
+                 runs(foot + "_mur" + num_label(mu), sm, bedsA), realX);
+      }
+      {
+        const double pc = sig3(log_uniform(2.0e3, 1.0e4));
+        dem::Scenario prep = base;
+        prep.bed.compacted = true;
+        prep.bed.compaction_pressure_Pa = pc;
+        const auto bk = beds(foot + "_P" + num_label(pc), prep, sd + 400 + 10 * fi);
+        add_pair("compaction", foot, rnd, {{"compaction_pressure_Pa", pc}, {"decoy_sim_speed_m_per_s", kDecoySpeed}},
+                 runs(foot + "_v" + num_label(kDecoySpeed), slow, bedsA), runs(foot + "_base", b, bk));
+      }
+      {
+        const double h = sig3(uniform(0.0165, 0.021));
+        dem::Scenario prep = base;
+        prep.bed.bed_depth_m = h;
+        const auto bk = beds(foot + "_H" + num_label(h * 1e3), prep, sd + 500 + 10 * fi);
+        add_pair("floor", foot, rnd, {{"bed_depth_target_m", h}, {"sim_bed_depth_target_m", kDemBedDepth}}, sim,
+                 runs(foot + "_base", b, bk));
+      }
+      {
+        const double w = sig3(uniform(0.039, 0.045));
+        dem::Scenario prep = base;
+        prep.bed.box_x_m = prep.bed.box_y_m = w;
+        dem::Scenario fits = b;
+        fits.bed = prep.bed;
+        std::string why;
+        if (!fits.IsValid(&why)) {
+          p.skipped.push_back("wall " + num_label(w * 1e3) + " mm on the " + foot + " foot: " + why);
+        } else {
+          const auto bk = beds(foot + "_W" + num_label(w * 1e3), prep, sd + 600 + 10 * fi);
+          add_pair("wall", foot, rnd, {{"box_m", w}, {"sim_box_m", kDemBox}}, sim, runs(foot + "_base", b, bk));
+        }
+      }
+      {
+        const double v = sig3(uniform(0.25, 0.6));
+        dem::Scenario r = b;
+        r.intrusion.speed_m_per_s = v;
+        add_pair("inertia", foot, rnd, {{"speed_m_per_s", v}, {"sim_speed_m_per_s", kDemSpeed}}, sim,
+                 runs(foot + "_v" + num_label(v), r, bedsB));
+      }
+    }
+  }
+  for (std::size_t fi = 0; fi < feet.size() && o.magnitude != "random"; ++fi) {
     const std::string& foot = feet[fi];
     const dem::Scenario b = dem_base(foot, o.threads);
     const auto sim = runs(foot + "_base", b, bedsA);
@@ -500,7 +594,8 @@ int generate_dem_pairs(const DemSuiteOptions& o) {
      << "- `pairs/<case>/sim.csv`, `real.csv`: " << o.replicates << " replicates each (one DEM run per bed seed, long\n"
      << "  form with a `replicate` column). SIM = the base physics on beds A; REAL = one effect switched on\n"
      << "  (cohesion, shape, compaction, floor, wall, inertia; " << o.feet.size() << (o.feet.size() == 1 ? " foot" : " feet")
-     << " x 2 magnitudes) on other beds, or nothing (null\n"
+     << (o.magnitude == "random" ? " x magnitudes drawn at random, with decoy conditions" : " x 2 magnitudes")
+     << ") on other beds, or nothing (null\n"
      << "  pairs: same physics, other beds). Metadata: foot, foot scale, medium, speed, the container (measured\n"
      << "  bed depth, inner width) and the bed's bulk density (core sample): what a lab would know.\n"
      << "- `pairs/<case>/sim.scenario.json`: SIM's scenario for `terrafit diagnose --confirm`.\n"

@@ -26,7 +26,8 @@ struct DemSuiteOptions {
   bool run_dem = true;                          // false: write the key and the planned scenarios only
   int shard = 0, shards = 1;                    // this process runs the bed groups g with g % shards == shard
   int replicates = 5;                           // bed seeds per curve (replicate columns of one CSV; the paper: 5 repeats)
-  std::string magnitude;                        // "" both; "small" / "large": only that magnitude's effect pairs
+  std::string magnitude;                        // "" both; "small" / "large": only that magnitude's effect pairs;
+                                                // "random": magnitudes drawn from continuous ranges + decoys
                                                 // (null pairs always), e.g. for a cheaper fresh validation draw
   std::vector<std::string> feet = {"circular", "hemispherical"};  // paper feet at 1/4 scale, each with every effect
   bool IsValid(std::string* error) const;

@@ -32,7 +32,8 @@ const bool registered = register_command(
       sub.add_option("--shards", d->shards, "split the DEM work between this many processes")->capture_default_str();
       sub.add_option("--dem-magnitude", d->magnitude,
                      "with --dem: only the 'small' or the 'large' effect pairs (null pairs always); with another --seed "
-                     "a cheaper fresh draw for validation");
+                     "a cheaper fresh draw for validation; 'random': a validation draw with magnitudes drawn from "
+                     "continuous ranges and decoy conditions on other pairs (docs/concealed-dem.md)");
       sub.add_option("--dem-feet", d->feet,
                      "with --dem: the feet, comma-separated (hemispherical, semicylindrical, rectangular, circular); with "
                      "another --seed a fresh draw on other feet")
@@ -47,6 +48,7 @@ const bool registered = register_command(
           "  terrafit conceal --out test_data/concealed --dem --dem-only --shards 2 --shard 0 &\n"
           "  terrafit conceal --out test_data/concealed --dem --dem-only --shards 2 --shard 1   # two processes\n"
           "  terrafit conceal --out /tmp/dem-fresh --dem --dem-only --seed 7 --dem-magnitude large  # fresh subset\n"
+          "  terrafit conceal --out /tmp/dem-rand --dem --dem-only --seed 41 --replicates 3 --dem-magnitude random\n"
           "  terrafit conceal --out /tmp/dem-feet --dem --dem-only --seed 8 --dem-magnitude large \\\n"
           "      --dem-feet rectangular,semicylindrical                                     # the other two feet");
       CLI::App* app = &sub;

@@ -72,6 +72,8 @@ struct EffectModel {
   std::vector<HeldForm> further_forms;
   // Whether it can act on this foot (nullptr: every foot).
   bool (*applies_to)(const geometry::Foot& foot) = nullptr;
+  // Whether the pair's recordings allow it to be fitted (nullptr: always), e.g. a time column for drift.
+  bool (*available)(const EffectContext& ctx) = nullptr;
 
   // How each parameter carries over between conditions, and the effect's scaling law in one sentence.
   std::vector<ParameterScaling> scaling;

@@ -49,10 +49,11 @@ enum class Effect {
   kCompliance,
   kGain,
   kOffset,
+  kDrift,        // load-cell zero drift in time (a candidate only when REAL has a time column)
   kUnexplained,  // verdict only (not in the catalogue): a located mismatch no plausible candidate explains
 };
 // "none", "cohesion", "overburden", "floor", "wall", "shape", "compaction", "inertia", "variable-area",
-// "datum", "compliance", "gain", "offset", "unexplained".
+// "datum", "compliance", "gain", "offset", "drift", "unexplained".
 std::string_view to_string(Effect e);
 // The effect a label names, whatever its case and separators ("Variable_Area"), or a synonym from the
 // physics it stands for ("rolling-resistance" -> shape, "buoyancy" -> overburden, "null" -> none);
@@ -91,11 +92,16 @@ struct EffectContext {
   double force_ref_N = 1.0;       // mean |S| on the grid [N] (> 0)
   double force_max_N = 1.0;       // max |S| on the grid [N] (> 0)
   double z_ref = 0.0;             // reference depth of the compaction term (geometric mid-range) [m]
+  // REAL's time per depth on its loading rows, 1 / v from its time column (RigEvidence::speed_m_per_s) [s/m];
+  // 0 = REAL has no time column (an effect in time, drift, is then not a candidate).
+  double time_per_depth_s_per_m = 0.0;
   double area(double z) const;    // A(z), 0 above the surface
   double volume(double z) const;  // V(z), 0 above the surface
 };
 EffectContext make_context(const geometry::Foot& foot, const std::vector<double>& z_m,
                            const std::vector<double>& sim_N);
+// Whether the pair's recordings allow effect e to be fitted (drift needs REAL's time column); true for the rest.
+bool available(Effect e, const EffectContext& ctx);
 
 // A parameter in the fit's internal, dimensionless units: physical = offset + scale * internal.
 struct ParameterSpec {

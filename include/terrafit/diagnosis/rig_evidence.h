@@ -38,6 +38,7 @@ struct RigEvidence {
   double zero_drift_N = kNaN;      // zero after lift-off minus tare before contact [N]
   double zero_drift_noise_N = kNaN;  // its SD [N]
   double drift_rate_N_per_s = kNaN;  // zero_drift_N over the time between the two zeros [N/s]
+  double drift_rate_noise_N_per_s = kNaN;  // its SD, zero_drift_noise_N over that time [N/s]
   double speed_m_per_s = kNaN;     // Theil-Sen intrusion speed of the loading rows [m/s]
   std::vector<std::string> notes;  // one sentence per measurement made, with its numbers
 };

@@ -18,7 +18,8 @@
   X(datum)                            \
   X(compliance)                       \
   X(gain)                             \
-  X(offset)
+  X(offset)                           \
+  X(drift)
 
 namespace terrafit::diagnosis {
 namespace detail {

@@ -56,12 +56,30 @@ MAGNITUDES = {
 }
 MUR_BASE, V_BASE = 0.2, 0.1
 BEDS, RUNS, PAIRS = {}, {}, {}
+# --magnitude random (a validation draw, docs/holdout-liggghts.md): every effect's magnitude drawn from a continuous
+# range by --seed (the ranges of terrafit conceal --dem-magnitude random), and decoys: stated conditions changed on
+# pairs that do not carry the matching effect, by amounts whose effect on the force is below the replicate noise
+# (0.07 m/s instead of 0.1; a 36 mm bed instead of 30; a 60 mm box instead of 50), so a verdict cannot follow the
+# changed field.
+DECOY = {"speed": 0.07, "bed_m": 0.036, "box_m": 0.06}
 
 
-def configure(magnitude, draw):
+def draw_magnitudes(seed):
+    import random
+    rng = random.Random(seed)
+    sig3 = lambda v: float("%.3g" % v)
+    log_uniform = lambda lo, hi: math.exp(rng.uniform(math.log(lo), math.log(hi)))
+    return {"k_coh": sig3(log_uniform(1.5e4, 8e4)), "mur_sim": sig3(rng.uniform(0.03, 0.12)),
+            "compaction_Pa": sig3(log_uniform(2e3, 1e4)), "floor_bed_m": sig3(rng.uniform(0.0165, 0.021)),
+            "wall_box_m": sig3(rng.uniform(0.039, 0.045)), "v_fast": sig3(rng.uniform(0.25, 0.6))}
+
+
+def configure(magnitude, draw, seed=None):
     """Fills BEDS (name -> (changes to the base scenario's "bed", first seed)), RUNS (name -> (bed family,
     rolling friction, cohesion k, speed)) and PAIRS (id -> (effect, SIM run, REAL run, truth)). Draw d > 0 moves
     every bed seed by 1000 d (fresh beds; draw 0 is the original suite)."""
+    if magnitude == "random":
+        return configure_random(seed, draw)
     m = MAGNITUDES[magnitude]
     off = 1000 * draw
     BEDS.update({
@@ -90,6 +108,49 @@ def configure(magnitude, draw):
         "lig_06": ("floor", "base_S", "base_F", {"bed_depth_target_m": m["floor_bed_m"], "sim_bed_depth_target_m": 0.03}),
         "lig_07": ("wall", "base_S", "base_W", {"box_m": m["wall_box_m"], "sim_box_m": 0.05}),
         "lig_08": ("inertia", "base_S", "fast_R", {"speed_m_per_s": m["v_fast"], "sim_speed_m_per_s": V_BASE}),
+    })
+
+
+def configure_random(seed, draw):
+    """The random-magnitude draw with decoys (10 pairs per foot); bed seeds move by 1000 x draw as above."""
+    m = draw_magnitudes(seed)
+    off = 1000 * draw
+    BEDS.update({
+        "S": ({}, 9101 + off), "R": ({}, 9201 + off), "N": ({}, 9301 + off),
+        "F": ({"bed_depth_m": m["floor_bed_m"]}, 9401 + off),
+        "W": ({"box_x_m": m["wall_box_m"], "box_y_m": m["wall_box_m"]}, 9501 + off),
+        "C": ({"compacted": True, "compaction_pressure_Pa": m["compaction_Pa"]}, 9601 + off),
+        "D": ({"bed_depth_m": DECOY["bed_m"]}, 9701 + off),
+        "X": ({"box_x_m": DECOY["box_m"], "box_y_m": DECOY["box_m"]}, 9801 + off),
+    })
+    RUNS.update({
+        "base_S": ("S", MUR_BASE, 0.0, V_BASE),
+        "base_R": ("R", MUR_BASE, 0.0, V_BASE),
+        "slow_N": ("N", MUR_BASE, 0.0, DECOY["speed"]),
+        "base_D": ("D", MUR_BASE, 0.0, V_BASE),
+        "base_X": ("X", MUR_BASE, 0.0, V_BASE),
+        "slow_S": ("S", MUR_BASE, 0.0, DECOY["speed"]),
+        "lowroll_S": ("S", m["mur_sim"], 0.0, V_BASE),
+        "coh_D": ("D", MUR_BASE, m["k_coh"], V_BASE),
+        "fast_R": ("R", MUR_BASE, 0.0, m["v_fast"]),
+        "base_F": ("F", MUR_BASE, 0.0, V_BASE),
+        "base_W": ("W", MUR_BASE, 0.0, V_BASE),
+        "base_C": ("C", MUR_BASE, 0.0, V_BASE),
+    })
+    PAIRS.update({
+        "lig_01": ("none", "base_S", "base_R", {}),
+        "lig_02": ("none", "base_S", "slow_N", {"decoy_speed_m_per_s": DECOY["speed"]}),
+        "lig_03": ("none", "base_S", "base_D", {"decoy_bed_depth_target_m": DECOY["bed_m"]}),
+        "lig_04": ("none", "base_S", "base_X", {"decoy_box_m": DECOY["box_m"]}),
+        "lig_05": ("cohesion", "base_S", "coh_D", {"cohesion_energy_density_J_m3": m["k_coh"],
+                                                  "decoy_bed_depth_target_m": DECOY["bed_m"]}),
+        "lig_06": ("shape", "lowroll_S", "base_X", {"sim_rolling_friction": m["mur_sim"], "rolling_friction": MUR_BASE,
+                                                    "decoy_box_m": DECOY["box_m"]}),
+        "lig_07": ("compaction", "slow_S", "base_C", {"compaction_pressure_Pa": m["compaction_Pa"],
+                                                      "decoy_sim_speed_m_per_s": DECOY["speed"]}),
+        "lig_08": ("floor", "base_S", "base_F", {"bed_depth_target_m": m["floor_bed_m"], "sim_bed_depth_target_m": 0.03}),
+        "lig_09": ("wall", "base_S", "base_W", {"box_m": m["wall_box_m"], "sim_box_m": 0.05}),
+        "lig_10": ("inertia", "base_S", "fast_R", {"speed_m_per_s": m["v_fast"], "sim_speed_m_per_s": V_BASE}),
     })
 
 
@@ -198,7 +259,9 @@ def main():
     ap.add_argument("--feet", default=",".join(FEET),
                     help="comma-separated feet (circular, hemispherical, rectangular, semicylindrical); default "
                          "%(default)s")
-    ap.add_argument("--magnitude", choices=sorted(MAGNITUDES), default="large",
+    ap.add_argument("--seed", type=int, default=None,
+                    help="with --magnitude random: the seed of the magnitudes and of the case-id order")
+    ap.add_argument("--magnitude", choices=sorted(MAGNITUDES) + ["random"], default="large",
                     help="effect magnitudes (default %(default)s; small: SJKR 2e4 J/m^3, SIM rolling friction 0.1, "
                          "0.25 m/s, 20 mm bed, 44 mm box, 2 kPa)")
     ap.add_argument("--draw", type=int, default=0,
@@ -211,10 +274,14 @@ def main():
         ap.error("--draw must be 0 or positive")
     if not (1e-6 <= a.depth_step <= 1e-3):
         ap.error("--depth-step must lie in [1e-6, 1e-3] m")
-    configure(a.magnitude, a.draw)
+    if (a.magnitude == "random") != (a.seed is not None):
+        ap.error("--seed goes with --magnitude random, and --magnitude random needs a --seed")
+    configure(a.magnitude, a.draw, a.seed)
     # One --out holds one configuration: the bed and run caches are named by family, not by magnitude or draw.
     os.makedirs(os.path.join(a.out, "work"), exist_ok=True)
     cfg_path, cfg = os.path.join(a.out, "work", "config.json"), {"magnitude": a.magnitude, "draw": a.draw}
+    if a.seed is not None:
+        cfg["seed"] = a.seed
     if a.depth_step != BASE["intrusion"]["depth_step_m"]:
         cfg["depth_step_m"] = a.depth_step
     if os.path.exists(cfg_path) and json.load(open(cfg_path)) != cfg:
@@ -238,9 +305,13 @@ def main():
                        for k in reps})
         curves = dict(zip(jobs, pool.map(lambda j: liggghts_run(a, *j), jobs)))
     cases = []
+    order = list(range(1, len(feet) * len(PAIRS) + 1))
+    if a.seed is not None:  # case ids shuffled so that their order reveals nothing
+        import random
+        random.Random(a.seed ^ 0xDE3).shuffle(order)
     for n, (foot, (pid, (effect, sim_run, real_run, truth))) in enumerate(
             ((f, item) for f in feet for item in PAIRS.items()), 1):
-        cid = "lig_%02d" % n
+        cid = "lig_%02d" % order[n - 1]
         sims = [curves[(sim_run, foot, k)] for k in reps]
         reals = [curves[(real_run, foot, k)] for k in reps]
         pd = os.path.join(a.out, "pairs", cid)
@@ -253,6 +324,7 @@ def main():
                       "sim_runs": [run_name(sim_run, foot, k) for k in reps],
                       "real_runs": [run_name(real_run, foot, k) for k in reps], "truth": truth})
         print("%s %-13s %-10s" % (cid, foot, effect), flush=True)
+    cases.sort(key=lambda c: c["case"])
     json.dump({"simulator": "LIGGGHTS (intrusions), terrafit (beds)", "cases": cases},
               open(os.path.join(a.out, "answer_key.json"), "w"), indent=1)
 
