@@ -7,19 +7,14 @@
 #include <numeric>
 
 #include "terrafit/error.h"
+#include "terrafit/io/reading.h"
 
 namespace terrafit::diagnosis {
 namespace {
 
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const std::size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(m), v.end());
-  double hi = v[m];
-  if (v.size() % 2 == 1) return hi;
-  const double lo = *std::max_element(v.begin(), v.begin() + static_cast<long>(m));
-  return 0.5 * (lo + hi);
-}
+// The median (io::median, written once) with 0 for no values: every caller here scales a noise or floor level
+// by it, and an empty window contributes no level.
+double median_of(std::vector<double> v) { return v.empty() ? 0.0 : io::median(std::move(v)); }
 
 double sgn(double v) { return (v > 0) - (v < 0); }
 

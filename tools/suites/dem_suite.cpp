@@ -155,7 +155,9 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
   const std::vector<Mag> inertia = {{"small", 0.25}, {"large", 0.5}};           // speed [m/s]
 
   // Whether a pair of magnitude `mag` ("-" for nulls) belongs to this draw (--dem-magnitude).
-  auto drawn = [&](const std::string& mag) { return o.magnitude.empty() || mag == "-" || mag == o.magnitude; };
+  auto drawn = [&](const std::string& mag) {
+    return o.magnitude.empty() || mag == "-" || mag == o.magnitude || (o.magnitude == "random" && mag == "milder");
+  };
   auto add_pair = [&](const std::string& effect, const std::string& foot, const std::string& mag, nlohmann::json truth,
                       std::vector<std::string> sim, std::vector<std::string> real) {
     if (!drawn(mag)) return;  // runs/beds of skipped pairs never run
@@ -170,17 +172,22 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
   };
   const std::vector<std::string>& feet = o.feet;
   if (o.magnitude == "random") {
-    // A validation draw (docs/concealed-dem.md, "Random draws with decoys"): per foot, one pair per effect with
-    // its magnitude drawn from a continuous range, and stated conditions (speed, bed depth, container width)
-    // changed on pairs that do not carry the matching effect, by amounts whose effect on the force is below the
-    // replicate noise (the decoys), so that a verdict cannot follow the changed field.
+    // A validation draw (docs/concealed-dem.md, "Random draws with changed conditions"): per foot, one pair per
+    // effect with its magnitude drawn from a continuous range; stated conditions changed on pairs that do not
+    // carry the matching effect (a deeper bed on a null and on the cohesion pair, a wider box under the shape
+    // pair, a slower SIM under the compaction pair), and the wall and speed conditions changed the milder way
+    // on pairs of their own, so that a verdict cannot follow "REAL's condition is the harsher one".
     std::mt19937_64 mrng(o.seed ^ 0xA5A5F00DULL);
     auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(mrng); };
     auto log_uniform = [&](double lo, double hi) { return std::exp(uniform(std::log(lo), std::log(hi))); };
     auto sig3 = [](double v) { return std::stod(num_label(v)); };  // the value the run key names
-    // Decoy conditions: 0.07 m/s (the inertial drag rho A v^2 changes by < 0.01 N against SIM's 0.1 m/s);
-    // a 36 mm bed (the floor 6 mm farther than SIM's, where SIM's floor is already outside the 17.5-20 mm range
-    // that shows in these beds); a 60 mm box (walls farther than SIM's 50 mm, where 44 mm shows little).
+    // Changed conditions on pairs without the matching effect of the catalogue's (REAL harsher) direction:
+    // a 36 mm bed (the floor 6 mm farther than SIM's 30 mm; measured inert: the seed-42 null pairs on these
+    // beds differ from SIM by no more than the plain nulls); a 60 mm box and 0.07 m/s, the milder side of the
+    // wall and speed conditions. Those two were meant as decoys too (the drag rho A v^2 changes by < 0.01 N),
+    // but the seed-42 draw measured them: REAL 18-30 % below SIM in the 60 mm box (circular foot) and 10-13 %
+    // below at 0.07 m/s (the DEM's contact damping is rate-dependent at 0.1 m/s), so their pairs carry the
+    // wall and inertia effects with REAL the milder side, and are labelled so (docs/concealed-dem.md).
     constexpr double kDecoySpeed = 0.07, kDecoyBed = 0.036, kDecoyBox = 0.060;
     dem::Scenario deep = base;
     deep.bed.bed_depth_m = kDecoyBed;
@@ -196,12 +203,15 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
       slow.intrusion.speed_m_per_s = kDecoySpeed;
       const auto sim = runs(foot + "_base", b, bedsA);
       add_pair("none", foot, "-", {{"real", "same physics, bed seeds B"}}, sim, runs(foot + "_base", b, bedsB));
-      add_pair("none", foot, "-", {{"real", "same physics, bed seeds C"}, {"decoy_speed_m_per_s", kDecoySpeed}}, sim,
-               runs(foot + "_v" + num_label(kDecoySpeed), slow, bedsC));
+      add_pair("inertia", foot, "milder",
+               {{"speed_m_per_s", kDecoySpeed}, {"sim_speed_m_per_s", kDemSpeed}, {"direction", "REAL slower than SIM"}},
+               sim, runs(foot + "_v" + num_label(kDecoySpeed), slow, bedsC));
       add_pair("none", foot, "-", {{"real", "same physics, bed seeds D"}, {"decoy_bed_depth_target_m", kDecoyBed}}, sim,
                runs(foot + "_base", b, bedsD));
       const auto realX = runs(foot + "_base", b, bedsX);
-      add_pair("none", foot, "-", {{"real", "same physics, bed seeds X"}, {"decoy_box_m", kDecoyBox}}, sim, realX);
+      add_pair("wall", foot, "milder",
+               {{"box_m", kDecoyBox}, {"sim_box_m", kDemBox}, {"direction", "REAL's container wider than SIM's"}}, sim,
+               realX);
       {
         const double k = sig3(log_uniform(1.5e4, 8.0e4));
         dem::Scenario r = b;
@@ -220,7 +230,7 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
         sm.sand.particle_particle.rolling_friction = mu;
         add_pair("shape", foot, rnd,
                  {{"real_rolling_friction", b.sand.particle_particle.rolling_friction}, {"sim_rolling_friction", mu},
-                  {"decoy_box_m", kDecoyBox}},
+                  {"also", "REAL's container 60 mm against SIM's 50 mm (wall, milder side)"}},
                  runs(foot + "_mur" + num_label(mu), sm, bedsA), realX);
       }
       {
@@ -229,7 +239,8 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
         prep.bed.compacted = true;
         prep.bed.compaction_pressure_Pa = pc;
         const auto bk = beds(foot + "_P" + num_label(pc), prep, sd + 400 + 10 * fi);
-        add_pair("compaction", foot, rnd, {{"compaction_pressure_Pa", pc}, {"decoy_sim_speed_m_per_s", kDecoySpeed}},
+        add_pair("compaction", foot, rnd,
+                 {{"compaction_pressure_Pa", pc}, {"also", "SIM at 0.07 m/s against REAL's 0.1 m/s (inertia)"}},
                  runs(foot + "_v" + num_label(kDecoySpeed), slow, bedsA), runs(foot + "_base", b, bk));
       }
       {
