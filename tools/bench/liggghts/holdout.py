@@ -57,10 +57,10 @@ MAGNITUDES = {
 MUR_BASE, V_BASE = 0.2, 0.1
 BEDS, RUNS, PAIRS = {}, {}, {}
 # --magnitude random (a validation draw, docs/holdout-liggghts.md): every effect's magnitude drawn from a continuous
-# range by --seed (the ranges of terrafit conceal --dem-magnitude random), and decoys: stated conditions changed on
-# pairs that do not carry the matching effect, by amounts whose effect on the force is below the replicate noise
-# (0.07 m/s instead of 0.1; a 36 mm bed instead of 30; a 60 mm box instead of 50), so a verdict cannot follow the
-# changed field.
+# range by --seed (the ranges of terrafit conceal --dem-magnitude random), and stated conditions changed on pairs
+# that do not carry the matching effect (0.07 m/s instead of 0.1 and a 36 mm bed instead of 30: measured inert) or
+# the milder way on a pair of their own (a 60 mm box instead of 50: the wall effect, REAL the milder side), so a
+# verdict cannot follow the changed field.
 DECOY = {"speed": 0.07, "bed_m": 0.036, "box_m": 0.06}
 
 
@@ -141,11 +141,14 @@ def configure_random(seed, draw):
         "lig_01": ("none", "base_S", "base_R", {}),
         "lig_02": ("none", "base_S", "slow_N", {"decoy_speed_m_per_s": DECOY["speed"]}),
         "lig_03": ("none", "base_S", "base_D", {"decoy_bed_depth_target_m": DECOY["bed_m"]}),
-        "lig_04": ("none", "base_S", "base_X", {"decoy_box_m": DECOY["box_m"]}),
+        # The 60 mm box is not inert: REAL 18-30 % below SIM (draw 7, seed 52; docs/holdout-liggghts.md), the
+        # wall effect with REAL the milder side. 0.07 m/s and the 36 mm bed measured inert (as the plain null).
+        "lig_04": ("wall", "base_S", "base_X", {"box_m": DECOY["box_m"], "sim_box_m": 0.05,
+                                                "direction": "REAL's container wider than SIM's"}),
         "lig_05": ("cohesion", "base_S", "coh_D", {"cohesion_energy_density_J_m3": m["k_coh"],
                                                   "decoy_bed_depth_target_m": DECOY["bed_m"]}),
         "lig_06": ("shape", "lowroll_S", "base_X", {"sim_rolling_friction": m["mur_sim"], "rolling_friction": MUR_BASE,
-                                                    "decoy_box_m": DECOY["box_m"]}),
+                                                    "also": "REAL's container 60 mm against SIM's 50 mm (wall, milder)"}),
         "lig_07": ("compaction", "slow_S", "base_C", {"compaction_pressure_Pa": m["compaction_Pa"],
                                                       "decoy_sim_speed_m_per_s": DECOY["speed"]}),
         "lig_08": ("floor", "base_S", "base_F", {"bed_depth_target_m": m["floor_bed_m"], "sim_bed_depth_target_m": 0.03}),
