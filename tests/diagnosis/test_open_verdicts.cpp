@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "diagnosis/synthetic.h"
 #include "terrafit/diagnosis/diagnosis.h"
@@ -489,4 +490,60 @@ TEST(DiagnosisRigEvidence, WithoutATimeColumnDriftIsNoCandidate) {
   EXPECT_EQ(candidate(d, "drift"), nullptr);
   EXPECT_NE(d.verdict.effect, Effect::kDrift);
   EXPECT_NE(d.verdict.effect, Effect::kNone) << d.verdict.text;
+}
+
+// ---- Conditions on the milder side: REAL in a wider box or slower than its simulation ------------------------
+namespace {
+std::vector<Curve> with_conditions(std::vector<Curve> reps, double width_m, double speed_m_per_s) {
+  for (auto& c : reps) c.meta.container_width_m = width_m, c.meta.speed_m_per_s = speed_m_per_s;
+  return reps;
+}
+const calibration::Parameter& param_of(const Diagnosis& d, const std::string& name) {
+  const auto& ps = d.verdict.parameters;
+  const auto it = std::find_if(ps.begin(), ps.end(), [&](const auto& p) { return p.name == name; });
+  if (it == ps.end()) throw std::runtime_error("no parameter " + name + " in the verdict");
+  return *it;
+}
+}  // namespace
+
+TEST(DiagnosisMilderSide, ARealInAWiderBoxThanItsSimulationIsTheWallEffectOnSimsSide) {
+  // SIM in a 50 mm box confines the quarter-scale circular foot (28 mm) from first contact; REAL in a 60 mm box
+  // resists 25 % less at 10 mm, the gap growing with depth (the seed-42 DEM draw measured -18 to -30 %): the
+  // wall effect with kappa < 0, SIM's walls confining. The same curves documented with REAL in the narrower box
+  // rule it out.
+  const auto sim = with_conditions(replicated_curve(dem_like_force, 0.03, 4.0, 1801), 0.05, 0.1);
+  const auto real_mean = [](double z) { return dem_like_force(z) * (1.0 - 25.0 * z); };
+  const auto real = with_conditions(replicated_curve(real_mean, 0.03, 4.0, 1802), 0.06, 0.1);
+  const Diagnosis d = diagnose_replicated(sim, real, quarter_circular());
+  ASSERT_EQ(d.verdict.effect, Effect::kWall) << d.verdict.text;
+  EXPECT_LT(param_of(d, "kappa").value, 0.0);
+  EXPECT_NE(d.verdict.text.find("SIM's narrower container"), std::string::npos) << d.verdict.text;
+  const auto narrower = with_conditions(replicated_curve(real_mean, 0.03, 4.0, 1802), 0.04, 0.1);
+  const Diagnosis n = diagnose_replicated(sim, narrower, quarter_circular());
+  EXPECT_NE(n.verdict.effect, Effect::kWall) << n.verdict.text;
+  const CandidateFit* w = candidate(n, "wall");
+  ASSERT_NE(w, nullptr);
+  EXPECT_FALSE(w->plausible && w->parameters[1].value < 0.0) << "a weaker REAL in a narrower box is no wall effect";
+}
+
+TEST(DiagnosisMilderSide, ARealPressedSlowerThanItsSimulationIsInertiaWithANegativeStress) {
+  // SIM at 0.1 m/s, REAL at 0.07 m/s, REAL lower by q_i A(z) with q_i = -4 kPa (2.5 N on the 28 mm foot, within
+  // |q_i| <= rho (20 |dv^2| + 100 m/s |dv|) = 4.7 kPa at 1500 kg/m^3): inertia named with q_i < 0. Documented
+  // the other way round (REAL faster), the negative stress is ruled out.
+  const geometry::Foot& foot = quarter_circular();
+  const auto sim = with_conditions(replicated_curve(dem_like_force, 0.03, 4.0, 1901), 0.05, 0.1);
+  const auto real_mean = [&foot](double z) { return dem_like_force(z) - 4000.0 * foot.cross_section_m2(z); };
+  const auto real = with_conditions(replicated_curve(real_mean, 0.03, 4.0, 1902), 0.05, 0.07);
+  const Diagnosis d = diagnose_replicated(sim, real, foot);
+  ASSERT_EQ(d.verdict.effect, Effect::kInertia) << d.verdict.text;
+  const CandidateFit* in = candidate(d, "inertia");
+  ASSERT_NE(in, nullptr);
+  EXPECT_TRUE(in->plausible) << (in->notes.empty() ? "" : in->notes.back());
+  EXPECT_LT(in->parameters[0].value, 0.0);
+  EXPECT_TRUE(has_note(*in, "slower than SIM")) << (in->notes.empty() ? "" : in->notes.back());
+  const auto faster = with_conditions(replicated_curve(real_mean, 0.03, 4.0, 1902), 0.05, 0.15);
+  const Diagnosis f = diagnose_replicated(sim, faster, foot);
+  const CandidateFit* inf = candidate(f, "inertia");
+  ASSERT_NE(inf, nullptr);
+  EXPECT_FALSE(inf->plausible && inf->parameters[0].value < 0.0) << "a weaker REAL pressed faster is no inertia";
 }

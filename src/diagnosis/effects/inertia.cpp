@@ -20,23 +20,22 @@ std::vector<ParameterSpec> parameters(const EffectContext& c) {
            "rate-dependent stress on the cross-section, C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim)",
            0.0,
            c.force_ref_N / c.area_full_m2,
-           0.0,
+           -100.0,
            100.0,
            {0.05, 0.3},
            false,
-           ">= 0 (REAL faster); upper bound 100 F_ref / A_full: fit range only (plausibility: rho (20 dv^2 + "
-           "100 m/s "
-           "dv))"},
+           "> 0: REAL faster, < 0: REAL slower (the sign of v - v_sim); +-100 F_ref / A_full: fit range only "
+           "(plausibility: |q_i| <= rho (20 |dv^2| + 100 m/s |dv|))"},
           {"F_t",
            "N",
            "first-contact transient amplitude",
            0.0,
            c.force_ref_N,
-           0.0,
+           -100.0,
            100.0,
            {0.1, 0.5},
            false,
-           ">= 0 (an impact peak); upper bound 100 F_ref: fit range only"},
+           "the sign of q_i (an impact peak grows with speed); +-100 F_ref: fit range only"},
           {"l_t",
            "m",
            "decay depth of the transient",
@@ -78,28 +77,45 @@ void check(EffectCheck& k) {
   // Inertia can only explain the part of the dynamic pressure that REAL has and SIM lacks:
   // q_i = C_d rho (v_real^2 - v_sim^2), with v_sim = 0 when SIM's speed is unknown.
   const double vs = std::isnan(speed.sim) ? 0.0 : speed.sim;
+  // The rate-dependent stress and the impact transient both follow the sign of v_real - v_sim: a REAL slower than
+  // its simulation resists less (negative q_i and F_t). Beyond 2 SE each must have that sign (or, speeds
+  // unknown, the same sign as the other).
+  const calibration::Parameter* ft = k.param("F_t");
+  auto sign_of = [](const calibration::Parameter* p) {
+    if (!p) return 0;
+    const double se = std::isfinite(p->stderr_) ? p->stderr_ : 0.0;
+    return p->value > 2.0 * se ? 1 : p->value < -2.0 * se ? -1 : 0;
+  };
+  const int sq = sign_of(q), st = sign_of(ft);
+  const bool slower = q && q->value < 0.0;
+  if (sq * st < 0) k.bad("the rate-dependent stress and the first-contact transient have opposite signs");
   if (std::isnan(speed.real)) {
     k.note("speed unknown: drag coefficient not checked");
-  } else if (!(speed.real > vs)) {
+  } else if (!slower && !(speed.real > vs)) {
     k.bad_c("REAL was not intruded faster than SIM (" + fmt(speed.real) + " vs " + fmt(vs) +
             " m/s): no inertial difference");
+  } else if (slower && (std::isnan(speed.sim) || !(speed.real < (1.0 - kSameCondition) * speed.sim))) {
+    k.bad_c(std::isnan(speed.sim) ? "REAL resists less at speed, but SIM's speed is not known"
+                                  : "REAL resists less at speed, but was not intruded slower than SIM (" +
+                                        fmt(speed.real) + " vs " + fmt(speed.sim) + " m/s)");
   } else if (q) {
     // A rate-dependent stress has an inertial part C_d rho (v^2 - v_sim^2) (C_d <= 20) and a viscous part
     // rho c_v (v - v_sim) (contact damping, force ~ v), bounded by the acoustic-impedance stress rho c v of a
     // velocity step (Joukowsky): c_v <= c_max = 100 m/s, the low end of the P-wave speed of loose dry sand
     // near the surface (Bachrach, Dvorkin & Nur 2000, Geophysics 65, 559). docs/physics.md, inertia.
     const double rho = std::isnan(k.cond.density.real) ? kAssumedBulkDensity : k.cond.density.real;
-    const double rv2 = rho * (speed.real * speed.real - vs * vs);
-    const double rv1 = rho * (speed.real - vs);
-    const double cd = q->value / rv2, cv = q->value / rv1;
+    const double rv2 = rho * std::fabs(speed.real * speed.real - vs * vs);
+    const double rv1 = rho * std::fabs(speed.real - vs);
+    const double cd = std::fabs(q->value) / rv2, cv = std::fabs(q->value) / rv1;
     k.note("all inertial: C_d = q_i / (rho (v_real^2 - v_sim^2)) = " + fmt(cd) +
            "; all viscous: c_v = q_i / (rho (v_real - v_sim)) = " + fmt(cv) + " m/s; at v = " +
            fmt(speed.real) + " m/s" + (vs > 0 ? " (SIM " + fmt(vs) + " m/s)" : std::string()));
-    // REAL faster than SIM, both speeds known: a documented difference in the test conditions.
-    k.c.corroborated = !std::isnan(speed.sim) && speed.real > vs;
+    // The speeds differ the way the sign says, both known: a documented difference in the test conditions.
+    k.c.corroborated = !std::isnan(speed.sim) && (slower ? speed.real < vs : speed.real > vs);
     if (k.c.corroborated)
-      k.document("REAL was intruded faster than SIM (" + fmt(speed.real) + " vs " + fmt(speed.sim) + " m/s)");
-    if (q->value > kMaxDragCoefficient * rv2 + kMaxViscousSpeed * rv1)
+      k.document(std::string("REAL was intruded ") + (slower ? "slower" : "faster") + " than SIM (" +
+                 fmt(speed.real) + " vs " + fmt(speed.sim) + " m/s)");
+    if (std::fabs(q->value) > kMaxDragCoefficient * rv2 + kMaxViscousSpeed * rv1)
       k.bad_c("needs a rate-dependent stress of " + fmt(q->value * 1e-3) + " kPa, more than " +
               fmt(kMaxDragCoefficient) + " rho dv^2 + " + fmt(kMaxViscousSpeed) +
               " m/s rho dv = " + fmt((kMaxDragCoefficient * rv2 + kMaxViscousSpeed * rv1) * 1e-3) +
@@ -145,8 +161,8 @@ const EffectModel& inertia_model() {
         "difference; independent of bed depth and container width";
     e.magnitudes = {"q_i", "F_t"};
     e.plausibility =
-        "REAL faster than SIM (when its speed is known); q_i <= rho (20 Δ(v²) + 100 m/s Δv), rho = "
-        "REAL's density or 1500 kg/m^3";
+        "the sign of q_i and F_t that of v_real - v_sim (REAL slower needs both speeds known); |q_i| <= rho (20 "
+        "|Δ(v²)| + 100 m/s |Δv|), rho = REAL's density or 1500 kg/m^3";
     e.plausibility_source =
         "C_d <= 20 (Katsuragi & Durian 2007 force law); c_v <= 100 m/s, the low end of loose dry "
         "sand's P-wave speed (Bachrach, Dvorkin & Nur 2000; Joukowsky stress); docs/physics.md, "
