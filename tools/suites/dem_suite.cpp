@@ -90,6 +90,27 @@ std::string num_label(double v) {
   return os.str();
 }
 
+// SJKR cohesion between grains only (particle-particle and particle-wall), switched on for the intrusion of a
+// bed prepared without it (same packing as SIM's beds): SJKR on particle-foot would pull the foot down.
+dem::Scenario with_grain_cohesion(dem::Scenario s, double k_J_m3) {
+  s.physics.cohesion = dem::CohesionModel::kSjkr;
+  s.sand.particle_particle.cohesion_energy_density_J_m3 = k_J_m3;
+  s.sand.particle_wall.cohesion_energy_density_J_m3 = k_J_m3;
+  s.sand.particle_foot.cohesion_energy_density_J_m3 = 0.0;
+  return s;
+}
+nlohmann::json grain_cohesion_truth(double k_J_m3) {
+  return {{"sjkr_particle_particle_J_m3", k_J_m3}, {"sjkr_particle_wall_J_m3", k_J_m3}, {"sjkr_particle_foot_J_m3", 0.0}};
+}
+
+// Whether the foot of `run` fits the bed of `prep` with two grains of clearance (the DEM's own geometry check): the
+// rectangular foot's 35 mm sole does not fit a 40 mm box. Such a pair is not drawn; the README and key say so.
+bool foot_fits(const dem::Scenario& run, const dem::Scenario& prep, std::string* why) {
+  dem::Scenario fits = run;
+  fits.bed = prep.bed;
+  return fits.IsValid(why);
+}
+
 struct Plan {
   std::vector<PlanBed> beds;
   std::vector<PlanRun> runs;
@@ -214,15 +235,9 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
                realX);
       {
         const double k = sig3(log_uniform(1.5e4, 8.0e4));
-        dem::Scenario r = b;
-        r.physics.cohesion = dem::CohesionModel::kSjkr;
-        r.sand.particle_particle.cohesion_energy_density_J_m3 = k;
-        r.sand.particle_wall.cohesion_energy_density_J_m3 = k;
-        r.sand.particle_foot.cohesion_energy_density_J_m3 = 0.0;
-        add_pair("cohesion", foot, rnd,
-                 {{"sjkr_particle_particle_J_m3", k}, {"sjkr_particle_wall_J_m3", k}, {"sjkr_particle_foot_J_m3", 0.0},
-                  {"decoy_bed_depth_target_m", kDecoyBed}},
-                 sim, runs(foot + "_coh" + num_label(k), r, bedsD));
+        nlohmann::json truth = grain_cohesion_truth(k);
+        truth["decoy_bed_depth_target_m"] = kDecoyBed;
+        add_pair("cohesion", foot, rnd, truth, sim, runs(foot + "_coh" + num_label(k), with_grain_cohesion(b, k), bedsD));
       }
       {
         const double mu = sig3(uniform(0.03, 0.12));
@@ -255,10 +270,8 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
         const double w = sig3(uniform(0.039, 0.045));
         dem::Scenario prep = base;
         prep.bed.box_x_m = prep.bed.box_y_m = w;
-        dem::Scenario fits = b;
-        fits.bed = prep.bed;
         std::string why;
-        if (!fits.IsValid(&why)) {
+        if (!foot_fits(b, prep, &why)) {
           p.skipped.push_back("wall " + num_label(w * 1e3) + " mm on the " + foot + " foot: " + why);
         } else {
           const auto bk = beds(foot + "_W" + num_label(w * 1e3), prep, sd + 600 + 10 * fi);
@@ -283,16 +296,8 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
     add_pair("none", foot, "-", {{"real", "same physics, bed seeds B"}}, sim, realB);
     add_pair("none", foot, "-", {{"real", "same physics, bed seeds C"}}, sim, runs(foot + "_base", b, bedsC));
     for (const auto& m : cohesion) {
-      // Grains only (particle-particle and particle-wall): SJKR on particle-foot would pull the foot down.
-      // Switched on for the intrusion of a bed prepared without it (same packing as SIM's beds).
-      dem::Scenario r = b;
-      r.physics.cohesion = dem::CohesionModel::kSjkr;
-      r.sand.particle_particle.cohesion_energy_density_J_m3 = m.value;
-      r.sand.particle_wall.cohesion_energy_density_J_m3 = m.value;
-      r.sand.particle_foot.cohesion_energy_density_J_m3 = 0.0;
-      add_pair("cohesion", foot, m.label,
-               {{"sjkr_particle_particle_J_m3", m.value}, {"sjkr_particle_wall_J_m3", m.value}, {"sjkr_particle_foot_J_m3", 0.0}},
-               sim, runs(foot + "_coh" + num_label(m.value), r, bedsB));
+      add_pair("cohesion", foot, m.label, grain_cohesion_truth(m.value), sim,
+               runs(foot + "_coh" + num_label(m.value), with_grain_cohesion(b, m.value), bedsB));
     }
     for (const auto& m : rolling) {
       // Shape / interlocking as rolling resistance (the usual DEM surrogate for angular grains): REAL = the base
@@ -323,13 +328,8 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
     for (std::size_t mi = 0; mi < wall.size(); ++mi) {
       dem::Scenario prep = base;
       prep.bed.box_x_m = prep.bed.box_y_m = wall[mi].value;
-      // A narrower box must still hold the foot with two grains of clearance (the DEM's own geometry check):
-      // the rectangular foot's 35 mm sole does not fit a 40 mm box. Such a pair is not drawn, and the suite's
-      // README and key settings say so.
-      dem::Scenario fits = b;
-      fits.bed = prep.bed;
       std::string why;
-      if (!fits.IsValid(&why)) {
+      if (!foot_fits(b, prep, &why)) {
         if (drawn(wall[mi].label)) p.skipped.push_back("wall " + wall[mi].label + " on the " + foot + " foot: " + why);
         continue;
       }

@@ -30,6 +30,7 @@ import csv
 import json
 import math
 import os
+import random
 import subprocess
 import sys
 
@@ -65,13 +66,23 @@ DECOY = {"speed": 0.07, "bed_m": 0.036, "box_m": 0.06}
 
 
 def draw_magnitudes(seed):
-    import random
     rng = random.Random(seed)
     sig3 = lambda v: float("%.3g" % v)
     log_uniform = lambda lo, hi: math.exp(rng.uniform(math.log(lo), math.log(hi)))
     return {"k_coh": sig3(log_uniform(1.5e4, 8e4)), "mur_sim": sig3(rng.uniform(0.03, 0.12)),
             "compaction_Pa": sig3(log_uniform(2e3, 1e4)), "floor_bed_m": sig3(rng.uniform(0.0165, 0.021)),
             "wall_box_m": sig3(rng.uniform(0.039, 0.045)), "v_fast": sig3(rng.uniform(0.25, 0.6))}
+
+
+def effect_beds(m, off):
+    """The bed families of every configuration: S, R, N as prepared, and the floor, wall and compaction beds of
+    magnitudes m; first seeds moved by off."""
+    return {
+        "S": ({}, 9101 + off), "R": ({}, 9201 + off), "N": ({}, 9301 + off),
+        "F": ({"bed_depth_m": m["floor_bed_m"]}, 9401 + off),
+        "W": ({"box_x_m": m["wall_box_m"], "box_y_m": m["wall_box_m"]}, 9501 + off),
+        "C": ({"compacted": True, "compaction_pressure_Pa": m["compaction_Pa"]}, 9601 + off),
+    }
 
 
 def configure(magnitude, draw, seed=None):
@@ -82,12 +93,7 @@ def configure(magnitude, draw, seed=None):
         return configure_random(seed, draw)
     m = MAGNITUDES[magnitude]
     off = 1000 * draw
-    BEDS.update({
-        "S": ({}, 9101 + off), "R": ({}, 9201 + off), "N": ({}, 9301 + off),
-        "F": ({"bed_depth_m": m["floor_bed_m"]}, 9401 + off),
-        "W": ({"box_x_m": m["wall_box_m"], "box_y_m": m["wall_box_m"]}, 9501 + off),
-        "C": ({"compacted": True, "compaction_pressure_Pa": m["compaction_Pa"]}, 9601 + off),
-    })
+    BEDS.update(effect_beds(m, off))
     RUNS.update({
         "base_S": ("S", MUR_BASE, 0.0, V_BASE),
         "base_R": ("R", MUR_BASE, 0.0, V_BASE),
@@ -115,11 +121,8 @@ def configure_random(seed, draw):
     """The random-magnitude draw with decoys (10 pairs per foot); bed seeds move by 1000 x draw as above."""
     m = draw_magnitudes(seed)
     off = 1000 * draw
+    BEDS.update(effect_beds(m, off))
     BEDS.update({
-        "S": ({}, 9101 + off), "R": ({}, 9201 + off), "N": ({}, 9301 + off),
-        "F": ({"bed_depth_m": m["floor_bed_m"]}, 9401 + off),
-        "W": ({"box_x_m": m["wall_box_m"], "box_y_m": m["wall_box_m"]}, 9501 + off),
-        "C": ({"compacted": True, "compaction_pressure_Pa": m["compaction_Pa"]}, 9601 + off),
         "D": ({"bed_depth_m": DECOY["bed_m"]}, 9701 + off),
         "X": ({"box_x_m": DECOY["box_m"], "box_y_m": DECOY["box_m"]}, 9801 + off),
     })
@@ -310,7 +313,6 @@ def main():
     cases = []
     order = list(range(1, len(feet) * len(PAIRS) + 1))
     if a.seed is not None:  # case ids shuffled so that their order reveals nothing
-        import random
         random.Random(a.seed ^ 0xDE3).shuffle(order)
     for n, (foot, (pid, (effect, sim_run, real_run, truth))) in enumerate(
             ((f, item) for f in feet for item in PAIRS.items()), 1):
