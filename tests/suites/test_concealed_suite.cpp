@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -100,6 +101,11 @@ TEST(DiagnosisConcealed, TheBenchReadsAForeignKeyAndScoresAnUnreadablePairAsAMis
   EXPECT_EQ(r.n_null, 2);              // case_02 and the broken pair
   EXPECT_EQ(r.false_alarm_rate, 0.0);  // the broken null pair is a miss, not an alarm
   EXPECT_DOUBLE_EQ(r.top1, 0.5);       // 2 of 4
+  EXPECT_EQ(r.first.k, 2);
+  EXPECT_EQ(r.first.n, 4);
+  EXPECT_EQ(r.first_effects.k, 1);     // case_01 of the two effect pairs (humidity is outside the catalogue)
+  EXPECT_EQ(r.false_alarms.k, 0);
+  EXPECT_EQ(r.false_alarms.n, 2);
   ASSERT_EQ(r.labels.back(), "error");
   ASSERT_EQ(r.labels[r.labels.size() - 2], "other");
   EXPECT_EQ(r.confusion[r.labels.size() - 2][0], 1);      // humidity -> none
@@ -152,4 +158,49 @@ TEST(DiagnosisConcealed, CiSubsetIsDiagnosedWithoutFalseAlarms) {
   }
   EXPECT_EQ(total, static_cast<int>(r.cases.size()));
   EXPECT_NEAR(weighted / total, r.top1, 1e-12);
+}
+
+TEST(DiagnosisConcealed, WilsonIntervalsMatchTheirClosedForms) {
+  const double z2 = 1.959963984540054 * 1.959963984540054;
+  // No successes: [0, z^2 / (n + z^2)]; all successes: [n / (n + z^2), 1] (Wilson 1927).
+  const Proportion none = wilson(0, 30);
+  EXPECT_DOUBLE_EQ(none.lo, 0.0);
+  EXPECT_NEAR(none.hi, z2 / (30 + z2), 1e-15);
+  EXPECT_NEAR(none.hi, 0.113513, 1e-6);
+  const Proportion all = wilson(10, 10);
+  EXPECT_NEAR(all.lo, 10 / (10 + z2), 1e-15);
+  EXPECT_DOUBLE_EQ(all.hi, 1.0);
+  // Otherwise the bounds are where the score test of p against k/n reaches z: |k/n - p| = z sqrt(p (1 - p) / n)
+  // (the interval's definition, Wilson 1927), one below and one above k/n.
+  const Proportion mid = wilson(8, 20);
+  for (const double p : {mid.lo, mid.hi})
+    EXPECT_NEAR(std::fabs(0.4 - p) / std::sqrt(p * (1 - p) / 20), 1.959963984540054, 1e-9) << p;
+  EXPECT_LT(mid.lo, 0.4);
+  EXPECT_GT(mid.hi, 0.4);
+  EXPECT_EQ(mid.text(), "40.0 % [21.9–61.3] (8/20)");
+  EXPECT_EQ(wilson(0, 0).hi, 0.0);  // no pairs: no interval, not NaN
+}
+
+TEST(DiagnosisConcealed, StrictCountsSeparateTheTruthNamedFirstFromTheTruthListed) {
+  auto c = [](const char* truth, const char* verdict, std::vector<std::string> amb) {
+    BenchCase b;
+    b.id = truth + std::string("_") + verdict;
+    b.truth = truth;
+    b.verdict = verdict;
+    b.ambiguous_with = std::move(amb);
+    b.score = b.verdict == b.truth ? 1.0
+              : std::find(b.ambiguous_with.begin(), b.ambiguous_with.end(), b.truth) != b.ambiguous_with.end() ? 0.5
+                                                                                                                  : 0.0;
+    return b;
+  };
+  const BenchResult r = summarise_bench({c("shape", "shape", {}), c("wall", "shape", {"wall"}),
+                                         c("floor", "none", {}), c("none", "none", {}), c("none", "cohesion", {})});
+  EXPECT_EQ(r.first.k, 2);   // shape, and the first null
+  EXPECT_EQ(r.listed.k, 3);  // + wall listed
+  EXPECT_EQ(r.first_effects.k, 1);
+  EXPECT_EQ(r.first_effects.n, 3);
+  EXPECT_EQ(r.false_alarms.k, 1);
+  EXPECT_EQ(r.false_alarms.n, 2);
+  EXPECT_DOUBLE_EQ(r.top1, 2.5 / 5);
+  EXPECT_EQ(r.to_json()["named_or_listed"]["k"], 3);
 }

@@ -158,7 +158,7 @@ BenchResult summarise_bench(std::vector<BenchCase> cases) {
   for (std::size_t i = 0; i < br.labels.size(); ++i) li[br.labels[i]] = i;
   br.confusion.assign(br.labels.size(), std::vector<int>(br.labels.size(), 0));
   double sum = 0, sum_eff = 0, red = 0;
-  int n_eff = 0, n_tp = 0, fa = 0;
+  int n_eff = 0, n_tp = 0, fa = 0, first = 0, first_eff = 0, listed = 0;
   for (const BenchCase& bc : br.cases) {
     const std::string& eff = bc.truth;
     br.max_seconds = std::max(br.max_seconds, bc.seconds);
@@ -166,6 +166,9 @@ BenchResult summarise_bench(std::vector<BenchCase> cases) {
     const std::size_t col = bc.error.empty() ? li[bc.verdict] : li["error"];
     br.confusion[row][col]++;
     sum += bc.score;
+    const bool named = bc.error.empty() && bc.verdict == eff;
+    first += named;
+    listed += named || bc.score > 0.0;
     if (!bc.error.empty()) ++br.n_errors;
     if (eff == "none") {
       ++br.n_null;
@@ -173,6 +176,7 @@ BenchResult summarise_bench(std::vector<BenchCase> cases) {
     } else {
       ++n_eff;
       sum_eff += bc.score;
+      first_eff += named;
       if (bc.verdict == eff && bc.rmse_before_N > 0) {
         ++n_tp;
         red += 1.0 - bc.rmse_after_N / bc.rmse_before_N;
@@ -189,7 +193,32 @@ BenchResult summarise_bench(std::vector<BenchCase> cases) {
   br.top1_effects = n_eff ? sum_eff / n_eff : 0.0;
   br.false_alarm_rate = br.n_null ? static_cast<double>(fa) / br.n_null : 0.0;
   br.rmse_reduction = n_tp ? red / n_tp : 0.0;
+  const int n = static_cast<int>(br.cases.size());
+  br.first = wilson(first, n);
+  br.first_effects = wilson(first_eff, n_eff);
+  br.listed = wilson(listed, n);
+  br.false_alarms = wilson(fa, br.n_null);
   return br;
+}
+
+Proportion wilson(int k, int n, double z) {
+  Proportion p;
+  p.k = k;
+  p.n = n;
+  if (n <= 0) return p;
+  // (k + z^2/2 +- z sqrt(k (n - k) / n + z^2 / 4)) / (n + z^2).
+  const double nn = n, kk = k, z2 = z * z;
+  const double centre = kk + 0.5 * z2, half = z * std::sqrt(kk * (nn - kk) / nn + 0.25 * z2);
+  p.lo = std::max(0.0, (centre - half) / (nn + z2));
+  p.hi = std::min(1.0, (centre + half) / (nn + z2));
+  return p;
+}
+
+std::string Proportion::text() const {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(1) << 100 * value() << " % [" << 100 * lo << "–" << 100 * hi << "] (" << k
+     << "/" << n << ")";
+  return os.str();
 }
 
 BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, const std::vector<std::string>& only,
@@ -231,7 +260,9 @@ std::string BenchResult::table() const {
     os << "\n";
   }
   os << std::setprecision(1) << "\ntop-1 accuracy: " << 100 * top1 << " % over " << cases.size() << " pairs ("
-     << 100 * top1_effects << " % over effect pairs)\n";
+     << 100 * top1_effects << " % over effect pairs; score 1 named first, 0.5 listed as ambiguous)\n"
+     << "truth named first: " << first.text() << "; over effect pairs " << first_effects.text() << "\n"
+     << "truth named first or listed: " << listed.text() << "\n";
   // "top-1 by suite: top level 93.0 % (50), dem 85.7 % (28)", when there is more than one group.
   auto groups = [&os](const char* what, const std::map<std::string, std::pair<double, int>>& by) {
     if (by.size() < 2) return;
@@ -246,7 +277,8 @@ std::string BenchResult::table() const {
   groups("suite", by_suite);
   groups("foot", by_foot);
   os
-     << "false-alarm rate on " << n_null << " null pairs: " << 100 * false_alarm_rate << " %\n";
+     << "false-alarm rate on " << n_null << " null pairs: " << 100 * false_alarm_rate << " % (" << false_alarms.text()
+     << ")\n";
   if (n_errors > 0) {
     os << "not diagnosed (scored as misses): " << n_errors << " of " << cases.size() << " pairs\n";
     for (const auto& c : cases)
@@ -269,7 +301,10 @@ nlohmann::json BenchResult::to_json() const {
     for (const auto& [name, v] : by) j[name] = {{"top1", v.first}, {"pairs", v.second}};
     return j;
   };
+  auto prop = [](const Proportion& p) { return nlohmann::json{{"k", p.k}, {"n", p.n}, {"value", p.value()}, {"ci95", {p.lo, p.hi}}}; };
   return {{"top1", top1},           {"top1_effects", top1_effects}, {"false_alarm_rate", false_alarm_rate},
+          {"named_first", prop(first)}, {"named_first_effects", prop(first_effects)}, {"named_or_listed", prop(listed)},
+          {"false_alarms", prop(false_alarms)},
           {"by_foot", groups(by_foot)}, {"by_suite", groups(by_suite)}, {"n_null", n_null}, {"n_errors", n_errors},
           {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
           {"labels", labels},       {"confusion", confusion},       {"cases", cs}};

@@ -25,12 +25,25 @@ struct BenchCase {
   double rmse_before_N = 0.0, rmse_after_N = 0.0;
   double seconds = 0.0;
 };
+// A binomial proportion k / n with its 95 % Wilson score interval (Wilson 1927; Agresti & Coull 1998: close to
+// nominal coverage down to n of a few tens, and never outside [0, 1], unlike the Wald interval).
+struct Proportion {
+  int k = 0, n = 0;
+  double value() const { return n ? static_cast<double>(k) / n : 0.0; }
+  double lo = 0.0, hi = 0.0;  // the interval's bounds (0, 0 for n = 0)
+  std::string text() const;   // "40.0 % [21.9–61.3] (8/20)"
+};
+Proportion wilson(int k, int n, double z = 1.959963984540054);
+
 struct BenchResult {
   std::vector<BenchCase> cases;
   std::vector<std::string> labels;              // row/column order of the confusion matrix
   std::vector<std::vector<int>> confusion;      // [truth][verdict]
-  double top1 = 0.0;                            // mean score over all pairs
+  double top1 = 0.0;                            // mean score over all pairs (1 named first, 0.5 listed)
   double top1_effects = 0.0;                    // mean score over non-null pairs
+  // Strict counts, each a binomial proportion with its 95 % interval: the truth named first; the truth named
+  // first or listed among the look-alikes; nulls given an effect (pairs not diagnosed are misses, not alarms).
+  Proportion first, first_effects, listed, false_alarms;
   double false_alarm_rate = 0.0;                // nulls diagnosed as an effect
   int n_null = 0;
   int n_errors = 0;                             // pairs not read or not diagnosed (scored 0, not false alarms)
