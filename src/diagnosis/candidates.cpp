@@ -275,8 +275,9 @@ double criterion_rss(const Problem& pb, const std::vector<double>& f, const std:
   const bool use_l = pb.prep_level_var > 0, use_d = pb.prep_datum_var > 0;
   const double vl = pb.prep_level_var, vd = pb.prep_datum_var, nl = pb.prep_level_dof, nd = pb.prep_datum_dof;
   double el = 0, ed = 0;  // eps, delta
+  // nu infinite: a known variance, the normal's quadratic penalty.
   auto penalty = [&](double e, double v, double nu) {
-    return pb.tau * (nu + 1.0) * std::log1p(e * e / (nu * v));
+    return std::isfinite(nu) ? pb.tau * (nu + 1.0) * std::log1p(e * e / (nu * v)) : pb.tau * e * e / v;
   };
   auto objective = [&](double a, double b) {
     double q = rss - 2 * (ra * a + rb * b) + aa * a * a + 2 * ab * a * b + bb * b * b;
@@ -285,8 +286,11 @@ double criterion_rss(const Problem& pb, const std::vector<double>& f, const std:
     return q;
   };
   for (int it = 0; it < 30; ++it) {
-    const double la = use_l ? pb.tau * (nl + 1.0) / (nl * vl + el * el) : 0.0;
-    const double lb = use_d ? pb.tau * (nd + 1.0) / (nd * vd + ed * ed) : 0.0;
+    auto weight = [&](double e, double v, double nu) {
+      return std::isfinite(nu) ? pb.tau * (nu + 1.0) / (nu * v + e * e) : pb.tau / v;
+    };
+    const double la = use_l ? weight(el, vl, nl) : 0.0;
+    const double lb = use_d ? weight(ed, vd, nd) : 0.0;
     double a = 0, b = 0;
     if (use_l && use_d) {
       const double A = aa + la, C = bb + lb, det = A * C - ab * ab;

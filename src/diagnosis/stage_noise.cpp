@@ -229,11 +229,26 @@ void stage_refine_noise(Pipeline& s) {
       for (std::size_t i = 0; i < n; ++i) c.sd_N[i] *= ratio[i];
     // A recording of one bed against replicated beds: that bed's own level and surface datum are a draw
     // from the spread the replicates show, correlated over the whole curve, which no within-curve noise
-    // estimate sees (docs/diagnosis.md 1.5). Both replicated: their SEs carry it; neither: nothing measures it
-    // (the 3 % reproducibility floor of the verdict stands in). An unreplicated SIM is the model under test
-    // (an analytic curve has no preparation; its level is what the comparison questions): no term for it.
+    // estimate sees (docs/diagnosis.md 1.5). Both replicated: their SEs carry it; neither: the prior alone,
+    // below, when SIM is a bed too. An unreplicated SIM is otherwise the model under test (an analytic curve
+    // has no preparation; its level is what the comparison questions): no term for it.
     const ReplicateDeviations* spread = nullptr;
     if (rep_sim.usable() && !rep_real.usable() && d.grid.real_sd_N.empty()) spread = &rep_sim;
+    // One bed against one bed: nothing in the data measures the two preparations' level spread, so the prior
+    // stands alone, as a known variance (itself a measurement over many beds: run means of one preparation
+    // differ by 1.5-6.5 % on terrafit's DEM and the LIGGGHTS nulls, and the 288 bed-vs-bed nulls of the four
+    // random draws differ in level by 6.2 % RMS, 4.4 % per bed; docs/diagnosis.md 1.5). SIM counts as a bed
+    // when it is a simulation run or a measurement (`# source: dem` / `measured`); a model's curve, or one of
+    // unknown provenance, is the model under test and gets no term.
+    const bool sim_bed = s.sim.meta.source == "dem" || s.sim.meta.source == "measured";
+    if (sim_bed && !rep_real.usable() && !rep_sim.usable() && d.grid.real_sd_N.empty() &&
+        d.grid.sim_sd_N.empty() && known.empty()) {
+      pb.prep_level_var = 2.0 * kPreparationLevelSd * kPreparationLevelSd;
+      pb.prep_level_dof = std::numeric_limits<double>::infinity();
+      refined.prep_level_sd = std::sqrt(pb.prep_level_var);
+      refined.method += "; two single beds: between-preparation level SD " + fmt(100 * refined.prep_level_sd, 2) +
+                        " % of their difference (the prior; no replicates to measure it)";
+    }
     if (spread) {
       // The level's variance from R - 1 degrees of freedom, pooled with one degree of freedom of prior
       // knowledge: run means of one preparation differ by 1.5-6.5 % (SD) on terrafit's DEM and the LIGGGHTS

@@ -106,6 +106,7 @@ void stage_verdict(Pipeline& s) {
     // degrees of freedom is Student-t, and its part enters at (t quantile / 3)^2 times its variance.
     const std::vector<double> slope = grid_slope(d.grid.z_m, d.grid.sim_smooth_N);
     auto widen = [](double nu) {
+      if (!std::isfinite(nu)) return 1.0;  // a known variance: normal coverage
       const double q = gsl_cdf_tdist_Qinv(0.5 * (1.0 - 0.9973), nu) / kLargeMismatchSds;
       return q * q;
     };

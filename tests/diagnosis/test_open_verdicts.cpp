@@ -37,6 +37,34 @@ const geometry::Foot& quarter_circular() {
 
 }  // namespace
 
+// ---- One bed against one bed (docs/diagnosis.md 1.5) --------------------------------------------------------
+TEST(DiagnosisBedVsBed, TwoSingleDemBedsWithinThePreparationSpreadAreNoneAndBeyondItAreNamed) {
+  // One DEM bed per side, 1 % correlated scatter over 200 points: within the curves, an 8 % scale-up is far
+  // beyond the noise, but two prepared beds differ in level by 6.2 % RMS (288 bed-vs-bed nulls; prior 4 % per
+  // bed). Between two beds it is `none`; against a model's curve (no preparation of its own) it is named.
+  auto bed = [](double f, std::uint64_t seed, const char* source) {
+    Curve c = replicated_curve([f](double z) { return f * dem_like_force(z); }, 0.01, 4.0, seed, 200)[0];
+    c.meta.source = source;
+    return c;
+  };
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    const Diagnosis beds = diagnose(bed(1.0, 900 + seed, "dem"), bed(1.08, 950 + seed, "dem"), quarter_circular());
+    EXPECT_EQ(beds.verdict.effect, Effect::kNone) << beds.verdict.text;
+    EXPECT_NEAR(beds.noise.prep_level_sd, std::sqrt(2.0) * 0.04, 1e-12);
+    const Diagnosis model = diagnose(bed(1.0, 900 + seed, ""), bed(1.08, 950 + seed, "dem"), quarter_circular());
+    EXPECT_TRUE(listed(model, Effect::kShape)) << model.verdict.text;
+    EXPECT_EQ(model.noise.prep_level_sd, 0.0);
+    // Beyond the spread: 1.5x is named (shape or its look-alikes, never none), 6x is never none.
+    for (double f : {1.5, 6.0}) {
+      const Diagnosis big = diagnose(bed(1.0, 900 + seed, "dem"), bed(f, 950 + seed, "dem"), quarter_circular());
+      EXPECT_NE(big.verdict.effect, Effect::kNone) << f << ": " << big.verdict.text;
+      if (f == 1.5) {
+        EXPECT_TRUE(listed(big, Effect::kShape)) << big.verdict.text;
+      }
+    }
+  }
+}
+
 // ---- Open verdicts -----------------------------------------------------------------------------------------
 TEST(DiagnosisOpenVerdict, UniformScaleUpsOfSixTwoAndOnePointTwoAreNeverNone) {
   // REAL = f SIM on a DEM-like curve, three replicate beds per side with 3 % correlated scatter.
