@@ -45,6 +45,9 @@ add_subdirectory(src/predict)
 add_subdirectory(src/dem)
 add_subdirectory(src/report)
 add_subdirectory(src/diagnosis)
+# Each module includes only what it links (docs/architecture.md); a violation stops the configuration.
+include(TerrafitLayering)
+terrafit_check_layering(${PROJECT_SOURCE_DIR})
 
 add_library(terrafit INTERFACE)
 add_library(terrafit::terrafit ALIAS terrafit)

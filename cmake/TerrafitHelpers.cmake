@@ -39,6 +39,15 @@ function(terrafit_add_module name)
   set_target_properties(terrafit_${name} PROPERTIES EXPORT_NAME ${name})
   terrafit_set_warnings(terrafit_${name})
   set_property(GLOBAL APPEND PROPERTY TERRAFIT_ALL_MODULES terrafit_${name})
+  # The module links, for the layering check (cmake/TerrafitLayering.cmake).
+  set(_mods "")
+  foreach(d IN LISTS ARG_DEPENDS ARG_PRIVATE_DEPENDS)
+    if(d MATCHES "^terrafit::(.+)$")
+      list(APPEND _mods ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+  set_property(GLOBAL APPEND PROPERTY TERRAFIT_LAYERING_MODULES ${name})
+  set_property(GLOBAL PROPERTY TERRAFIT_LAYERING_DEPS_${name} ${_mods})
 endfunction()
 
 # terrafit_add_test(NAME SOURCES ... LIBS ...): one GoogleTest executable, tests discovered by ctest.

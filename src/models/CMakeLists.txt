@@ -1,1 +1,1 @@
-terrafit_add_module(models DEPENDS terrafit::io)
+terrafit_add_module(models DEPENDS terrafit::geometry terrafit::io)
