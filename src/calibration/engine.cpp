@@ -27,6 +27,15 @@ LossKind loss_kind_from_string(std::string_view name) {
   throw InputError("unknown loss '" + std::string(name) + "': expected one of none, huber, cauchy");
 }
 std::string_view to_string(WeightKind kind) { return kind == WeightKind::kSd ? "sd" : "none"; }
+std::string_view to_string(Termination t) {
+  switch (t) {
+    case Termination::kConverged: return "converged";
+    case Termination::kIterationLimit: return "iteration-limit";
+    case Termination::kFailure: return "failure";
+    case Termination::kNothingToSolve: return "nothing-to-solve";
+  }
+  return "failure";
+}
 WeightKind weight_kind_from_string(std::string_view name) {
   if (name == "none") return WeightKind::kNone;
   if (name == "sd") return WeightKind::kSd;
@@ -118,6 +127,7 @@ class PointCost final : public ceres::CostFunction {
 
 struct SolveOutcome {
   bool converged = false;
+  Termination termination = Termination::kFailure;
   int iterations = 0;
   std::string message;
 };
@@ -162,6 +172,9 @@ SolveOutcome solve(std::vector<double>& p, const std::vector<Parameter>& params,
   ceres::Solve(so, &problem, &summary);
   SolveOutcome out;
   out.converged = summary.termination_type == ceres::CONVERGENCE || summary.termination_type == ceres::USER_SUCCESS;
+  out.termination = out.converged                                         ? Termination::kConverged
+                    : summary.termination_type == ceres::NO_CONVERGENCE ? Termination::kIterationLimit
+                                                                          : Termination::kFailure;
   out.iterations = static_cast<int>(summary.iterations.size());
   out.message = summary.message;
   if (summary.termination_type == ceres::FAILURE) out.message = "solver failure: " + summary.message;
@@ -247,6 +260,7 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
     }
   } else {
     out.converged = true;
+    out.termination = Termination::kNothingToSolve;
     out.message = "no varying parameters: model evaluated at the given values";
   }
   for (std::size_t j = 0; j < k; ++j) parameters[j].value = p[j];
@@ -266,6 +280,7 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
   FitStatistics& s = fit.statistics;
   s.n_varying = n_vary;
   s.converged = out.converged;
+  s.termination = out.termination;
   s.iterations = out.iterations;
   s.message = out.message;
   s.method = "Levenberg-Marquardt (Ceres " CERES_VERSION_STRING ")";

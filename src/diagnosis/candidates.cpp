@@ -390,8 +390,7 @@ CandidateFit evaluate_composite(const Problem& pb, const Composite& c, const std
   RawFit rf = fit_on(pb, c, all, p, pb.noise->sigma_N, o.max_iterations);
   // A fit stopped by the iteration cap (slow progress along a bound, e.g. a transient length at its lower
   // bound) is restarted once from where it stopped, with a fresh trust region.
-  if (rf.ok && !c.specs.empty() && !rf.fit.statistics.converged &&
-      rf.fit.statistics.message.find("olerance") == std::string::npos) {
+  if (rf.ok && !c.specs.empty() && rf.fit.statistics.termination == calibration::Termination::kIterationLimit) {
     RawFit again = fit_on(pb, c, all, rf.p, pb.noise->sigma_N, o.max_iterations);
     if (again.ok) rf = std::move(again);
   }
@@ -417,8 +416,7 @@ CandidateFit evaluate_composite(const Problem& pb, const Composite& c, const std
       out.sd_N = effective_sd(pb, c, p.data(), out.fitted_N);
     }
   }
-  out.converged = rf.ok && (c.specs.empty() || rf.fit.statistics.converged ||
-                            rf.fit.statistics.message.find("olerance") != std::string::npos);
+  out.converged = rf.ok && (c.specs.empty() || rf.fit.statistics.converged);
   if (!rf.ok) out.notes.push_back("fit failed: " + rf.message);
   out.k = c.varying();
   out.fixed = c.fixed;

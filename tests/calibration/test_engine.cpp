@@ -399,3 +399,33 @@ TEST(Calibration, FastPathAndReferenceCeresAgreeWithFullFit) {
   ASSERT_EQ(batch.size(), 2u);
   EXPECT_EQ(batch[1].K, fast.K);
 }
+
+TEST(Calibration, TheSolverSaysHowItStoppedAsATypedStatusThatSurvivesJson) {
+  const tc::DataSet d = power_curve();
+  const tc::FitResult ok = tc::fit_generic("power", {param("K", 1e5), param("n", 1.0)}, d, power_value, power_grad, {});
+  EXPECT_EQ(ok.statistics.termination, tc::Termination::kConverged);
+  EXPECT_TRUE(ok.statistics.converged);
+  // One iteration from a far start cannot meet the tolerances: stopped by the limit, not converged.
+  tc::FitOptions one;
+  one.max_iterations = 1;
+  const tc::FitResult capped =
+      tc::fit_generic("power", {param("K", 1.0), param("n", 3.0)}, d, power_value, power_grad, one);
+  EXPECT_EQ(capped.statistics.termination, tc::Termination::kIterationLimit) << capped.statistics.message;
+  EXPECT_FALSE(capped.statistics.converged);
+  EXPECT_FALSE(capped.usable());
+  // Nothing varies: nothing to solve, the model evaluated at the given values.
+  tc::Parameter K = param("K", 1e5), n = param("n", 1.0);
+  K.vary = n.vary = false;
+  const tc::FitResult fixed = tc::fit_generic("power", {K, n}, d, power_value, power_grad, {});
+  EXPECT_EQ(fixed.statistics.termination, tc::Termination::kNothingToSolve);
+  // JSON: written as a word, read back; a document from before the field derives it from `converged`; an
+  // unknown word is bad input.
+  nlohmann::json j = capped.to_json();
+  EXPECT_EQ(j["statistics"]["termination"], "iteration-limit");
+  EXPECT_EQ(tc::FitResult::from_json(j).statistics.termination, tc::Termination::kIterationLimit);
+  nlohmann::json old = ok.to_json();
+  old["statistics"].erase("termination");
+  EXPECT_EQ(tc::FitResult::from_json(old).statistics.termination, tc::Termination::kConverged);
+  j["statistics"]["termination"] = "stopped";
+  EXPECT_THROW(tc::FitResult::from_json(j), terrafit::InputError);
+}

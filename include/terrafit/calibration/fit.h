@@ -64,6 +64,12 @@ struct FitOptions {
   bool IsValid(std::string* error) const;
 };
 
+// How the solver stopped: a tolerance was met (converged), the iteration or time limit stopped it, it failed
+// (non-finite residuals, a numerical failure), or there was nothing to solve (no varying parameter).
+enum class Termination { kConverged, kIterationLimit, kFailure, kNothingToSolve };
+// "converged", "iteration-limit", "failure", "nothing-to-solve".
+std::string_view to_string(Termination t);
+
 struct FitStatistics {
   int n_points = 0;
   int n_varying = 0;
@@ -79,7 +85,8 @@ struct FitStatistics {
   double durbin_watson = kNaN;    // sum (e_i - e_{i-1})^2 / sum e_i^2 ; ~2 for independent residuals
   double runs_z = kNaN;           // Wald-Wolfowitz runs test on residual signs: z score
   double runs_p = kNaN;           // two-sided p value
-  bool converged = false;
+  bool converged = false;         // termination is kConverged or kNothingToSolve
+  Termination termination = Termination::kFailure;
   int iterations = 0;
   bool covariance_scaled = true;  // covariance multiplied by reduced chi^2 (false with absolute SDs)
   bool covariance_ok = false;     // J^T J invertible and well conditioned
