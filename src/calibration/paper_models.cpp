@@ -6,6 +6,7 @@
 
 #include "calibration/internal.h"
 #include "terrafit/error.h"
+#include "terrafit/geometry/foot_json.h"
 
 namespace terrafit::calibration {
 
@@ -15,26 +16,8 @@ namespace {
 
 constexpr const char* kUnitK = "Pa m^-n";
 
-json foot_json(const geometry::Foot& f) {
-  return {{"shape", std::string(geometry::to_string(f.shape))}, {"thickness_m", f.thickness_m},
-          {"radius_m", f.radius_m}, {"length_m", f.length_m}, {"width_m", f.width_m}};
-}
-
-geometry::Foot foot_from_json(const json& j) {
-  if (!j.is_object() || !j.contains("shape"))
-    throw InputError("fit result: context.foot must be an object with 'shape' and dimensions");
-  geometry::Foot f;
-  f.shape = geometry::foot_shape_from_string(j.at("shape").get<std::string>());
-  f.thickness_m = j.value("thickness_m", 0.0);
-  f.radius_m = j.value("radius_m", 0.0);
-  f.length_m = j.value("length_m", 0.0);
-  f.width_m = j.value("width_m", 0.0);
-  f.validate();
-  return f;
-}
-
 json curve_context(const Curve& c, const geometry::Foot& foot) {
-  json j = {{"foot", foot_json(foot)}, {"medium", c.meta.medium}, {"source", c.meta.source},
+  json j = {{"foot", geometry::foot_to_json(foot)}, {"medium", c.meta.medium}, {"source", c.meta.source},
             {"curve_foot", c.meta.foot}, {"n_replicates", c.n_replicates}};
   // The bed's depth bounds every prediction from this fit (docs/predict.md); kept when the file states it.
   if (c.meta.bed_depth_m > 0) j["bed_depth_m"] = c.meta.bed_depth_m;
@@ -249,7 +232,7 @@ FitResult fit_area_law(const geometry::Foot& foot, int n_points, const ModelOpti
   o.fit.weights = WeightKind::kNone;
   o.fit.absolute_sigma = false;
   FitResult r = fit_area_points(d, o, "area-law fit");
-  r.context = {{"foot", foot_json(foot)}, {"source", "exact cross-section A(Z) of the foot"},
+  r.context = {{"foot", geometry::foot_to_json(foot)}, {"source", "exact cross-section A(Z) of the foot"},
                {"zt_m", zt}, {"n_samples", n_points}};
   depth_context(r, 0);
   return r;
@@ -506,7 +489,7 @@ FitResult fit_feet_joint(const std::vector<Curve>& curves, const std::vector<geo
       d.group.push_back(static_cast<int>(c));
     }
     d.group_names.push_back(feet[c].name());
-    feet_j.push_back(foot_json(feet[c]));
+    feet_j.push_back(geometry::foot_to_json(feet[c]));
   }
   require_points(d, 2, "joint feet fit");
   DataSet pd = d;
@@ -540,7 +523,7 @@ FitResult fit_model(models::ModelKind kind, const Curve& curve, const geometry::
         ModelOptions o = options;
         if (!std::isfinite(o.zt_m)) o.zt_m = foot.variable_area() ? foot.transition_depth_m() : kNaN;
         FitResult r = fit_area_law(z, a, o);
-        r.context["foot"] = foot_json(foot);
+        r.context["foot"] = geometry::foot_to_json(foot);
         r.context["source"] = "A = force / pressure of the curve";
         return r;
       }
@@ -576,7 +559,7 @@ ModelFns functions_of(const FitResult& fit) {
   }
   if (fit.model == "feet-joint") {
     std::vector<geometry::Foot> feet;
-    for (const auto& f : ctx.at("feet")) feet.push_back(foot_from_json(f));
+    for (const auto& f : ctx.at("feet")) feet.push_back(geometry::foot_from_json(f, "fit result: context.feet[]"));
     return {feet_value(feet), feet_grad(feet)};
   }
   throw InputError("cannot evaluate model '" + fit.model +

@@ -7,6 +7,7 @@
 #include "predict_internal.h"
 #include "terrafit/calibration/fit.h"
 #include "terrafit/error.h"
+#include "terrafit/geometry/foot_json.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/predict.h"
 
@@ -20,28 +21,7 @@ geometry::Foot foot_from_context(const json& context, const std::string& where) 
   if (!context.is_object() || !context.contains("foot"))
     throw InputError(where + ": context.foot is missing: expected {shape, thickness_m, radius_m, length_m, "
                              "width_m} (or give the foot explicitly)");
-  const json& f = context.at("foot");
-  if (f.is_string()) return geometry::Foot::paper(f.get<std::string>());
-  if (!f.is_object() || !f.contains("shape") || !f.at("shape").is_string())
-    throw InputError(where + ": context.foot must be an object with a 'shape' string, found " + f.dump());
-  geometry::Foot foot;
-  foot.shape = geometry::foot_shape_from_string(f.at("shape").get<std::string>());
-  auto length = [&](const char* key, double* out) {
-    if (!f.contains(key) || f.at(key).is_null()) return;
-    if (!f.at(key).is_number())
-      throw InputError(where + ": context.foot." + key + " must be a number in m, found " + f.at(key).dump());
-    *out = f.at(key).get<double>();
-  };
-  length("thickness_m", &foot.thickness_m);
-  length("radius_m", &foot.radius_m);
-  length("length_m", &foot.length_m);
-  length("width_m", &foot.width_m);
-  try {
-    foot.validate();
-  } catch (const InputError& e) {
-    throw InputError(where + ": context.foot: " + e.what());
-  }
-  return foot;
+  return geometry::foot_from_json(context.at("foot"), where + ": context.foot");
 }
 
 Predictor predictor_from_fit(const calibration::FitResult& fit, const geometry::Foot* foot_override,

@@ -13,6 +13,7 @@
 #include "predict_internal.h"
 #include "terrafit/calibration/fit.h"
 #include "terrafit/error.h"
+#include "terrafit/geometry/foot_json.h"
 #include "terrafit/io/csv.h"
 
 #ifndef TERRAFIT_DATA_DIR
@@ -259,9 +260,7 @@ std::string build_terrain_library(const std::string& dir, const TerrainBuildOpti
     json fj = fit.to_json();
     if (!fj["context"].is_object()) fj["context"] = json::object();
     if (!fj["context"].contains("foot"))
-      fj["context"]["foot"] = {{"shape", foot.name()}, {"thickness_m", foot.thickness_m},
-                               {"radius_m", foot.radius_m}, {"length_m", foot.length_m},
-                               {"width_m", foot.width_m}};
+      fj["context"]["foot"] = geometry::foot_to_json(foot);
     if (!fj["context"].contains("medium")) fj["context"]["medium"] = medium;
     // Check the document loads before it is written out.
     detail::predictor_from_json(fj, nullptr, {}, it.path.string());

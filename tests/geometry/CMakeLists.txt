@@ -1,1 +1,1 @@
-terrafit_add_test(geometry SOURCES test_foot.cpp LIBS terrafit::geometry)
+terrafit_add_test(geometry SOURCES test_foot.cpp test_foot_json.cpp LIBS terrafit::geometry)
