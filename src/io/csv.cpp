@@ -960,7 +960,11 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
   } else {
     rec.replicates.push_back(build(groups[0], wide_ids.empty() ? "" : wide_ids[0], ""));
   }
-  rec.combined = combine_replicates(rec.replicates, options.combine_points);
+  try {
+    rec.combined = combine_replicates(rec.replicates, options.combine_points);
+  } catch (const InputError& e) {
+    throw InputError(name + ": " + e.what());
+  }
   if (rec.replicates.size() == 1) rec.combined.replicate.clear();
   // One curve with a declared count: a mean of that many runs (its SD column is the runs' SD). With the runs
   // themselves in the file their number is what counts.

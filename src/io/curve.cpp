@@ -89,27 +89,42 @@ Curve combine_replicates(const std::vector<Curve>& reps, std::size_t n_points) {
   out.meta = reps.front().meta;
   out.n_replicates = static_cast<int>(reps.size());
   const double m = static_cast<double>(reps.size());
-  auto mean_sd = [&](auto column, std::vector<double>& mean, std::vector<double>& sd) {
+  auto mean_sd = [&](auto column, std::vector<double>& mean, std::vector<double>& sd, const char* what) {
     mean.resize(n_points);
     sd.resize(n_points);
     for (std::size_t i = 0; i < n_points; ++i) {
       const double z = out.depth_m[i];
-      double s = 0.0, s2 = 0.0;
       std::vector<double> v;
       for (const Curve& c : reps) v.push_back(interpolate_linear(c.depth_m, column(c), z));
-      for (double x : v) s += x;
-      const double mu = s / m;
-      for (double x : v) s2 += (x - mu) * (x - mu);
-      mean[i] = mu;
-      sd[i] = std::sqrt(s2 / (m - 1.0));  // sample SD, as the paper's mean +/- SD of 5 repeats
+      // Sums of values scaled by the largest magnitude, so that finite values near the largest double do not
+      // overflow the mean or the squared deviations (a fuzzed 9.4e307 N did).
+      double a = 0.0;
+      for (double x : v) a = std::max(a, std::fabs(x));
+      double s = 0.0, s2 = 0.0;
+      if (a > 0.0 && std::isfinite(a)) {
+        for (double x : v) s += x / a;
+        const double mu = s / m;
+        for (double x : v) s2 += (x / a - mu) * (x / a - mu);
+        mean[i] = a * mu;
+        sd[i] = a * std::sqrt(s2 / (m - 1.0));  // sample SD, as the paper's mean +/- SD of 5 repeats
+      } else {
+        mean[i] = a == 0.0 ? 0.0 : a;
+        sd[i] = a == 0.0 ? 0.0 : a;
+      }
+      if (!std::isfinite(mean[i]) || !std::isfinite(sd[i]))
+        throw InputError(std::string("combine_replicates: the replicates' ") + what + " at depth " +
+                         std::to_string(z) + " m are too large to combine (their mean or SD exceeds the largest "
+                         "number); expected forces and pressures of a test");
     }
   };
   out.depth_m.resize(n_points);
   for (std::size_t i = 0; i < n_points; ++i)
     out.depth_m[i] = lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n_points - 1);
-  if (force) mean_sd([](const Curve& c) -> const std::vector<double>& { return c.force_N; }, out.force_N, out.sd_N);
+  if (force)
+    mean_sd([](const Curve& c) -> const std::vector<double>& { return c.force_N; }, out.force_N, out.sd_N, "forces");
   if (pressure)
-    mean_sd([](const Curve& c) -> const std::vector<double>& { return c.pressure_Pa; }, out.pressure_Pa, out.sd_Pa);
+    mean_sd([](const Curve& c) -> const std::vector<double>& { return c.pressure_Pa; }, out.pressure_Pa, out.sd_Pa,
+            "pressures");
   return out;
 }
 

@@ -277,3 +277,36 @@ TEST(CsvReader, ReadsBundledPaperCurves) {
   EXPECT_GT(rec.combined.size(), 200u);
   EXPECT_NEAR(rec.combined.depth_m.back(), 0.06, 0.0003);
 }
+
+TEST(CsvReaderErrors, ReplicatesTooLargeToCombineAreRefusedNotReturnedWithAnInfiniteSd) {
+  // Found by fuzz_curve_csv: a force of 9.4e307 N beside 0.94 N overflowed the squared deviation, and the
+  // combined curve carried an infinite SD. Scaled sums now give the finite SD; beyond the largest double the
+  // reader refuses the file with a one-line error.
+  std::string text = "replicate,depth_m,force_N\n";
+  for (int r = 1; r <= 2; ++r)
+    for (int i = 1; i <= 4; ++i)
+      text += std::to_string(r) + "," + std::to_string(0.001 * i) + "," +
+              (r == 2 && i == 1 ? std::string("0.94322865951e308") : std::to_string(0.9 * i)) + "\n";
+  const auto rec = terrafit::io::parse_curve_csv(text, "big.csv");
+  ASSERT_EQ(rec.replicates.size(), 2u);
+  EXPECT_TRUE(std::isfinite(rec.combined.sd_N.front()));
+  EXPECT_NEAR(rec.combined.sd_N.front() / 0.94322865951e308, std::sqrt(0.5), 1e-9);
+  EXPECT_NO_THROW(rec.combined.validate("big.csv"));
+  // +-1.7e308 (one replicate each way): the SD, 2.4e308, exceeds the largest double: refused, one line. (The
+  // reader turns an all-negative recording positive, so this is combine_replicates' own guard.)
+  terrafit::Curve up, down;
+  for (int i = 1; i <= 3; ++i) {
+    up.depth_m.push_back(0.001 * i);
+    up.force_N.push_back(1.7e308);
+    down.depth_m.push_back(0.001 * i);
+    down.force_N.push_back(-1.7e308);
+  }
+  try {
+    terrafit::combine_replicates({up, down});
+    FAIL() << "expected an InputError";
+  } catch (const terrafit::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("too large to combine"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+}
