@@ -36,6 +36,13 @@ std::string_view to_string(Termination t) {
   }
   return "failure";
 }
+Termination termination_from_string(std::string_view name) {
+  for (Termination t : {Termination::kConverged, Termination::kIterationLimit, Termination::kFailure,
+                        Termination::kNothingToSolve})
+    if (name == to_string(t)) return t;
+  throw InputError("unknown termination '" + std::string(name) +
+                   "': expected one of converged, iteration-limit, failure, nothing-to-solve");
+}
 WeightKind weight_kind_from_string(std::string_view name) {
   if (name == "none") return WeightKind::kNone;
   if (name == "sd") return WeightKind::kSd;

@@ -315,7 +315,8 @@ json FitResult::to_json() const {
                      {"chi2", num(s.chi2)}, {"reduced_chi2", num(s.reduced_chi2)}, {"r2", num(s.r2)},
                      {"adj_r2", num(s.adj_r2)}, {"rmse", num(s.rmse)}, {"aic", num(s.aic)},
                      {"aicc", num(s.aicc)}, {"bic", num(s.bic)}, {"durbin_watson", num(s.durbin_watson)},
-                     {"runs_z", num(s.runs_z)}, {"runs_p", num(s.runs_p)}, {"converged", s.converged}, {"termination", to_string(s.termination)},
+                     {"runs_z", num(s.runs_z)}, {"runs_p", num(s.runs_p)}, {"converged", s.converged},
+                     {"termination", to_string(s.termination)},
                      {"iterations", s.iterations}, {"covariance_scaled", s.covariance_scaled},
                      {"covariance_ok", s.covariance_ok}, {"method", s.method}, {"message", s.message},
                      {"usable", usable()}, {"unusable_reasons", unusable_reasons()}};
@@ -388,8 +389,8 @@ FitResult FitResult::from_json(const json& j) {
     }
     const json& st = j.at("statistics");
     check_keys(st, {"n_points", "n_varying", "dof", "chi2", "reduced_chi2", "r2", "adj_r2", "rmse", "aic", "aicc",
-                    "bic", "durbin_watson", "runs_z", "runs_p", "converged", "termination", "iterations", "covariance_scaled",
-                    "covariance_ok", "method", "message", "usable", "unusable_reasons"},
+                    "bic", "durbin_watson", "runs_z", "runs_p", "converged", "termination", "iterations",
+                    "covariance_scaled", "covariance_ok", "method", "message", "usable", "unusable_reasons"},
                w + " statistics");
     FitStatistics& s = f.statistics;
     const std::string sw = w + " statistics";
@@ -411,17 +412,13 @@ FitResult FitResult::from_json(const json& j) {
     // Documents written before the typed status: converged, or a failure of unknown kind.
     s.termination = s.converged ? Termination::kConverged : Termination::kFailure;
     if (st.contains("termination")) {
-      const std::string t = st.at("termination").is_string() ? st.at("termination").get<std::string>() : "";
-      bool known = false;
-      for (Termination k : {Termination::kConverged, Termination::kIterationLimit, Termination::kFailure,
-                            Termination::kNothingToSolve})
-        if (t == to_string(k)) {
-          s.termination = k;
-          known = true;
-        }
-      if (!known)
-        throw InputError(sw + ": 'termination' must be converged, iteration-limit, failure or nothing-to-solve, found '" +
-                         t + "'");
+      try {
+        s.termination = termination_from_string(st.at("termination").is_string()
+                                                    ? st.at("termination").get<std::string>()
+                                                    : st.at("termination").dump());
+      } catch (const InputError& e) {
+        throw InputError(sw + ": " + e.what());
+      }
     }
     s.iterations = get_count(st, "iterations", sw);
     s.covariance_scaled = st.value("covariance_scaled", true);

@@ -140,7 +140,7 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
   r.quasi_static = r.max_inertial_number <= io_.inertial_number_limit;
   c.meta.foot = foot.name();
   c.meta.medium = s.sand.name;
-  c.meta.source = "dem";
+  c.meta.source = CurveMetadata::kSourceDem;
   c.meta.speed_m_per_s = io_.speed_m_per_s;
   auto num = [](double v) {
     std::ostringstream o;

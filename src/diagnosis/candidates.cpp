@@ -279,6 +279,10 @@ double criterion_rss(const Problem& pb, const std::vector<double>& f, const std:
   auto penalty = [&](double e, double v, double nu) {
     return std::isfinite(nu) ? pb.tau * (nu + 1.0) * std::log1p(e * e / (nu * v)) : pb.tau * e * e / v;
   };
+  // The penalty's quadratic (IRLS) weight at e.
+  auto weight = [&](double e, double v, double nu) {
+    return std::isfinite(nu) ? pb.tau * (nu + 1.0) / (nu * v + e * e) : pb.tau / v;
+  };
   auto objective = [&](double a, double b) {
     double q = rss - 2 * (ra * a + rb * b) + aa * a * a + 2 * ab * a * b + bb * b * b;
     if (use_l) q += penalty(a, vl, nl);
@@ -286,9 +290,6 @@ double criterion_rss(const Problem& pb, const std::vector<double>& f, const std:
     return q;
   };
   for (int it = 0; it < 30; ++it) {
-    auto weight = [&](double e, double v, double nu) {
-      return std::isfinite(nu) ? pb.tau * (nu + 1.0) / (nu * v + e * e) : pb.tau / v;
-    };
     const double la = use_l ? weight(el, vl, nl) : 0.0;
     const double lb = use_d ? weight(ed, vd, nd) : 0.0;
     double a = 0, b = 0;

@@ -238,10 +238,9 @@ void stage_refine_noise(Pipeline& s) {
     // stands alone, as a known variance (itself a measurement over many beds: run means of one preparation
     // differ by 1.5-6.5 % on terrafit's DEM and the LIGGGHTS nulls, and the 288 bed-vs-bed nulls of the four
     // random draws differ in level by 6.2 % RMS, 4.4 % per bed; docs/diagnosis.md 1.5). SIM counts as a bed
-    // when it is a simulation run or a measurement (`# source: dem` / `measured`); a model's curve, or one of
-    // unknown provenance, is the model under test and gets no term.
-    const bool sim_bed = s.sim.meta.source == "dem" || s.sim.meta.source == "measured";
-    if (sim_bed && !rep_real.usable() && !rep_sim.usable() && d.grid.real_sd_N.empty() &&
+    // when it is a simulation run or a measurement (CurveMetadata::from_prepared_bed); a model's curve, or one
+    // of unknown provenance, is the model under test and gets no term.
+    if (s.sim.meta.from_prepared_bed() && !rep_real.usable() && !rep_sim.usable() && d.grid.real_sd_N.empty() &&
         d.grid.sim_sd_N.empty() && known.empty()) {
       pb.prep_level_var = 2.0 * kPreparationLevelSd * kPreparationLevelSd;
       pb.prep_level_dof = std::numeric_limits<double>::infinity();

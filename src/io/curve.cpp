@@ -100,17 +100,13 @@ Curve combine_replicates(const std::vector<Curve>& reps, std::size_t n_points) {
       // overflow the mean or the squared deviations (a fuzzed 9.4e307 N did).
       double a = 0.0;
       for (double x : v) a = std::max(a, std::fabs(x));
+      if (a == 0.0) a = 1.0;  // all zero: any scale
       double s = 0.0, s2 = 0.0;
-      if (a > 0.0 && std::isfinite(a)) {
-        for (double x : v) s += x / a;
-        const double mu = s / m;
-        for (double x : v) s2 += (x / a - mu) * (x / a - mu);
-        mean[i] = a * mu;
-        sd[i] = a * std::sqrt(s2 / (m - 1.0));  // sample SD, as the paper's mean +/- SD of 5 repeats
-      } else {
-        mean[i] = a == 0.0 ? 0.0 : a;
-        sd[i] = a == 0.0 ? 0.0 : a;
-      }
+      for (double x : v) s += x / a;
+      const double mu = s / m;
+      for (double x : v) s2 += (x / a - mu) * (x / a - mu);
+      mean[i] = a * mu;
+      sd[i] = a * std::sqrt(s2 / (m - 1.0));  // sample SD, as the paper's mean +/- SD of 5 repeats
       if (!std::isfinite(mean[i]) || !std::isfinite(sd[i]))
         throw InputError(std::string("combine_replicates: the replicates' ") + what + " at depth " +
                          std::to_string(z) + " m are too large to combine (their mean or SD exceeds the largest "

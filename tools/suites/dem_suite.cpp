@@ -377,7 +377,7 @@ Curve lab_view(Curve c, int replicate, double bed_depth_m, double container_widt
   CurveMetadata m;
   m.foot = c.meta.foot;
   m.medium = c.meta.medium;
-  m.source = "dem";
+  m.source = CurveMetadata::kSourceDem;
   m.speed_m_per_s = c.meta.speed_m_per_s;
   m.bed_depth_m = bed_depth_m;
   m.container_width_m = container_width_m;

@@ -67,8 +67,9 @@ struct FitOptions {
 // How the solver stopped: a tolerance was met (converged), the iteration or time limit stopped it, it failed
 // (non-finite residuals, a numerical failure), or there was nothing to solve (no varying parameter).
 enum class Termination { kConverged, kIterationLimit, kFailure, kNothingToSolve };
-// "converged", "iteration-limit", "failure", "nothing-to-solve".
+// "converged", "iteration-limit", "failure", "nothing-to-solve"; the inverse throws InputError naming them.
 std::string_view to_string(Termination t);
+Termination termination_from_string(std::string_view name);
 
 struct FitStatistics {
   int n_points = 0;

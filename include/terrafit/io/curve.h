@@ -20,6 +20,12 @@ struct CurveMetadata {
   double container_width_m = 0.0;  // smallest inner width of the container [m]; 0 = unknown
   double bulk_density_kg_m3 = 0.0; // dry bulk density of the prepared bed [kg/m^3]; 0 = unknown
   std::map<std::string, std::string> extra;  // every other `# key: value` pair, kept verbatim
+
+  // The sources that are a prepared bed of their own (a DEM run, a measurement), as opposed to a model's curve:
+  // two such curves differ by the preparation spread (docs/diagnosis.md 1.5).
+  static constexpr const char* kSourceDem = "dem";
+  static constexpr const char* kSourceMeasured = "measured";
+  bool from_prepared_bed() const { return source == kSourceDem || source == kSourceMeasured; }
 };
 
 // One force-depth (and/or pressure-depth) curve, one replicate or a combined mean.
