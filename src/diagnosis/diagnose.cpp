@@ -64,18 +64,24 @@ Diagnosis diagnose(const Recording& sim, const Recording& real, const geometry::
                   ReplicateCurves{sim.replicates, real.replicates, rig_evidence(sim), rig_evidence(real)});
 }
 
+namespace pipeline {
+void run_stages(Pipeline& s) {
+  stage_grid(s);          // common grid, SIM smoothed, D = REAL - SIM
+  stage_noise(s);         // first-pass noise of D, test conditions, SIM's share of the noise
+  stage_candidates(s);    // none and every applicable single effect, in each of its forms
+  stage_refine_noise(s);  // the final noise; every criterion recomputed, one form per candidate
+  stage_locate(s);        // the located mismatch intervals
+  stage_select(s);        // ranking, blocked CV, ambiguity group, the candidate named first
+  stage_verdict(s);       // the gates against none, open verdicts, pairs, the corrected residual
+  stage_text(s);          // the sentence and its evidence
+  s.d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s.t0).count();
+}
+}  // namespace pipeline
+
 Diagnosis diagnose(const Curve& sim, const Curve& real, const geometry::Foot& foot,
                    const DiagnoseOptions& options, const ReplicateCurves& replicates) {
   pipeline::Pipeline s(sim, real, foot, options, replicates);
-  pipeline::stage_grid(s);          // common grid, SIM smoothed, D = REAL - SIM
-  pipeline::stage_noise(s);         // first-pass noise of D, test conditions, SIM's share of the noise
-  pipeline::stage_candidates(s);    // none and every applicable single effect, in each of its forms
-  pipeline::stage_refine_noise(s);  // the final noise; every criterion recomputed, one form per candidate
-  pipeline::stage_locate(s);        // the located mismatch intervals
-  pipeline::stage_select(s);        // ranking, blocked CV, ambiguity group, the candidate named first
-  pipeline::stage_verdict(s);       // the gates against none, open verdicts, pairs, the corrected residual
-  pipeline::stage_text(s);          // the sentence and its evidence
-  s.d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s.t0).count();
+  pipeline::run_stages(s);
   return std::move(s.d);
 }
 

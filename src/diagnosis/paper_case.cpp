@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "terrafit/diagnosis/rig_evidence.h"
 #include "terrafit/error.h"
 #include "terrafit/models/han2020.h"
 #include "terrafit/models/models.h"
@@ -24,6 +25,27 @@ Curve paper_constant_area_curve(geometry::FootShape shape, int sand) {
   c.meta.speed_m_per_s = 0.002;
   c.meta.source = "constant-area Bernstein-Goriatchkin model F = K A_full Z^n, Han et al. 2020 Table 4 (K, n)";
   return c;
+}
+
+std::vector<JointEntry> paper_joint_entries(const std::string& data_dir, const io::ReadOptions& read) {
+  std::vector<JointEntry> out;
+  for (geometry::FootShape shape : {geometry::FootShape::kHemispherical, geometry::FootShape::kSemicylindrical,
+                                    geometry::FootShape::kRectangular, geometry::FootShape::kCircular})
+    for (int sand = 1; sand <= 3; ++sand) {
+      const std::string name = std::string(geometry::to_string(shape)) + "_quartz-sand-" + std::to_string(sand);
+      const Recording real = io::read_curve_csv(data_dir + "/han2020/" + name + ".csv", read);
+      JointEntry e;
+      e.label = name;
+      e.sim = paper_constant_area_curve(shape, sand);
+      e.real = real.combined;
+      if (e.real.meta.foot.empty() && !real.replicates.empty()) e.real.meta = real.replicates.front().meta;
+      e.replicates = ReplicateCurves{{e.sim}, real.replicates, {}, rig_evidence(real)};
+      e.foot = geometry::Foot::paper(shape);
+      e.material = "quartz-sand-" + std::to_string(sand);
+      e.rig = "Han et al. 2020 test bench";
+      out.push_back(std::move(e));
+    }
+  return out;
 }
 
 }  // namespace terrafit::diagnosis

@@ -150,6 +150,8 @@ void stage_locate(Pipeline& s);
 void stage_select(Pipeline& s);
 void stage_verdict(Pipeline& s);
 void stage_text(Pipeline& s);
+// Every stage in order (diagnose() and each entry of diagnose_joint()).
+void run_stages(Pipeline& s);
 
 // The verdict's phrase for effect e of a fitted candidate.
 std::string explain_phrase(const CandidateFit& c, Effect e, double z_ref);

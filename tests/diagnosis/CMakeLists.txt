@@ -4,6 +4,8 @@ if(TARGET terrafit::diagnosis)
   terrafit_add_test(rig_evidence SOURCES test_rig_evidence.cpp LIBS terrafit::diagnosis terrafit::io)
   # The effects' sub-models and the pipeline's stages one at a time (includes the private src/diagnosis/pipeline.h).
   terrafit_add_test(diagnosis_pipeline SOURCES test_pipeline.cpp LIBS terrafit::diagnosis terrafit::io)
+  # Several test conditions diagnosed jointly (joint.h).
+  terrafit_add_test(diagnosis_joint SOURCES test_joint.cpp LIBS terrafit::diagnosis terrafit::io)
   terrafit_add_test(diagnosis_verdicts SOURCES test_open_verdicts.cpp LIBS terrafit::diagnosis terrafit::io)
   if(TARGET terrafit::report)  # the report's diagnosis section read from the JSON
     target_link_libraries(test_diagnosis_verdicts PRIVATE terrafit::report)

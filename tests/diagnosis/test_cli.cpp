@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -109,4 +110,86 @@ TEST(DiagnosisCli, AnAllZeroSimOrFeetThatDifferAreExitTwoWithoutOutput) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("differs from REAL's"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(json));
+}
+
+namespace {
+
+// Writes a SIM/REAL pair of plate curves (Bekker law on a plate of radius r; REAL with an overburden term of
+// 1.5e5 N/m^3 on the displaced volume) and returns the PAIRS.json entry naming them (paths relative).
+nlohmann::json write_plate_pair(const fs::path& dir, double r, int k) {
+  const double pi = 3.14159265358979323846, A = pi * r * r;
+  std::string sim = "# foot: circular\ndepth_m,force_N\n", real = sim;
+  for (int i = 1; i <= 150; ++i) {
+    const double z = 0.0002 * i, S = (2e4 / r + 5e5) * z * A;
+    const double wiggle = 1.0 + 0.01 * std::sin(1.7 * i + k) * std::cos(0.31 * i * (k + 1));
+    sim += std::to_string(z) + "," + std::to_string(S * (1.0 + 0.01 * std::cos(2.3 * i + k))) + "\n";
+    real += std::to_string(z) + "," + std::to_string((S + 1.5e5 * A * z * (1 + 0.276 * z / (2 * r))) * wiggle) + "\n";
+  }
+  const std::string s = "sim_" + std::to_string(k) + ".csv", q = "real_" + std::to_string(k) + ".csv";
+  terrafit::io::write_file_atomic((dir / s).string(), sim);
+  terrafit::io::write_file_atomic((dir / q).string(), real);
+  return {{"label", std::to_string(static_cast<int>(2000 * r)) + " mm"},
+          {"sim", s},
+          {"real", q},
+          {"foot", {{"shape", "circular"}, {"radius_m", r}, {"thickness_m", 0.01}}},
+          {"material", "sand"},
+          {"rig", "rig-A"}};
+}
+
+}  // namespace
+
+TEST(DiagnosisCli, PairsFileDiagnosesThreePlatesJointlyAndWritesTheSharedParameters) {
+  const fs::path dir = tmp("joint");
+  fs::create_directories(dir);
+  nlohmann::json pairs = {{"pairs", nlohmann::json::array()}};
+  for (int k = 0; k < 3; ++k) pairs["pairs"].push_back(write_plate_pair(dir, 0.03 + 0.01 * k, k));
+  terrafit::io::write_file_atomic((dir / "pairs.json").string(), pairs.dump(2));
+  const fs::path json = dir / "joint.json";
+  fs::remove(json);
+  const CliRun r = run("diagnose --pairs " + (dir / "pairs.json").string() + " --json " + json.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("joint verdict: overburden"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(terrafit::io::read_file(json.string()));
+  ASSERT_EQ(j["entries"].size(), 3u);
+  EXPECT_EQ(j["verdict"]["effect"], "overburden");
+  const auto& best = j["candidates"][0];
+  EXPECT_EQ(best["id"], "overburden");
+  bool shared_g_v = false;
+  for (const auto& p : best["parameters"])
+    if (p["name"] == "g_v") shared_g_v = p["entries"].size() == 3 && p["shared_over"] == "material";
+  EXPECT_TRUE(shared_g_v) << best.dump();
+}
+
+TEST(DiagnosisCli, ABadPairsFileIsExitTwoNamingItWithoutOutput) {
+  const fs::path dir = tmp("joint_bad");
+  fs::create_directories(dir);
+  const fs::path json = dir / "out.json";
+  fs::remove(json);
+  const struct {
+    const char* text;
+    const char* says;
+  } cases[] = {{"{\"pairs\": [", "pairs.json"},
+               {"{\"pairs\": []}", "'pairs' is empty"},
+               {"{\"pairs\": [{\"sim\": \"nope.csv\", \"real\": \"nope.csv\", \"foot\": \"circular\"}]}", "nope.csv"},
+               {"{\"pairs\": [{\"sim\": \"a.csv\", \"colour\": 3}]}", "unknown key 'colour'"},
+               {"[1, 2]", "expected an object with a 'pairs' array"}};
+  for (const auto& c : cases) {
+    terrafit::io::write_file_atomic((dir / "pairs.json").string(), c.text);
+    const CliRun r = run("diagnose --pairs " + (dir / "pairs.json").string() + " --json " + json.string());
+    EXPECT_EQ(r.code, 2) << c.text;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << c.text << ": " << r.err;
+    EXPECT_FALSE(fs::exists(json)) << c.text;
+  }
+  const CliRun both = run("diagnose --pairs " + (dir / "pairs.json").string() + " --sim x.csv --real y.csv");
+  EXPECT_EQ(both.code, 2);
+  EXPECT_NE(both.err.find("do not combine"), std::string::npos) << both.err;
+}
+
+TEST(DiagnosisCli, ThePapersTwelveCurvesDiagnosedJointlyNameTheVariableAreaOnTheCurvedFeetOnly) {
+  const CliRun r = run("diagnose --paper-case --joint --data-dir " + src("test_data"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("joint verdict: variable-area"), std::string::npos) << r.out;
+  // One exponent per curved foot, shared over the three sands (the paper's revision: m = 1).
+  EXPECT_NE(r.out.find("the hemispherical foot"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the semicylindrical foot"), std::string::npos) << r.out;
 }

@@ -8,6 +8,7 @@
 #include "terrafit/diagnosis/paper_case.h"
 #include "terrafit/diagnosis/confirm.h"
 #include "terrafit/diagnosis/diagnosis.h"
+#include "terrafit/diagnosis/joint.h"
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/output_set.h"
@@ -17,19 +18,21 @@ namespace {
 
 struct DiagnoseCli {
   std::string sim, real, foot, json, report;
+  std::string pairs;  // PAIRS.json: several conditions diagnosed jointly
   double foot_scale = -1.0;  // < 0 = from the curves' `# foot_scale` metadata, else 1
   double speed = -1, bed_depth = -1, container_width = -1, bed_density = -1;  // < 0 = not given
   bool quiet = false;
   bool ignore_metadata = false;
   bool confirm = false;
   bool paper_case = false;
+  bool joint = false;  // with --paper-case: the paper's 12 curves jointly
   std::string data_dir = "test_data";
   std::string scenario;  // "" = SIM's path with .csv -> .scenario.json
   int dem_threads = 1;
   io::ReadOptions read;
 };
 
-int run(const DiagnoseCli& o) {
+diagnosis::DiagnoseOptions options_of(const DiagnoseCli& o) {
   diagnosis::DiagnoseOptions opt;
   if (o.speed >= 0) opt.speed_m_per_s = o.speed;
   if (o.bed_depth >= 0) opt.bed_depth_m = o.bed_depth;
@@ -38,6 +41,32 @@ int run(const DiagnoseCli& o) {
   opt.use_curve_metadata = !o.ignore_metadata;
   std::string err;
   if (!opt.IsValid(&err)) throw InputError("diagnose: " + err);
+  return opt;
+}
+
+// --pairs: every condition of PAIRS.json diagnosed jointly (joint.h).
+int run_joint(const DiagnoseCli& o) {
+  if (o.joint && (!o.paper_case || !o.pairs.empty()))
+    throw InputError("diagnose --joint: goes with --paper-case (the paper's 12 curves); use --pairs for your own");
+  if (!o.sim.empty() || !o.real.empty() || (o.paper_case && !o.joint) || o.confirm || !o.report.empty() || !o.foot.empty() ||
+      o.foot_scale > 0)
+    throw InputError(
+        "diagnose --pairs: the pairs file gives the curves and feet; --sim, --real, --paper-case, --foot, "
+        "--foot-scale, --confirm and --report do not combine with it");
+  const diagnosis::DiagnoseOptions opt = options_of(o);
+  io::OutputSet outputs;
+  outputs.add_file(o.json, "--json");
+  const diagnosis::JointDiagnosis d = diagnosis::diagnose_joint(
+      o.joint ? diagnosis::paper_joint_entries(o.data_dir, o.read) : diagnosis::read_joint_pairs(o.pairs, o.read), opt);
+  if (!o.json.empty()) outputs.stage(o.json, cli::json_text(diagnosis::to_json(d)));
+  outputs.commit();
+  if (!o.quiet) std::cout << diagnosis::summary_text(d);
+  return kExitOk;
+}
+
+int run(const DiagnoseCli& o) {
+  if (!o.pairs.empty() || o.joint) return run_joint(o);
+  const diagnosis::DiagnoseOptions opt = options_of(o);
   io::OutputSet outputs;  // checked now, written together at the end (docs/robustness.md)
   outputs.add_file(o.json, "--json");
   outputs.add_file(o.report, "--report");
@@ -109,10 +138,12 @@ const bool registered = register_command(
       auto o = std::make_shared<DiagnoseCli>();
       sub.add_option("--sim", o->sim, "simulated curve CSV (SIM)");
       sub.add_option("--real", o->real, "recorded curve CSV (REAL)");
+      sub.add_option("--pairs", o->pairs, "PAIRS.json: several test conditions (SIM/REAL pairs) diagnosed jointly (docs/data-format.md)");
       add_read_flags(sub, o->read);
       sub.add_option("--foot", o->foot, "foot: hemispherical, semicylindrical, rectangular, circular (default: the curves' # foot)");
       sub.add_flag("--paper-case", o->paper_case,
                    "the paper's case: SIM = constant-area model (Table 4), REAL = test_data/han2020/<foot>_quartz-sand-2.csv");
+      sub.add_flag("--joint", o->joint, "with --paper-case: the paper's 12 curves (4 feet x 3 sands) diagnosed jointly");
       sub.add_option("--data-dir", o->data_dir, "bundled data folder for --paper-case")->capture_default_str();
       sub.add_option("--foot-scale", o->foot_scale, "linear scale of the paper's foot (0.25 = the DEM feet); default: the curves' # foot_scale, else 1")->check(kPositive);
       sub.add_option("--speed", o->speed, "REAL's intrusion speed [m/s] (plausibility of inertia; default: REAL's # speed_m_per_s)")->check(kPositive);

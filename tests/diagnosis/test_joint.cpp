@@ -1,0 +1,122 @@
+// The joint diagnosis over several test conditions (include/terrafit/diagnosis/joint.h): three circular plates
+// pressed into one sand on one rig, SIM a Bekker law whose pressure depends on the plate size (k_c / b), REAL
+// the same with one effect added whose parameter is one value for all three plates. On one flat plate with
+// n = 1 an overburden term, a grain-shape scale-up and rig compliance all bend the curve alike; across plate
+// sizes they scale differently, and the joint fit must name the added one and recover its value.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "synthetic.h"
+#include "terrafit/diagnosis/joint.h"
+#include "terrafit/error.h"
+
+namespace terrafit::diagnosis {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kKc = 2.0e4, kKphi = 5.0e5, kN = 1.0;  // Bekker k_c [N/m^(n+1)], k_phi [N/m^(n+2)], n [-]
+constexpr double kRadii[3] = {0.03, 0.04, 0.05};         // 60, 80, 100 mm plates [m]
+
+geometry::Foot plate(double r) {
+  geometry::Foot f;
+  f.shape = geometry::FootShape::kCircular;
+  f.radius_m = r;
+  f.thickness_m = 0.01;
+  return f;
+}
+
+// Bekker's P = (k_c / b + k_phi) z^n on a plate of radius b [N].
+double bekker(double r, double z) { return z <= 0 ? 0.0 : (kKc / r + kKphi) * std::pow(z, kN) * kPi * r * r; }
+
+// Solves F = S(z - C F) by bisection (compliance C [m/N]).
+double compliant(const std::function<double(double)>& S, double C, double z) {
+  double lo = 0.0, hi = S(z);
+  for (int it = 0; it < 200; ++it) {
+    const double m = 0.5 * (lo + hi);
+    (m - S(z - C * m) > 0 ? hi : lo) = m;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Three entries; `real_of(r, S)` gives REAL's mean curve for the plate of radius r with SIM's mean S.
+std::vector<JointEntry> plates(
+    const std::function<double(double, const std::function<double(double)>&, double)>& real_of,
+    std::uint64_t seed) {
+  std::vector<JointEntry> out;
+  for (int k = 0; k < 3; ++k) {
+    const double r = kRadii[k];
+    const std::function<double(double)> S = [r](double z) { return bekker(r, z); };
+    const auto sim = synth::replicated_curve(S, 0.02, 3.0, seed + 10 * k, 120, 0.03);
+    const auto real = synth::replicated_curve([&](double z) { return real_of(r, S, z); }, 0.02, 3.0,
+                                              seed + 10 * k + 5, 120, 0.03);
+    JointEntry e;
+    e.label = std::to_string(static_cast<int>(std::lround(2000 * r))) + " mm plate";
+    e.sim = combine_replicates(sim);
+    e.real = combine_replicates(real);
+    e.replicates = ReplicateCurves{sim, real, {}, {}};
+    e.foot = plate(r);
+    out.push_back(e);
+  }
+  return out;
+}
+
+const JointParameter* shared(const JointDiagnosis& d, const std::string& name) {
+  const JointCandidate* c = d.chosen();
+  if (!c) return nullptr;
+  for (const auto& p : c->parameters)
+    if (p.name == name && !p.fixed) return &p;
+  return nullptr;
+}
+
+TEST(DiagnosisJoint, ThreePlatesWithoutAnAddedEffectAreNone) {
+  const auto d = diagnose_joint(plates([](double, const auto& S, double z) { return S(z); }, 101));
+  EXPECT_EQ(d.verdict.effect, Effect::kNone) << d.verdict.text;
+  ASSERT_EQ(d.single.size(), 3u);
+}
+
+TEST(DiagnosisJoint, OverburdenSharedOverThreePlatesIsNamedAndItsUnitWeightRecovered) {
+  // A 5 % rise at 30 mm: one by one, the three plates name overburden, wall and shape, each ambiguous with
+  // three or four others (seed 202); jointly overburden leads shape by 8 in the criterion.
+  constexpr double g_v = 5.0e4;  // rho g N_q-like overburden coefficient [N/m^3]
+  const auto d = diagnose_joint(plates(
+      [](double r, const auto& S, double z) {
+        const double A = kPi * r * r;
+        return S(z) + (z > 0 ? g_v * A * z * (1.0 + 0.276 * z / (2 * r)) : 0.0);
+      },
+      202));
+  ASSERT_EQ(d.verdict.effect, Effect::kOverburden) << d.verdict.text;
+  const JointParameter* p = shared(d, "g_v");
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->entries.size(), 3u);  // one value for the material
+  EXPECT_GT(p->stderr_, 0.0);
+  EXPECT_NEAR(p->value, g_v, 3.0 * p->stderr_) << d.verdict.text;
+}
+
+TEST(DiagnosisJoint, OneRigComplianceOverThreePlatesIsNamedAndRecovered) {
+  // One by one the plates name compliance, shape, compliance, each ambiguous with three or four others (seed
+  // 303); jointly compliance leads compaction by 7.
+  constexpr double C = 1.0e-5;  // rig compliance [m/N]
+  const auto d = diagnose_joint(plates([](double, const auto& S, double z) { return compliant(S, C, z); }, 303));
+  ASSERT_EQ(d.verdict.effect, Effect::kCompliance) << d.verdict.text;
+  const JointParameter* p = shared(d, "C");
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->shared_over, "rig");
+  EXPECT_NEAR(p->value, C, 3.0 * p->stderr_) << d.verdict.text;
+}
+
+TEST(DiagnosisJoint, OneEntryGivesTheSingleDiagnosisAlongsideAndRefusesNoEntries) {
+  auto e = plates([](double, const auto& S, double z) { return S(z); }, 404);
+  e.resize(1);
+  const auto d = diagnose_joint(e);
+  ASSERT_EQ(d.single.size(), 1u);
+  EXPECT_EQ(d.verdict.effect, Effect::kNone);
+  EXPECT_THROW(diagnose_joint({}), InputError);
+  auto dup = plates([](double, const auto& S, double z) { return S(z); }, 405);
+  dup[1].label = dup[0].label;
+  EXPECT_THROW(diagnose_joint(dup), InputError);
+}
+
+}  // namespace
+}  // namespace terrafit::diagnosis
