@@ -10,6 +10,7 @@
 
 #include "calibration/internal.h"
 #include "terrafit/error.h"
+#include "terrafit/io/number_format.h"
 
 namespace terrafit::calibration {
 
@@ -210,8 +211,9 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
     if (!std::isfinite(data.x[i]) || !std::isfinite(data.y[i]))
       throw InputError("fit_generic: point " + std::to_string(i) + " is not finite");
     if (!data.sigma.empty() && !(data.sigma[i] > 0 && std::isfinite(data.sigma[i])))
-      throw InputError("fit_generic: sigma of point " + std::to_string(i) + " is not positive and finite (found " +
-                       detail::fmt(data.sigma[i]) + ")");
+      throw InputError("fit_generic: sigma of point " + std::to_string(i) +
+                       " is not positive and finite (found " +
+                       io::number::significant_unsigned_nan(data.sigma[i], 6) + ")");
   }
   FitResult fit;
   fit.model = model_name;
@@ -225,8 +227,9 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
     n_vary += p.vary ? 1 : 0;
     if (p.vary && (p.value < p.min || p.value > p.max)) {
       const double c = std::clamp(p.value, p.min, p.max);
-      fit.warnings.push_back("start value of '" + p.name + "' (" + detail::fmt(p.value) +
-                             ") was outside its bounds and was moved to " + detail::fmt(c));
+      fit.warnings.push_back(
+          "start value of '" + p.name + "' (" + io::number::significant_unsigned_nan(p.value, 6) +
+          ") was outside its bounds and was moved to " + io::number::significant_unsigned_nan(c, 6));
       p.value = c;
     }
   }
@@ -292,7 +295,8 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
   s.message = out.message;
   s.method = "Levenberg-Marquardt (Ceres " CERES_VERSION_STRING ")";
   if (options.loss != LossKind::kNone)
-    s.method += ", " + std::string(to_string(options.loss)) + " loss (scale " + detail::fmt(loss_a, 4) + ")";
+    s.method += ", " + std::string(to_string(options.loss)) + " loss (scale " +
+                io::number::significant_unsigned_nan(loss_a, 4) + ")";
   s.method += gradient ? ", analytic derivatives" : ", central-difference derivatives";
   detail::fill_goodness(fit);
 
@@ -327,8 +331,9 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
   detail::flag_bounds(fit);
   if (!s.converged) fit.warnings.push_back("the solver did not converge: " + s.message);
   if (s.durbin_watson < 1.0)
-    fit.warnings.push_back("residuals are strongly autocorrelated (Durbin-Watson " + detail::fmt(s.durbin_watson, 3) +
-                           ", runs test p " + detail::fmt(s.runs_p, 3) +
+    fit.warnings.push_back("residuals are strongly autocorrelated (Durbin-Watson " +
+                           io::number::significant_unsigned_nan(s.durbin_watson, 3) + ", runs test p " +
+                           io::number::significant_unsigned_nan(s.runs_p, 3) +
                            "): the standard errors assume independent points and are likely too small");
   return fit;
 }

@@ -44,7 +44,4 @@ bool line_fit(const std::vector<double>& x, const std::vector<double>& y, double
 // Log-log line through the points with x > 0 and y > 0: y = exp(c0) x^c1. Returns false if not possible.
 bool loglog_fit(const std::vector<double>& x, const std::vector<double>& y, double* c0, double* c1);
 
-// Formats a double for reports: "%.*g" with `digits` significant digits, "nan"/"inf" spelled out.
-std::string fmt(double v, int digits = 6);
-
 }  // namespace terrafit::calibration::detail

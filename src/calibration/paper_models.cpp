@@ -7,6 +7,7 @@
 #include "calibration/internal.h"
 #include "terrafit/error.h"
 #include "terrafit/geometry/foot_json.h"
+#include "terrafit/io/number_format.h"
 
 namespace terrafit::calibration {
 
@@ -343,8 +344,10 @@ FitResult fit_revised(const Curve& curve, const geometry::Foot& foot, const Mode
     const double lo = std::max(0.5 * t, zs[std::min<std::size_t>(3, zs.size() - 1)]);
     const double hi = std::min(1.5 * t, zs[zs.size() - std::min<std::size_t>(4, zs.size())]);
     if (!(hi > lo))
-      throw InputError("revised-model fit: --zt auto needs data on both sides of the breakpoint (depth range " +
-                       detail::fmt(zs.front()) + " .. " + detail::fmt(zs.back()) + " m)");
+      throw InputError(
+          "revised-model fit: --zt auto needs data on both sides of the breakpoint (depth range " +
+          io::number::significant_unsigned_nan(zs.front(), 6) + " .. " +
+          io::number::significant_unsigned_nan(zs.back(), 6) + " m)");
     const int nodes = 41;
     json prof_z = json::array(), prof_c = json::array();
     double best = kInf, best_zt = zt, bK = K, bn = n;
@@ -364,7 +367,8 @@ FitResult fit_revised(const Curve& curve, const geometry::Foot& foot, const Mode
     r = fit_generic(name, params_at(bK, bn, best_zt, true, lo, hi), d, revised_value, revised_grad, options.fit);
     if (r.statistics.chi2 > best * (1 + 1e-9))
       r.warnings.push_back("refinement of Z_t did not improve on the profile minimum (chi2 " +
-                           detail::fmt(r.statistics.chi2) + " vs " + detail::fmt(best) + ")");
+                           io::number::significant_unsigned_nan(r.statistics.chi2, 6) + " vs " +
+                           io::number::significant_unsigned_nan(best, 6) + ")");
     ctx["zt_profile"] = {{"zt_m", prof_z}, {"chi2", prof_c}, {"best_zt_m", best_zt}, {"range_m", {lo, hi}}};
   }
   r.target = "force_N";
@@ -432,8 +436,10 @@ FitResult fit_bekker(const std::vector<Curve>& curves, const std::vector<double>
                {"medium", curves[0].meta.medium}, {"source", curves[0].meta.source}};
   for (const char* nm : {"k_c", "k_phi"})
     if (r.value(nm) < 0)
-      r.warnings.push_back(std::string(nm) + " = " + detail::fmt(r.value(nm)) + " " + r.param(nm).unit +
-                           " is negative: physically odd for Bekker's moduli; reported as fitted, not clamped");
+      r.warnings.push_back(
+          std::string(nm) + " = " + io::number::significant_unsigned_nan(r.value(nm), 6) + " " +
+          r.param(nm).unit +
+          " is negative: physically odd for Bekker's moduli; reported as fitted, not clamped");
   depth_context(r, skipped);
   return r;
 }

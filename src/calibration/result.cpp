@@ -1,16 +1,15 @@
 // FitResult: look-ups, the lmfit-style text reports and the JSON form (schema in docs/statistics.md).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <set>
 #include <sstream>
 
 #include "calibration/internal.h"
 #include "terrafit/error.h"
+#include "terrafit/io/number_format.h"
 
 namespace terrafit::calibration {
 
-using detail::fmt;
 using nlohmann::json;
 
 const Parameter& FitResult::param(std::string_view name) const {
@@ -27,12 +26,15 @@ std::vector<std::string> FitResult::unusable_reasons() const {
   for (const auto& p : parameters) {
     if (!p.vary) continue;
     if (!std::isfinite(p.value)) why.push_back("parameter '" + p.name + "' is not finite");
-    else if (p.at_bound) why.push_back("parameter '" + p.name + "' = " + fmt(p.value) + " is at a bound");
+    else if (p.at_bound)
+      why.push_back("parameter '" + p.name + "' = " + io::number::significant_unsigned_nan(p.value, 6) +
+                    " is at a bound");
   }
   // The mean of the data is itself a one-parameter fit; a law that does worse explains nothing of the depth
   // dependence (SS_res > SS_tot).
   if (s.r2 < 0)
-    why.push_back("R^2 = " + fmt(s.r2, 4) + " < 0: the fitted law describes the data worse than their mean");
+    why.push_back("R^2 = " + io::number::significant_unsigned_nan(s.r2, 4) +
+                  " < 0: the fitted law describes the data worse than their mean");
   const bool load_law = target == "force_N" || target == "pressure_Pa";
   if (load_law) {
     const auto find = [&](const char* name) -> const Parameter* {
@@ -44,9 +46,10 @@ std::vector<std::string> FitResult::unusable_reasons() const {
     const Parameter* n = find("n");
     const Parameter* b = find("b");
     if (n && std::isfinite(n->value) && !(n->value > 0))
-      why.push_back("n = " + fmt(n->value, 4) + " <= 0: the fitted load does not increase with depth");
+      why.push_back("n = " + io::number::significant_unsigned_nan(n->value, 4) +
+                    " <= 0: the fitted load does not increase with depth");
     else if (n && b && model == "revised" && std::isfinite(b->value) && !(n->value + b->value > 0))
-      why.push_back("n + b = " + fmt(n->value + b->value, 4) +
+      why.push_back("n + b = " + io::number::significant_unsigned_nan(n->value + b->value, 4) +
                     " <= 0: the fitted load of the partly immersed foot does not increase with depth");
     const Parameter* kc = find("k_c");
     const Parameter* kphi = find("k_phi");
@@ -54,7 +57,8 @@ std::vector<std::string> FitResult::unusable_reasons() const {
         context.at("plate_widths_m").is_array())
       for (const auto& w : context.at("plate_widths_m"))
         if (w.is_number() && w.get<double>() > 0 && !(kc->value / w.get<double>() + kphi->value > 0)) {
-          why.push_back("k_c / w + k_phi <= 0 for the plate of width " + fmt(w.get<double>()) +
+          why.push_back("k_c / w + k_phi <= 0 for the plate of width " +
+                        io::number::significant_unsigned_nan(w.get<double>(), 6) +
                         " m: the fitted load does not increase with depth");
           break;
         }
@@ -68,7 +72,8 @@ std::vector<std::string> FitResult::unusable_reasons() const {
         why.push_back("the observed " + what + " does not vary with depth");
       else if (!(p < 0.025))
         why.push_back("the observed " + what + " does not increase with depth (Spearman rank correlation " +
-                      fmt(rho, 3) + ", one-sided p = " + fmt(p, 3) + " >= 0.025)");
+                      io::number::significant_unsigned_nan(rho, 3) +
+                      ", one-sided p = " + io::number::significant_unsigned_nan(p, 3) + " >= 0.025)");
     }
   }
   for (const auto& r : recorded_unusable_reasons)
@@ -178,20 +183,23 @@ std::vector<double> vec_from(const json& j, const char* key, const std::string& 
 }
 
 std::string variable_line(const Parameter& p, std::size_t width) {
-  std::string s = "    " + pad(p.name + ":", width + 2) + " " + fmt(p.value, 8);
+  std::string s =
+      "    " + pad(p.name + ":", width + 2) + " " + io::number::significant_unsigned_nan(p.value, 8);
   if (!p.vary) {
     s += " (fixed)";
   } else if (std::isfinite(p.stderr_)) {
-    s += " +/- " + fmt(p.stderr_, 4);
-    if (p.value != 0) s += " (" + fmt(100.0 * std::fabs(p.stderr_ / p.value), 3) + "%)";
-    s += " [95% CI " + fmt(p.ci95_low, 6) + ", " + fmt(p.ci95_high, 6) + "]";
+    s += " +/- " + io::number::significant_unsigned_nan(p.stderr_, 4);
+    if (p.value != 0)
+      s += " (" + io::number::significant_unsigned_nan(100.0 * std::fabs(p.stderr_ / p.value), 3) + "%)";
+    s += " [95% CI " + io::number::significant_unsigned_nan(p.ci95_low, 6) + ", " +
+         io::number::significant_unsigned_nan(p.ci95_high, 6) + "]";
   } else {
     s += " +/- nan (not estimable)";
   }
   if (!p.unit.empty()) s += " " + p.unit;
   double pv;
   std::string pu;
-  if (paper_unit(p, &pv, &pu)) s += " (= " + fmt(pv, 6) + " " + pu + ")";
+  if (paper_unit(p, &pv, &pu)) s += " (= " + io::number::significant_unsigned_nan(pv, 6) + " " + pu + ")";
   if (p.at_bound) s += " at boundary";
   return s;
 }
@@ -211,13 +219,15 @@ std::string FitResult::brief_report() const {
   for (const auto& p : parameters) {
     if (!first) o << ", ";
     first = false;
-    o << p.name << " = " << fmt(p.value, 6);
+    o << p.name << " = " << io::number::significant_unsigned_nan(p.value, 6);
     if (!p.vary) o << " (fixed)";
-    else o << " +/- " << fmt(p.stderr_, 3);
+    else
+      o << " +/- " << io::number::significant_unsigned_nan(p.stderr_, 3);
     if (!p.unit.empty()) o << " " << p.unit;
   }
-  o << "; R2 = " << fmt(statistics.r2, 5) << ", RMSE = " << fmt(statistics.rmse, 4) << ", n = "
-    << statistics.n_points << ", " << usable_text(*this) << "\n";
+  o << "; R2 = " << io::number::significant_unsigned_nan(statistics.r2, 5)
+    << ", RMSE = " << io::number::significant_unsigned_nan(statistics.rmse, 4)
+    << ", n = " << statistics.n_points << ", " << usable_text(*this) << "\n";
   return o.str();
 }
 
@@ -232,22 +242,24 @@ std::string FitResult::full_report() const {
   o << "    # variables        = " << s.n_varying << "\n";
   o << "    # deg. of freedom  = " << s.dof << "\n";
   o << "    converged          = " << (s.converged ? "yes" : "NO") << "\n";
-  o << "    chi-square         = " << fmt(s.chi2, 7) << "\n";
-  o << "    reduced chi-square = " << fmt(s.reduced_chi2, 7) << "\n";
-  o << "    R-squared          = " << fmt(s.r2, 7) << "\n";
-  o << "    adjusted R-squared = " << fmt(s.adj_r2, 7) << "\n";
-  o << "    RMSE               = " << fmt(s.rmse, 7) << "\n";
-  o << "    Akaike info crit   = " << fmt(s.aic, 7) << "\n";
-  o << "    AICc               = " << fmt(s.aicc, 7) << "\n";
-  o << "    Bayesian info crit = " << fmt(s.bic, 7) << "\n";
-  o << "    Durbin-Watson      = " << fmt(s.durbin_watson, 5) << "\n";
-  o << "    runs test          = z " << fmt(s.runs_z, 5) << ", p " << fmt(s.runs_p, 4) << "\n";
+  o << "    chi-square         = " << io::number::significant_unsigned_nan(s.chi2, 7) << "\n";
+  o << "    reduced chi-square = " << io::number::significant_unsigned_nan(s.reduced_chi2, 7) << "\n";
+  o << "    R-squared          = " << io::number::significant_unsigned_nan(s.r2, 7) << "\n";
+  o << "    adjusted R-squared = " << io::number::significant_unsigned_nan(s.adj_r2, 7) << "\n";
+  o << "    RMSE               = " << io::number::significant_unsigned_nan(s.rmse, 7) << "\n";
+  o << "    Akaike info crit   = " << io::number::significant_unsigned_nan(s.aic, 7) << "\n";
+  o << "    AICc               = " << io::number::significant_unsigned_nan(s.aicc, 7) << "\n";
+  o << "    Bayesian info crit = " << io::number::significant_unsigned_nan(s.bic, 7) << "\n";
+  o << "    Durbin-Watson      = " << io::number::significant_unsigned_nan(s.durbin_watson, 5) << "\n";
+  o << "    runs test          = z " << io::number::significant_unsigned_nan(s.runs_z, 5) << ", p "
+    << io::number::significant_unsigned_nan(s.runs_p, 4) << "\n";
   o << "    covariance         = "
     << (s.covariance_scaled ? "scaled by reduced chi-square" : "absolute (from the given SDs, not rescaled)")
     << (s.covariance_ok ? "" : "; NOT ESTIMABLE") << "\n";
   if (!x.empty()) {
     const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
-    o << "    " << pad(x_name + " range", 19) << "= [" << fmt(*lo, 6) << ", " << fmt(*hi, 6) << "]\n";
+    o << "    " << pad(x_name + " range", 19) << "= [" << io::number::significant_unsigned_nan(*lo, 6) << ", "
+      << io::number::significant_unsigned_nan(*hi, 6) << "]\n";
   }
   const std::string verdict = usable_text(*this);
   o << "    usable             = " << (verdict == "usable" ? "yes" : "NO" + verdict.substr(10)) << "\n";
@@ -265,10 +277,9 @@ std::string FitResult::full_report() const {
       for (std::size_t b = a + 1; b < idx.size(); ++b) {
         const double c = correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
         if (std::isfinite(c) && std::fabs(c) > 0.1) {
-          char buf[32];
-          std::snprintf(buf, sizeof buf, "%+.4f", c);
-          corr.emplace_back(-std::fabs(c), "    C(" + parameters[idx[a]].name + ", " + parameters[idx[b]].name +
-                                               ") = " + buf);
+          corr.emplace_back(-std::fabs(c), "    C(" + parameters[idx[a]].name + ", " +
+                                               parameters[idx[b]].name +
+                                               ") = " + io::number::fixed_signed(c, 4));
         }
       }
   std::stable_sort(corr.begin(), corr.end(),

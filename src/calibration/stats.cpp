@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "calibration/internal.h"
+#include "terrafit/io/number_format.h"
 
 namespace terrafit::calibration::detail {
 
@@ -75,10 +75,10 @@ void fill_covariance(FitResult& fit, const Eigen::MatrixXd& jw, double scale) {
     const Eigen::VectorXd s = svd.singularValues();
     const double rcond = s.minCoeff() / s.maxCoeff();
     if (!(rcond > 1e-7)) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "J^T W J is singular or ill-conditioned (reciprocal condition number of "
-                    "the column-scaled Jacobian %.3g < 1e-7)", rcond);
-      why = buf;
+      why =
+          "J^T W J is singular or ill-conditioned (reciprocal condition number of the column-scaled "
+          "Jacobian " +
+          io::number::significant(rcond, 3) + " < 1e-7)";
     } else {
       const Eigen::MatrixXd v = svd.matrixV();
       Eigen::MatrixXd inv = v * s.array().square().inverse().matrix().asDiagonal() * v.transpose();
@@ -147,8 +147,10 @@ void flag_bounds(FitResult& fit) {
     };
     if (near(p.min) || near(p.max)) {
       p.at_bound = true;
-      fit.warnings.push_back("parameter '" + p.name + "' = " + fmt(p.value) + " is at its " +
-                             (near(p.min) ? "lower" : "upper") + " bound " + fmt(near(p.min) ? p.min : p.max) +
+      fit.warnings.push_back("parameter '" + p.name +
+                             "' = " + io::number::significant_unsigned_nan(p.value, 6) + " is at its " +
+                             (near(p.min) ? "lower" : "upper") + " bound " +
+                             io::number::significant_unsigned_nan(near(p.min) ? p.min : p.max, 6) +
                              ": the optimum lies outside the allowed range and its uncertainty is not valid");
     }
   }
@@ -227,14 +229,6 @@ bool loglog_fit(const std::vector<double>& x, const std::vector<double>& y, doub
       ly.push_back(std::log(y[i]));
     }
   return line_fit(lx, ly, c0, c1);
-}
-
-std::string fmt(double v, int digits) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
 }
 
 }  // namespace terrafit::calibration::detail

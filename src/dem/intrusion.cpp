@@ -12,6 +12,7 @@
 #include "terrafit/error.h"
 #include "terrafit/geometry/foot.h"
 #include "terrafit/io/csv.h"
+#include "terrafit/io/number_format.h"
 
 namespace terrafit::dem {
 
@@ -142,19 +143,14 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
   c.meta.medium = s.sand.name;
   c.meta.source = CurveMetadata::kSourceDem;
   c.meta.speed_m_per_s = io_.speed_m_per_s;
-  auto num = [](double v) {
-    std::ostringstream o;
-    o << std::setprecision(6) << v;
-    return o.str();
-  };
   c.meta.extra["shape_mix"] = std::string(to_string(s.shape));
   c.meta.extra["compacted"] = bed.compacted ? "true" : "false";
   c.meta.extra["seed"] = std::to_string(bed.seed);
-  c.meta.extra["foot_scale"] = num(io_.foot_scale);
-  c.meta.extra["size_scale"] = num(s.sand.size_scale);
+  c.meta.extra["foot_scale"] = io::number::significant(io_.foot_scale, 6);
+  c.meta.extra["size_scale"] = io::number::significant(s.sand.size_scale, 6);
   c.meta.extra["particles"] = std::to_string(r.n_bodies);
-  c.meta.extra["dt_s"] = num(dt);
-  c.meta.extra["max_inertial_number"] = num(r.max_inertial_number);
+  c.meta.extra["dt_s"] = io::number::significant(dt, 6);
+  c.meta.extra["max_inertial_number"] = io::number::significant(r.max_inertial_number, 6);
   c.meta.extra["quasi_static"] = r.quasi_static ? "true" : "false";
   c.meta.extra["version"] = std::string(dem_version());
   c.validate("DEM curve");

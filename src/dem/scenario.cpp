@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -15,6 +14,7 @@
 #include "terrafit/geometry/foot.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/json_input.h"
+#include "terrafit/io/number_format.h"
 
 namespace terrafit::dem {
 
@@ -76,11 +76,6 @@ bool fail(std::string* error, const std::string& msg) {
 }
 bool finite_pos(double v) { return std::isfinite(v) && v > 0.0; }
 bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
-std::string g3(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
 double physical_memory_bytes() {
   const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
   return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
@@ -263,30 +258,45 @@ namespace {
 bool within_run_limits(const Scenario& s, std::string* error) {
   const RunEstimate e = estimate_run(s);
   if (e.bodies > static_cast<double>(kMaxBodies))
-    return fail(error, "bed: the box (" + g3(s.bed.box_x_m) + " x " + g3(s.bed.box_y_m) + " x " + g3(s.bed.bed_depth_m) +
-                           " m) holds an estimated " + g3(e.bodies) + " particles, above the limit of " +
-                           g3(static_cast<double>(kMaxBodies)) + " (estimated memory " + g3(e.memory_bytes / 1e9) +
+    return fail(error, "bed: the box (" + io::number::significant(s.bed.box_x_m, 3) + " x " +
+                           io::number::significant(s.bed.box_y_m, 3) + " x " +
+                           io::number::significant(s.bed.bed_depth_m, 3) + " m) holds an estimated " +
+                           io::number::significant(e.bodies, 3) + " particles, above the limit of " +
+                           io::number::significant(static_cast<double>(kMaxBodies), 3) +
+                           " (estimated memory " + io::number::significant(e.memory_bytes / 1e9, 3) +
                            " GB); expected a smaller box or a larger sand.size_scale");
   const double ram = physical_memory_bytes();
   if (ram > 0.0 && e.memory_bytes > ram)
-    return fail(error, "bed: an estimated " + g3(e.bodies) + " particles need about " + g3(e.memory_bytes / 1e9) +
-                           " GB, above this machine's " + g3(ram / 1e9) + " GB of memory");
+    return fail(error, "bed: an estimated " + io::number::significant(e.bodies, 3) +
+                           " particles need about " + io::number::significant(e.memory_bytes / 1e9, 3) +
+                           " GB, above this machine's " + io::number::significant(ram / 1e9, 3) +
+                           " GB of memory");
   // A force sample must see at least one time step of travel, or the curve has empty or repeated samples and the
   // sample loop's cost grows without bound (it scans every sample in the averaging window each step).
   const double travel = s.intrusion.speed_m_per_s * e.dt_s;
   if (s.intrusion.depth_step_m < travel)
-    return fail(error, "intrusion.depth_step_m: " + g3(s.intrusion.depth_step_m) +
-                           " m is less than the foot's travel in one time step (" + g3(travel) + " m = speed " +
-                           g3(s.intrusion.speed_m_per_s) + " m/s x dt " + g3(e.dt_s) + " s); expected >= " + g3(travel));
+    return fail(error, "intrusion.depth_step_m: " + io::number::significant(s.intrusion.depth_step_m, 3) +
+                           " m is less than the foot's travel in one time step (" +
+                           io::number::significant(travel, 3) + " m = speed " +
+                           io::number::significant(s.intrusion.speed_m_per_s, 3) + " m/s x dt " +
+                           io::number::significant(e.dt_s, 3) +
+                           " s); expected >= " + io::number::significant(travel, 3));
   if (s.intrusion.average_window_m < travel)
-    return fail(error, "intrusion.average_window_m: " + g3(s.intrusion.average_window_m) +
-                           " m is less than the foot's travel in one time step (" + g3(travel) + " m)");
+    return fail(error,
+                "intrusion.average_window_m: " + io::number::significant(s.intrusion.average_window_m, 3) +
+                    " m is less than the foot's travel in one time step (" +
+                    io::number::significant(travel, 3) + " m)");
   if (!(e.hours <= s.numerics.max_run_hours)) {
-    const std::string what = s.numerics.dt_s > 0.0 ? "numerics.dt_s " + g3(s.numerics.dt_s) + " s" : "the scenario";
-    return fail(error, what + ": estimated " + g3(e.steps) + " time steps of dt " + g3(e.dt_s) + " s for " +
-                           g3(e.spheres) + " spheres = " + g3(e.hours) + " h at " + g3(kParticleStepsPerSecond) +
+    const std::string what = s.numerics.dt_s > 0.0
+                                 ? "numerics.dt_s " + io::number::significant(s.numerics.dt_s, 3) + " s"
+                                 : "the scenario";
+    return fail(error, what + ": estimated " + io::number::significant(e.steps, 3) + " time steps of dt " +
+                           io::number::significant(e.dt_s, 3) + " s for " +
+                           io::number::significant(e.spheres, 3) +
+                           " spheres = " + io::number::significant(e.hours, 3) + " h at " +
+                           io::number::significant(kParticleStepsPerSecond, 3) +
                            " sphere-steps/s per thread, above the limit numerics.max_run_hours = " +
-                           g3(s.numerics.max_run_hours) + " h");
+                           io::number::significant(s.numerics.max_run_hours, 3) + " h");
   }
   return true;
 }

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <limits>
 #include <random>
-#include <sstream>
 
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
+#include "terrafit/io/number_format.h"
 #if defined(TERRAFIT_DIAGNOSIS_HAS_DEM)
 #include "terrafit/dem/bed.h"
 #include "terrafit/dem/scenario.h"
@@ -58,13 +58,6 @@ double rmse_against(const Diagnosis& d, const Curve& c) {
   return m ? std::sqrt(s / static_cast<double>(m)) : std::numeric_limits<double>::infinity();
 }
 
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(3);
-  os << v;
-  return os.str();
-}
-
 bool has_switch(Effect e) {
   return e == Effect::kCohesion || e == Effect::kShape || e == Effect::kCompaction || e == Effect::kFloor ||
          e == Effect::kWall || e == Effect::kInertia;
@@ -106,7 +99,8 @@ std::vector<Step> make_ladder(const Diagnosis& d, const dem::Scenario& base, con
         s.sand.particle_particle.cohesion_energy_density_J_m3 = k;
         s.sand.particle_wall.cohesion_energy_density_J_m3 = k;
         s.sand.particle_foot.cohesion_energy_density_J_m3 = 0.0;
-        add("SJKR cohesion energy density " + fmt(k) + " J/m^3 (grains and walls)", s, true);
+        add("SJKR cohesion energy density " + io::number::significant(k, 3) + " J/m^3 (grains and walls)", s,
+            true);
       }
       break;
     case Effect::kShape:
@@ -121,7 +115,9 @@ std::vector<Step> make_ladder(const Diagnosis& d, const dem::Scenario& base, con
         dem::Scenario s = base;
         s.physics.rolling = dem::RollingModel::kConstantTorque;
         s.sand.particle_particle.rolling_friction = std::max(0.05, base.sand.particle_particle.rolling_friction) * f;
-        add("rolling friction x " + fmt(f) + " (" + fmt(s.sand.particle_particle.rolling_friction) + ")", s, true);
+        add("rolling friction x " + io::number::significant(f, 3) + " (" +
+                io::number::significant(s.sand.particle_particle.rolling_friction, 3) + ")",
+            s, true);
       }
       break;
     case Effect::kCompaction:
@@ -129,7 +125,7 @@ std::vector<Step> make_ladder(const Diagnosis& d, const dem::Scenario& base, con
         dem::Scenario s = base;
         s.bed.compacted = true;
         s.bed.compaction_pressure_Pa = p;
-        add("bed compacted at " + fmt(p) + " Pa", s, false);
+        add("bed compacted at " + io::number::significant(p, 3) + " Pa", s, false);
       }
       break;
     case Effect::kFloor: {
@@ -143,8 +139,8 @@ std::vector<Step> make_ladder(const Diagnosis& d, const dem::Scenario& base, con
         if (!(H > 0)) break;
         dem::Scenario s = base;
         s.bed.bed_depth_m = std::max({base.intrusion.max_depth_m + 2.0 * dmax + 1e-4, 3.0 * dmax, f * H / settle});
-        add("bed depth " + fmt(s.bed.bed_depth_m * 1e3) + " mm (floor ~" + fmt(settle * s.bed.bed_depth_m * 1e3) +
-                " mm below the surface)",
+        add("bed depth " + io::number::significant(s.bed.bed_depth_m * 1e3, 3) + " mm (floor ~" +
+                io::number::significant(settle * s.bed.bed_depth_m * 1e3, 3) + " mm below the surface)",
             s, false);
       }
       break;
@@ -164,7 +160,7 @@ std::vector<Step> make_ladder(const Diagnosis& d, const dem::Scenario& base, con
           if (f * w0 >= wsim) continue;
           dem::Scenario s = base;
           s.bed.box_x_m = s.bed.box_y_m = std::max(wmin, f * w0);
-          add("container " + fmt(s.bed.box_x_m * 1e3) + " mm wide", s, false);
+          add("container " + io::number::significant(s.bed.box_x_m * 1e3, 3) + " mm wide", s, false);
         }
       } else {
         // The reach puts the walls outside SIM's own box (SIM's walls are already inside the failure zone by
@@ -172,8 +168,9 @@ std::vector<Step> make_ladder(const Diagnosis& d, const dem::Scenario& base, con
         for (double f : {0.88, 0.8, 0.72}) {
           dem::Scenario s = base;
           s.bed.box_x_m = s.bed.box_y_m = std::max(wmin, f * wsim);
-          add("container " + fmt(s.bed.box_x_m * 1e3) + " mm wide (x" + fmt(f) + " SIM's; the 4.8 (B/2 + z) reach at z_w puts walls at " +
-                  fmt(w0 * 1e3) + " mm, outside SIM's box)",
+          add("container " + io::number::significant(s.bed.box_x_m * 1e3, 3) + " mm wide (x" +
+                  io::number::significant(f, 3) + " SIM's; the 4.8 (B/2 + z) reach at z_w puts walls at " +
+                  io::number::significant(w0 * 1e3, 3) + " mm, outside SIM's box)",
               s, false);
         }
       }
@@ -184,7 +181,7 @@ std::vector<Step> make_ladder(const Diagnosis& d, const dem::Scenario& base, con
       if (v > 0 && std::isfinite(v)) {
         dem::Scenario s = base;
         s.intrusion.speed_m_per_s = v;
-        add("speed " + fmt(v) + " m/s", s, true);
+        add("speed " + io::number::significant(v, 3) + " m/s", s, true);
       }
       break;
     }
@@ -325,7 +322,7 @@ ConfirmResult confirm_in_dem(const Diagnosis& d, const Curve& real, const Confir
   }
   out.note = "re-simulated with " + out.runs[static_cast<std::size_t>(out.best)].setting + " (" +
              std::to_string(seeds.size()) + (seeds.size() == 1 ? " bed" : " beds") + "): RMSE against REAL " +
-             fmt(out.rmse_sim_N) + " N -> " + fmt(best) + " N";
+             io::number::significant(out.rmse_sim_N, 3) + " N -> " + io::number::significant(best, 3) + " N";
   return out;
 #else
   out.note = "this build has no DEM module: confirmation unavailable";

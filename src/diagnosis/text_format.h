@@ -2,19 +2,14 @@
 #pragma once
 
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "terrafit/calibration/fit.h"
+#include "terrafit/io/number_format.h"
 
 namespace terrafit::diagnosis::text {
 
-inline std::string fmt(double v, int prec = 3) {
-  std::ostringstream os;
-  os.precision(prec);
-  os << v;
-  return os.str();
-}
+inline std::string fmt(double v, int prec = 3) { return io::number::significant(v, prec); }
 
 // A percentage for a sentence: whole numbers from 10 % up ("104", not "1e+02"), `prec` significant digits below.
 inline std::string pct(double v, int prec = 2) {
@@ -24,13 +19,7 @@ inline std::string pct(double v, int prec = 2) {
 }
 
 // A depth in mm: one decimal below 10 mm, none from there.
-inline std::string mm(double m) {
-  std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(std::fabs(m) < 0.01 ? 1 : 0);
-  os << m * 1e3;
-  return os.str();
-}
+inline std::string mm(double m) { return io::number::fixed(m * 1e3, std::fabs(m) < 0.01 ? 1 : 0); }
 
 // "value ± stderr unit", the value scaled by `factor` into the unit.
 inline std::string pm(const calibration::Parameter& p, double factor, const std::string& unit, int prec = 2) {

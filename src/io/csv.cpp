@@ -21,6 +21,7 @@
 #include <utility>
 
 #include "terrafit/error.h"
+#include "terrafit/io/number_format.h"
 #include "terrafit/io/reading.h"
 
 namespace terrafit::io {
@@ -362,18 +363,13 @@ std::string decode_text(const std::string& raw, const std::string& name, std::ve
 
 // ---- Numbers in messages ----
 
-std::string fmt_g(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
 // Two values printed with just enough significant digits (at least 6) that their texts differ.
 std::pair<std::string, std::string> distinct_texts(double a, double b) {
   for (int p = 6; p < 17; ++p) {
-    std::string fa = fmt_g(a, p), fb = fmt_g(b, p);
+    std::string fa = number::significant(a, p), fb = number::significant(b, p);
     if (fa != fb) return {fa, fb};
   }
-  return {fmt_g(a, 17), fmt_g(b, 17)};
+  return {number::significant(a, 17), number::significant(b, 17)};
 }
 
 double median_of(std::vector<double> v) { return median(std::move(v)); }
@@ -445,7 +441,7 @@ TareEstimate measure_tare(const std::vector<double>& pre, const std::vector<doub
   t.noise = difference_noise_sd(val);
   t.threshold = 3.0 * std::max({t.noise, se_c, moved});
   t.how = "F = c + b z^m fitted to the " + std::to_string(m) + " shallowest points, c at zero depth, SE " +
-          fmt_g(se_c, 2) + ", " + fmt_g(c_half, 3) + " on half of them";
+          number::significant(se_c, 2) + ", " + number::significant(c_half, 3) + " on half of them";
   return t;
 }
 
@@ -494,7 +490,9 @@ Recording read_curve_csv(const std::string& path, const ReadOptions& options) {
 
 Recording parse_curve_csv(const std::string& text_in, const std::string& name, const ReadOptions& options) {
   if (!(options.depth_tolerance_m >= 0.0) && !std::isnan(options.depth_tolerance_m))
-    throw InputError(name, 0, "", "depth tolerance must be >= 0 m, found " + fmt_g(options.depth_tolerance_m, 6));
+    throw InputError(
+        name, 0, "",
+        "depth tolerance must be >= 0 m, found " + number::significant(options.depth_tolerance_m, 6));
   std::vector<std::string> early_warnings;
   const std::string decoded = decode_text(text_in, name, early_warnings);
   std::string_view text(decoded);
@@ -801,8 +799,9 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
         }
         if (!falls)
           throw InputError(name, g.line[i], depth_name,
-                           "depth falls to " + zt + " m after " + zp + " m" + who + ", by " + fmt_g(top - z[i], 3) +
-                               " m, more than the reversal tolerance " + fmt_g(tol, 3) +
+                           "depth falls to " + zt + " m after " + zp + " m" + who + ", by " +
+                               number::significant(top - z[i], 3) + " m, more than the reversal tolerance " +
+                               number::significant(tol, 3) +
                                " m, while the force does not fall: neither jitter nor an unloading (a larger "
                                "tolerance can be given, --depth-tolerance)");
         for (std::size_t k = peak + 1; k <= low; ++k) kind[k] = BranchKind::kUnloading;
@@ -886,9 +885,10 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
       rd.tare_removed = std::isfinite(tare.value);
     }
     if (std::isfinite(tare.value) && (std::abs(tare.value) > tare.threshold || rd.tare_removed))
-      rec.warnings.push_back(name + who + ": " + (f.empty() ? "pressure" : "force") + " offset at zero depth (tare) " +
-                             fmt_g(tare.value, 4) + unit + " (" + tare.how + "; noise SD " + fmt_g(tare.noise, 3) +
-                             unit + ")" +
+      rec.warnings.push_back(name + who + ": " + (f.empty() ? "pressure" : "force") +
+                             " offset at zero depth (tare) " + number::significant(tare.value, 4) + unit +
+                             " (" + tare.how + "; noise SD " + number::significant(tare.noise, 3) + unit +
+                             ")" +
                              (rd.tare_removed ? ": subtracted from every row"
                                               : ": it biases a fitted law; --remove-tare subtracts it"));
 
@@ -908,20 +908,25 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
     }
 
     // One warning per rule that acted.
-    const std::string tol_text = fmt_g(tol, 3) + " m" +
-        (rd.tolerance_from_data ? " (from the data: resolution " + fmt_g(rd.depth_resolution_m, 3) +
-                                      " m, jitter SD " + fmt_g(rd.depth_noise_m, 3) + " m)"
-                                : " (given)");
+    const std::string tol_text =
+        number::significant(tol, 3) + " m" +
+        (rd.tolerance_from_data
+             ? " (from the data: resolution " + number::significant(rd.depth_resolution_m, 3) +
+                   " m, jitter SD " + number::significant(rd.depth_noise_m, 3) + " m)"
+             : " (given)");
     if (rd.pooled_rows > 0)
       rec.warnings.push_back(name + who + ": " + std::to_string(rd.reversals) + " depth reversals (largest " +
-                             fmt_g(rd.largest_reversal_m, 3) + " m, tolerance " + tol_text + ") and " +
-                             std::to_string(repeats) + " repeated depths resolved by isotonic regression of depth in "
-                             "acquisition order (pool-adjacent-violators): merged " + std::to_string(rd.pooled_rows) +
-                             " rows into their neighbours");
+                             number::significant(rd.largest_reversal_m, 3) + " m, tolerance " + tol_text +
+                             ") and " + std::to_string(repeats) +
+                             " repeated depths resolved by isotonic regression of depth in "
+                             "acquisition order (pool-adjacent-violators): merged " +
+                             std::to_string(rd.pooled_rows) + " rows into their neighbours");
     if (rd.creep_rows > 0)
-      rec.warnings.push_back(name + who + ": " + std::to_string(rd.creep_rows) + " rows of creep-back (depth drifting " +
-                             "back by up to " + fmt_g(rd.largest_creep_m, 3) + " m in steps within the tolerance " +
-                             fmt_g(tol, 3) + " m while the force holds): a hold, pooled into its depth");
+      rec.warnings.push_back(name + who + ": " + std::to_string(rd.creep_rows) +
+                             " rows of creep-back (depth drifting " + "back by up to " +
+                             number::significant(rd.largest_creep_m, 3) +
+                             " m in steps within the tolerance " + number::significant(tol, 3) +
+                             " m while the force holds): a hold, pooled into its depth");
     if (rd.branches.size() > 1) {
       std::string list;
       std::size_t unloading = 0, reloading = 0;
@@ -932,16 +937,19 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
         if (b.kind == BranchKind::kReloading) reloading += b.depth_m.size();
       }
       rec.warnings.push_back(name + who + ": " + std::to_string(unloading) + " unloading and " +
-                             std::to_string(reloading) + " reloading rows (depth more than " + fmt_g(tol, 3) +
-                             " m below the deepest so far, force falling) set apart as branches (lines " + list +
-                             "); the loading envelope is the curve");
+                             std::to_string(reloading) + " reloading rows (depth more than " +
+                             number::significant(tol, 3) +
+                             " m below the deepest so far, force falling) set apart as branches (lines " +
+                             list + "); the loading envelope is the curve");
     }
     if (rd.precontact_rows > 0)
       rec.warnings.push_back(name + who + ": trimmed " + std::to_string(rd.precontact_rows) +
                              " pre-contact rows (resolved depth < 0" +
-                             (pre_resist.empty() ? std::string()
-                                                 : ", " + std::string(f.empty() ? "pressure" : "force") + " median " +
-                                                       fmt_g(median_of(pre_resist), 3) + unit) + ")");
+                             (pre_resist.empty()
+                                  ? std::string()
+                                  : ", " + std::string(f.empty() ? "pressure" : "force") + " median " +
+                                        number::significant(median_of(pre_resist), 3) + unit) +
+                             ")");
     if (c.depth_m.size() < options.min_points)
       throw InputError(name, g.line.empty() ? header_line : g.line[n - 1], "",
                        "expected at least " + std::to_string(options.min_points) + " points" + who + ", found " +
@@ -976,20 +984,17 @@ Recording parse_curve_csv(const std::string& text_in, const std::string& name, c
 }
 
 namespace {
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 std::string meta_lines(const CurveMetadata& m) {
   std::string s;
   if (!m.foot.empty()) s += "# foot: " + m.foot + "\n";
   if (!m.medium.empty()) s += "# medium: " + m.medium + "\n";
   if (!m.source.empty()) s += "# source: " + m.source + "\n";
-  if (m.speed_m_per_s > 0) s += "# speed_m_per_s: " + fmt(m.speed_m_per_s) + "\n";
-  if (m.bed_depth_m > 0) s += "# bed_depth_m: " + fmt(m.bed_depth_m) + "\n";
-  if (m.container_width_m > 0) s += "# container_width_m: " + fmt(m.container_width_m) + "\n";
-  if (m.bulk_density_kg_m3 > 0) s += "# bulk_density_kg_m3: " + fmt(m.bulk_density_kg_m3) + "\n";
+  if (m.speed_m_per_s > 0) s += "# speed_m_per_s: " + number::significant(m.speed_m_per_s, 10) + "\n";
+  if (m.bed_depth_m > 0) s += "# bed_depth_m: " + number::significant(m.bed_depth_m, 10) + "\n";
+  if (m.container_width_m > 0)
+    s += "# container_width_m: " + number::significant(m.container_width_m, 10) + "\n";
+  if (m.bulk_density_kg_m3 > 0)
+    s += "# bulk_density_kg_m3: " + number::significant(m.bulk_density_kg_m3, 10) + "\n";
   for (const auto& [k, v] : m.extra) s += "# " + k + ": " + v + "\n";
   return s;
 }
@@ -1006,11 +1011,11 @@ void write_curve_csv(const std::string& path, const Curve& c) {
   if (!c.sd_Pa.empty()) s += ",sd_Pa";
   s += "\n";
   for (std::size_t i = 0; i < c.size(); ++i) {
-    s += fmt(c.depth_m[i]);
-    if (c.has_force()) s += "," + fmt(c.force_N[i]);
-    if (c.has_sd()) s += "," + fmt(c.sd_N[i]);
-    if (c.has_pressure()) s += "," + fmt(c.pressure_Pa[i]);
-    if (!c.sd_Pa.empty()) s += "," + fmt(c.sd_Pa[i]);
+    s += number::significant(c.depth_m[i], 10);
+    if (c.has_force()) s += "," + number::significant(c.force_N[i], 10);
+    if (c.has_sd()) s += "," + number::significant(c.sd_N[i], 10);
+    if (c.has_pressure()) s += "," + number::significant(c.pressure_Pa[i], 10);
+    if (!c.sd_Pa.empty()) s += "," + number::significant(c.sd_Pa[i], 10);
     s += "\n";
   }
   write_file_atomic(path, s);
@@ -1032,9 +1037,9 @@ void write_replicates_csv(const std::string& path, const std::vector<Curve>& rep
       throw InputError(path, 0, "", "replicates do not carry the same columns");
     const std::string id = c.replicate.empty() ? std::to_string(r + 1) : c.replicate;
     for (std::size_t i = 0; i < c.size(); ++i) {
-      s += id + "," + fmt(c.depth_m[i]);
-      if (force) s += "," + fmt(c.force_N[i]);
-      if (pressure) s += "," + fmt(c.pressure_Pa[i]);
+      s += id + "," + number::significant(c.depth_m[i], 10);
+      if (force) s += "," + number::significant(c.force_N[i], 10);
+      if (pressure) s += "," + number::significant(c.pressure_Pa[i], 10);
       s += "\n";
     }
   }

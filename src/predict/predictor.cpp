@@ -4,10 +4,10 @@
 
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "terrafit/error.h"
+#include "terrafit/io/number_format.h"
 #include "terrafit/predict.h"
 
 namespace terrafit::predict {
@@ -25,12 +25,6 @@ bool finite(double v) { return std::isfinite(v); }
 bool fail(std::string* error, const std::string& message) {
   if (error) *error = message;
   return false;
-}
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
 }
 
 // x^T C y over the first k entries; C row-major k x k.
@@ -114,15 +108,17 @@ double bekker_width_m(const geometry::Foot& foot) {
 
 bool PredictorOptions::IsValid(std::string* error) const {
   if (!(confidence > 0.0 && confidence < 1.0))
-    return fail(error, "confidence must lie in (0, 1), got " + num(confidence));
+    return fail(error, "confidence must lie in (0, 1), got " + io::number::significant(confidence, 6));
   return true;
 }
 
 bool StanceOptions::IsValid(std::string* error) const {
   if (!(gravity_m_s2 > 0.0) || !finite(gravity_m_s2))
-    return fail(error, "gravity_m_s2 must be a positive acceleration in m s^-2, got " + num(gravity_m_s2));
+    return fail(error, "gravity_m_s2 must be a positive acceleration in m s^-2, got " +
+                           io::number::significant(gravity_m_s2, 6));
   if (!(load_factor >= 1.0) || !finite(load_factor))
-    return fail(error, "load_factor must be a finite number >= 1, got " + num(load_factor));
+    return fail(error,
+                "load_factor must be a finite number >= 1, got " + io::number::significant(load_factor, 6));
   return true;
 }
 
@@ -138,8 +134,9 @@ bool ModelParameters::IsValid(std::string* error) const {
   }
   auto positive = [&](double v, const char* what) {
     if (v > 0.0 && finite(v)) return true;
-    return fail(error, std::string(models::to_string(model)) + " model: " + what + " must be a positive finite "
-                       "number (the load must grow with depth), got " + num(v));
+    return fail(error, std::string(models::to_string(model)) + " model: " + what +
+                           " must be a positive finite number (the load must grow with depth), got " +
+                           io::number::significant(v, 6));
   };
   switch (model) {
     case ModelKind::kPressureSinkage:
@@ -151,8 +148,12 @@ bool ModelParameters::IsValid(std::string* error) const {
       if (!std::isnan(area_m2) && !positive(area_m2, "area_m2 [m^2]")) return false;
       if (any || foot.variable_area()) {
         if (!positive(a, "a [m^(2-b)]") || !positive(zt_m, "Zt [m]")) return false;
-        if (!finite(b)) return fail(error, "revised model: b must be a finite number, got " + num(b));
-        if (!(n + b > 0.0)) return fail(error, "revised model: n + b must be positive, got " + num(n + b));
+        if (!finite(b))
+          return fail(error,
+                      "revised model: b must be a finite number, got " + io::number::significant(b, 6));
+        if (!(n + b > 0.0))
+          return fail(error,
+                      "revised model: n + b must be positive, got " + io::number::significant(n + b, 6));
       }
       break;
     }
@@ -183,14 +184,18 @@ bool ModelParameters::IsValid(std::string* error) const {
     }
   }
   if (!std::isnan(residual_sd) && !(residual_sd >= 0.0 && finite(residual_sd)))
-    return fail(error, "residual_sd must be a finite number >= 0 (or NaN = unknown), got " + num(residual_sd));
+    return fail(error, "residual_sd must be a finite number >= 0 (or NaN = unknown), got " +
+                           io::number::significant(residual_sd, 6));
   if (!(depth_min_m >= 0.0) || !finite(depth_min_m))
-    return fail(error, "depth_min_m must be a finite depth >= 0 m, got " + num(depth_min_m));
+    return fail(error,
+                "depth_min_m must be a finite depth >= 0 m, got " + io::number::significant(depth_min_m, 6));
   if (!(depth_max_m > depth_min_m))
-    return fail(error, "depth_max_m must exceed depth_min_m, got [" + num(depth_min_m) + ", " + num(depth_max_m) +
-                           "] m");
+    return fail(error, "depth_max_m must exceed depth_min_m, got [" +
+                           io::number::significant(depth_min_m, 6) + ", " +
+                           io::number::significant(depth_max_m, 6) + "] m");
   if (!(valid_depth_max_m > 0.0))
-    return fail(error, "valid_depth_max_m must be a depth > 0 m (kInf = no bound), got " + num(valid_depth_max_m));
+    return fail(error, "valid_depth_max_m must be a depth > 0 m (kInf = no bound), got " +
+                           io::number::significant(valid_depth_max_m, 6));
   if ((valid_depth_bound == DepthBound::kNone) != std::isinf(valid_depth_max_m))
     return fail(error, "valid_depth_bound must name what sets a finite valid_depth_max_m (and be none without one)");
   return true;
@@ -491,18 +496,24 @@ std::string Predictor::describe() const {
   const std::string foot = p.foot.name() + " foot";
   switch (p.model) {
     case models::ModelKind::kPressureSinkage:
-      return "pressure-sinkage F = K A(Z) Z^n on the " + foot + ": K = " + num(p.K) + " Pa m^-n, n = " + num(p.n);
+      return "pressure-sinkage F = K A(Z) Z^n on the " + foot + ": K = " + io::number::significant(p.K, 6) +
+             " Pa m^-n, n = " + io::number::significant(p.n, 6);
     case models::ModelKind::kRevised:
       if (std::isnan(p.a))
         return "revised F = K A Z^n on the " + foot + " (A = " +
-               num(std::isnan(p.area_m2) ? p.foot.full_area_m2() : p.area_m2) + " m^2): K = " +
-               num(p.K) + " Pa m^-n, n = " + num(p.n);
-      return "revised F = a K Z^(n+b) (Z <= Zt), a Zt^b K Z^n (Z > Zt) on the " + foot + ": K = " + num(p.K) +
-             " Pa m^-n, n = " + num(p.n) + ", a = " + num(p.a) + " m^(2-b), b = " + num(p.b) + ", Zt = " +
-             num(p.zt_m) + " m";
+               io::number::significant(std::isnan(p.area_m2) ? p.foot.full_area_m2() : p.area_m2, 6) +
+               " m^2): K = " + io::number::significant(p.K, 6) +
+               " Pa m^-n, n = " + io::number::significant(p.n, 6);
+      return "revised F = a K Z^(n+b) (Z <= Zt), a Zt^b K Z^n (Z > Zt) on the " + foot +
+             ": K = " + io::number::significant(p.K, 6) + " Pa m^-n, n = " + io::number::significant(p.n, 6) +
+             ", a = " + io::number::significant(p.a, 6) + " m^(2-b), b = " + io::number::significant(p.b, 6) +
+             ", Zt = " + io::number::significant(p.zt_m, 6) + " m";
     case models::ModelKind::kBekker:
-      return "bekker F = (k_c / w + k_phi) Z^n A(Z) on the " + foot + " (w = " + num(bekker_width_m(p.foot)) +
-             " m): k_c = " + num(p.k_c) + " N m^-(n+1), k_phi = " + num(p.k_phi) + " N m^-(n+2), n = " + num(p.n);
+      return "bekker F = (k_c / w + k_phi) Z^n A(Z) on the " + foot +
+             " (w = " + io::number::significant(bekker_width_m(p.foot), 6) +
+             " m): k_c = " + io::number::significant(p.k_c, 6) +
+             " N m^-(n+1), k_phi = " + io::number::significant(p.k_phi, 6) +
+             " N m^-(n+2), n = " + io::number::significant(p.n, 6);
     case models::ModelKind::kArea: break;
   }
   return "area law";
@@ -511,11 +522,8 @@ std::string Predictor::describe() const {
 std::string Predictor::describe_range() const {
   const ModelParameters& p = params_;
   if (p.valid_depth_bound == DepthBound::kNone) return "at every depth (no bound given)";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "to %.3f mm", p.valid_depth_max_m * 1e3);
-  std::string s = buf;
-  std::snprintf(buf, sizeof buf, "%.3f mm", p.foot.thickness_m * 1e3);
-  const std::string height = buf;
+  const std::string s = "to " + io::number::fixed(p.valid_depth_max_m * 1e3, 3) + " mm";
+  const std::string height = io::number::fixed(p.foot.thickness_m * 1e3, 3) + " mm";
   switch (p.valid_depth_bound) {
     case DepthBound::kFootHeight: return s + " (the foot's height)";
     case DepthBound::kCalibratedDepth:

@@ -5,6 +5,7 @@
 #include "internal.h"
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
+#include "terrafit/io/number_format.h"
 #include "terrafit/report/report.h"
 #include "terrafit/report/svg.h"
 
@@ -121,7 +122,7 @@ Report build_curve_comparison_report(const Recording& ra, const Recording& rb, c
       svg::render(fig),
       "Left: both curves (band = +/- 1 SD where the file has replicates or an SD column). Middle: A - B on "
       "B's depths, grey band = B's SD (A inside it is within the test scatter). Right: A / B where |B| >= " +
-          html::format_number(options.ratio_floor_N, 3) + " N.");
+          io::number::readable(options.ratio_floor_N, 3) + " N.");
 
   html::Table t;
   t.caption = "Metrics of A against B (error = A - B)";
@@ -132,15 +133,15 @@ Report build_curve_comparison_report(const Recording& ra, const Recording& rb, c
                       num_cell(m.max_abs_error), num_cell(m.x_at_max_error * 1e3), num_cell(m.bias),
                       num_cell(m.nrmse, 3), num_cell(m.r2)});
   };
-  row("all (" + html::format_number(c.overlap_low_m * 1e3, 3) + "-" +
-          html::format_number(c.overlap_high_m * 1e3, 3) + " mm)",
+  row("all (" + io::number::readable(c.overlap_low_m * 1e3, 3) + "-" +
+          io::number::readable(c.overlap_high_m * 1e3, 3) + " mm)",
       c.metrics);
   for (const auto& band : c.bands) row(detail::band_label(band.low_m, band.high_m), band.metrics);
   t.note = "NRMSE = RMSE / max |B|. R^2 = 1 - sum (A-B)^2 / sum (B - mean B)^2. Median A/B = " +
-           html::format_number(c.median_ratio, 4) +
+           io::number::readable(c.median_ratio, 4) +
            (std::isfinite(c.within_sd_fraction)
                 ? ". Share of depths with |A - B| <= SD of B: " +
-                      html::format_number(100.0 * c.within_sd_fraction, 3) + " %."
+                      io::number::readable(100.0 * c.within_sd_fraction, 3) + " %."
                 : ". B has no SD, so the share within the test scatter is not computed.");
   r.page.add_section("metrics", "Metrics").table(t);
 

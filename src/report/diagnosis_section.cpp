@@ -3,6 +3,7 @@
 
 #include "internal.h"
 #include "terrafit/error.h"
+#include "terrafit/io/number_format.h"
 #include "terrafit/report/report.h"
 
 namespace terrafit::report {
@@ -40,7 +41,7 @@ std::string params_text(const json& params) {
       hi = p["ci95"][1].get<double>();
     }
     const std::string unit = text(p, "unit");
-    s += (s.empty() ? "" : "; ") + name + " = " + html::format_interval(v, lo, hi, 4) +
+    s += (s.empty() ? "" : "; ") + name + " = " + io::number::readable_interval(v, lo, hi, 4) +
          (unit.empty() || unit == "-" ? "" : " " + unit);
   }
   return s;
@@ -92,11 +93,11 @@ html::Section diagnosis_section(const json& input, const std::string& name) {
                          : "; to tell them apart: " + text(v, "separating_measurement")));
   const double before = number(doc, "rmse_before"), after = number(doc, "rmse_after");
   if (std::isfinite(before))
-    facts.push_back("RMSE of REAL - SIM: " + html::format_number(before, 4) + " N before, " +
-                    html::format_number(after, 4) + " N after the correction");
+    facts.push_back("RMSE of REAL - SIM: " + io::number::readable(before, 4) + " N before, " +
+                    io::number::readable(after, 4) + " N after the correction");
   if (std::isfinite(number(v, "delta_aicc_none")))
     facts.push_back("AICc of the verdict minus AICc of no effect: " +
-                    html::format_number(number(v, "delta_aicc_none"), 4));
+                    io::number::readable(number(v, "delta_aicc_none"), 4));
   if (!facts.empty()) s.bullets(facts);
 
   if (doc.contains("mismatch") && doc["mismatch"].is_object() && doc["mismatch"].contains("intervals") &&

@@ -1,9 +1,7 @@
 // Self-contained HTML page builder (see include/terrafit/report/html.h).
 #include "terrafit/report/html.h"
 
-#include <cmath>
-#include <cstdio>
-
+#include "terrafit/io/number_format.h"
 #include "terrafit/report/svg.h"
 
 namespace terrafit::report::html {
@@ -164,31 +162,10 @@ std::string Page::render() const {
   return o;
 }
 
-std::string format_number(double value, int digits) {
-  if (std::isnan(value)) return "n/a";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  if (digits < 1) digits = 1;
-  if (digits > 12) digits = 12;
-  const double a = std::fabs(value);
-  char buf[64];
-  if (a != 0.0 && (a < 1e-3 || a >= 1e6)) {
-    std::snprintf(buf, sizeof buf, "%.*e", digits - 1, value);
-    return buf;
-  }
-  // Fixed notation with `digits` significant digits.
-  int decimals = digits - 1 - (a == 0.0 ? 0 : static_cast<int>(std::floor(std::log10(a))));
-  if (decimals < 0) decimals = 0;
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
-  std::string s(buf);
-  if (s.find_first_not_of("-0.") == std::string::npos) s = "0";
-  return s;
-}
+std::string format_number(double value, int digits) { return io::number::readable(value, digits); }
 
 std::string format_interval(double value, double low, double high, int digits) {
-  std::string s = format_number(value, digits);
-  if (std::isfinite(low) && std::isfinite(high))
-    s += " [" + format_number(low, digits) + ", " + format_number(high, digits) + "]";
-  return s;
+  return io::number::readable_interval(value, low, high, digits);
 }
 
 }  // namespace terrafit::report::html

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "terrafit/io/number_format.h"
 #include "terrafit/report/html.h"
 #include "terrafit/report/metrics.h"
 
@@ -41,14 +42,7 @@ inline nlohmann::json bands_json(const std::vector<DepthBandMetrics>& bands) {
 }
 
 // A number with up to 3 significant digits and no trailing zeros ("10", "2.5", "0.125").
-inline std::string short_number(double v) {
-  std::string s = html::format_number(v, 3);
-  if (s.find('.') != std::string::npos && s.find('e') == std::string::npos) {
-    while (s.back() == '0') s.pop_back();
-    if (s.back() == '.') s.pop_back();
-  }
-  return s;
-}
+inline std::string short_number(double v) { return io::number::readable_trimmed(v, 3); }
 
 // "0-10 mm", "> 35 mm"
 inline std::string band_label(double lo_m, double hi_m) {
@@ -65,8 +59,8 @@ inline std::vector<double> scaled(const std::vector<double>& v, double k) {
 inline html::Cell int_cell(long v) { return html::Cell{std::to_string(v)}; }
 
 inline html::Cell num_cell(double v, int digits = 4, html::Mark m = html::Mark::kNone) {
-  return html::Cell{html::format_number(v, digits), m, true,
-                    std::isfinite(v) ? html::format_number(v, 10) : ""};
+  return html::Cell{io::number::readable(v, digits), m, true,
+                    std::isfinite(v) ? io::number::readable(v, 10) : ""};
 }
 
 }  // namespace terrafit::report::detail

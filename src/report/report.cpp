@@ -14,6 +14,7 @@
 #include "terrafit/error.h"
 #include "terrafit/geometry/foot.h"
 #include "terrafit/io/csv.h"
+#include "terrafit/io/number_format.h"
 #include "terrafit/models/han2020.h"
 #include "terrafit/models/models.h"
 #include "terrafit/report/svg.h"
@@ -188,8 +189,6 @@ const calibration::Parameter* find_param(const FitResult& f, const std::string& 
 bool in_ci(const calibration::Parameter& p, double v) {
   return std::isfinite(p.ci95_low) && std::isfinite(p.ci95_high) && v >= p.ci95_low && v <= p.ci95_high;
 }
-
-std::string fmt(double v, int d = 4) { return html::format_number(v, d); }
 
 struct Verdict {
   std::string id, statement, verdict, evidence;  // verdict: yes / no / partly / not testable
@@ -412,8 +411,9 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       }
       const bool ok = best->foot->shape == geometry::FootShape::kHemispherical;
       held += ok;
-      ev += (ev.empty() ? "" : "; ") + medium_title(m) + ": lowest mean force over " + fmt(lo * 1e3, 3) +
-            "-" + fmt(hi * 1e3, 3) + " mm is the " + best->label() + " foot (" + fmt(best_f, 4) + " N)";
+      ev += (ev.empty() ? "" : "; ") + medium_title(m) + ": lowest mean force over " +
+            io::number::readable(lo * 1e3, 3) + "-" + io::number::readable(hi * 1e3, 3) + " mm is the " +
+            best->label() + " foot (" + io::number::readable(best_f, 4) + " N)";
       per.push_back({{"medium", m},
                      {"range_m", {lo, hi}},
                      {"mean_force_N", feet},
@@ -437,8 +437,8 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
         const bool pok = pbest->foot->shape == geometry::FootShape::kHemispherical;
         pheld += pok;
         pev += (pev.empty() ? "" : "; ") + medium_title(m) + ": lowest mean pressure over " +
-               fmt(plo * 1e3, 3) + "-" + fmt(hi * 1e3, 3) + " mm is the " + pbest->label() + " foot (" +
-               fmt(pbest_v / 1e3, 4) + " kPa)";
+               io::number::readable(plo * 1e3, 3) + "-" + io::number::readable(hi * 1e3, 3) + " mm is the " +
+               pbest->label() + " foot (" + io::number::readable(pbest_v / 1e3, 4) + " kPa)";
         pper.push_back({{"medium", m},
                         {"range_m", {plo, hi}},
                         {"mean_pressure_Pa", pf},
@@ -489,8 +489,9 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       const bool ok = top == 2;
       held += ok;
       ev += (ev.empty() ? "" : "; ") + std::string(geometry::to_string(shape)) +
-            ": mean force sand 1/2/3 = " + fmt(f[1], 4) + " / " + fmt(f[2], 4) + " / " + fmt(f[3], 4) +
-            " N (sand 3 / sand 1 = " + fmt(f[3] / f[1], 3) + ")";
+            ": mean force sand 1/2/3 = " + io::number::readable(f[1], 4) + " / " +
+            io::number::readable(f[2], 4) + " / " + io::number::readable(f[3], 4) +
+            " N (sand 3 / sand 1 = " + io::number::readable(f[3] / f[1], 3) + ")";
       per.push_back({{"foot", geometry::to_string(shape)},
                      {"range_m", {lo, hi}},
                      {"mean_force_N", {{"1", f[1]}, {"2", f[2]}, {"3", f[3]}}},
@@ -505,7 +506,7 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
   {
     Verdict v{"revised-follows-curved-feet",
               "The revised model follows the curved feet's test curves closely up to 35 mm (NRMSE <= " +
-                  fmt(100 * opt.close_follow_nrmse, 3) + " % of the peak test force).",
+                  io::number::readable(100 * opt.close_follow_nrmse, 3) + " % of the peak test force).",
               "",
               "",
               true,
@@ -524,8 +525,8 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       ++tested;
       const bool ok = m.nrmse <= opt.close_follow_nrmse;
       held += ok;
-      ev += (ev.empty() ? "" : "; ") + it.long_label() + ": NRMSE " + fmt(100 * m.nrmse, 3) + " %, RMSE " +
-            fmt(m.rmse, 3) + " N";
+      ev += (ev.empty() ? "" : "; ") + it.long_label() + ": NRMSE " + io::number::readable(100 * m.nrmse, 3) +
+            " %, RMSE " + io::number::readable(m.rmse, 3) + " N";
       per.push_back(
           {{"foot", it.label()}, {"medium", it.medium}, {"metrics", detail::metrics_json(m)}, {"holds", ok}});
     }
@@ -565,8 +566,8 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       ++tested;
       const bool ok = worst->foot->shape == geometry::FootShape::kHemispherical;
       held += ok;
-      ev += (ev.empty() ? "" : "; ") + medium_title(m) + ": lowest R^2 " + fmt(worst->ps->statistics.r2, 4) +
-            " (" + worst->label() + ")";
+      ev += (ev.empty() ? "" : "; ") + medium_title(m) + ": lowest R^2 " +
+            io::number::readable(worst->ps->statistics.r2, 4) + " (" + worst->label() + ")";
       per.push_back({{"medium", m},
                      {"worst", worst->label()},
                      {"r2", num_json(worst->ps->statistics.r2)},
@@ -674,7 +675,7 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
           svg::render(medium_figure(true)),
           "Intrusion pressure P = F / A(Z) with A(Z) the foot's exact cross-section at depth Z (Figure 8). "
           "Points where A(Z) < " +
-              fmt(100 * opt.min_area_fraction_for_pressure, 3) +
+              io::number::readable(100 * opt.min_area_fraction_for_pressure, 3) +
               " % of the full cross-section are not drawn: there the ratio of two near-zero numbers is "
               "noise.");
 
@@ -949,13 +950,16 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       const Mark kmark = row && K ? (in_ci(*K, row->K_Pa()) ? Mark::kGood : Mark::kBad) : Mark::kNone;
       const Mark nmark = row && n ? (in_ci(*n, row->n) ? Mark::kGood : Mark::kBad) : Mark::kNone;
       r.push_back(
-          {K ? html::format_interval(K->value / kMPa, K->ci95_low / kMPa, K->ci95_high / kMPa, 4) : "n/a",
+          {K ? io::number::readable_interval(K->value / kMPa, K->ci95_low / kMPa, K->ci95_high / kMPa, 4)
+             : "n/a",
            Mark::kNone,
            true,
            {}});
       r.push_back(row ? num_cell(row->K_MPa, 5, kmark) : html::text_cell("-"));
-      r.push_back(
-          {n ? html::format_interval(n->value, n->ci95_low, n->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
+      r.push_back({n ? io::number::readable_interval(n->value, n->ci95_low, n->ci95_high, 4) : "n/a",
+                   Mark::kNone,
+                   true,
+                   {}});
       r.push_back(row ? num_cell(row->n, 5, nmark) : html::text_cell("-"));
       r.push_back(num_cell(f.statistics.r2, 4));
       r.push_back(row ? num_cell(row->r2, 5) : html::text_cell("-"));
@@ -995,12 +999,16 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       const auto* a = find_param(f, "a");
       const auto* b = find_param(f, "b");
       std::vector<html::Cell> r = {html::text_cell(std::string(geometry::to_string(fs)))};
-      r.push_back(
-          {a ? html::format_interval(a->value, a->ci95_low, a->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
+      r.push_back({a ? io::number::readable_interval(a->value, a->ci95_low, a->ci95_high, 4) : "n/a",
+                   Mark::kNone,
+                   true,
+                   {}});
       r.push_back(row ? num_cell(row->a, 4, a ? (in_ci(*a, row->a) ? Mark::kGood : Mark::kBad) : Mark::kNone)
                       : html::text_cell("-"));
-      r.push_back(
-          {b ? html::format_interval(b->value, b->ci95_low, b->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
+      r.push_back({b ? io::number::readable_interval(b->value, b->ci95_low, b->ci95_high, 4) : "n/a",
+                   Mark::kNone,
+                   true,
+                   {}});
       r.push_back(row ? num_cell(row->b, 4, b ? (in_ci(*b, row->b) ? Mark::kGood : Mark::kBad) : Mark::kNone)
                       : html::text_cell("-"));
       r.push_back(num_cell(f.statistics.r2, 4));
@@ -1073,12 +1081,15 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       std::vector<html::Cell> r = {html::text_cell(it.label()), html::text_cell(it.medium),
                                    html::text_cell(curved ? "a K Z^(n+b) | K A Z^n" : "K A Z^n")};
       r.push_back(
-          {K ? html::format_interval(K->value / kMPa, K->ci95_low / kMPa, K->ci95_high / kMPa, 4) : "n/a",
+          {K ? io::number::readable_interval(K->value / kMPa, K->ci95_low / kMPa, K->ci95_high / kMPa, 4)
+             : "n/a",
            Mark::kNone,
            true,
            {}});
-      r.push_back(
-          {n ? html::format_interval(n->value, n->ci95_low, n->ci95_high, 4) : "n/a", Mark::kNone, true, {}});
+      r.push_back({n ? io::number::readable_interval(n->value, n->ci95_low, n->ci95_high, 4) : "n/a",
+                   Mark::kNone,
+                   true,
+                   {}});
       r.push_back(curved ? num_cell(Kp, 4) : html::text_cell("-"));
       r.push_back(num_cell(Kpp, 4));
       r.push_back(zt ? num_cell(zt->value * 1e3, 4) : html::text_cell("-"));
@@ -1136,7 +1147,9 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
           num_cell(m.nrmse, 3, m.nrmse <= opt.close_follow_nrmse ? Mark::kGood : Mark::kBad),
           num_cell(m.r2, 4)};
       for (const auto& band : bands)
-        r.push_back({band.metrics.n ? fmt(band.metrics.rmse, 3) + " / " + fmt(band.metrics.bias, 3) : "-",
+        r.push_back({band.metrics.n ? io::number::readable(band.metrics.rmse, 3) + " / " +
+                                          io::number::readable(band.metrics.bias, 3)
+                                    : "-",
                      Mark::kNone, true, std::to_string(band.metrics.n) + " points"});
       t.rows.push_back(r);
       tj.push_back({{"foot", it.label()},
@@ -1167,12 +1180,13 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
         }
       }
     }
-    t.note = "NRMSE = RMSE / peak test force (green: <= " + fmt(100 * opt.close_follow_nrmse, 3) +
-             " %). R^2 = 1 - SS_res / SS_tot of the test mean. 'revised fit' = the Table 6 analogue fit; "
-             "'Table 4 fit x "
-             "A(Z)' = the pressure-sinkage fit times the exact area, K A(Z) Z^n; 'paper (Tables 4-6)' = "
-             "Table 6 with the "
-             "published Table 4 and 5 numbers.";
+    t.note =
+        "NRMSE = RMSE / peak test force (green: <= " + io::number::readable(100 * opt.close_follow_nrmse, 3) +
+        " %). R^2 = 1 - SS_res / SS_tot of the test mean. 'revised fit' = the Table 6 analogue fit; "
+        "'Table 4 fit x "
+        "A(Z)' = the pressure-sinkage fit times the exact area, K A(Z) Z^n; 'paper (Tables 4-6)' = "
+        "Table 6 with the "
+        "published Table 4 and 5 numbers.";
     page.add_section("model-vs-test", "Model against test").table(t);
     J["model_vs_test"] = tj;
   }
@@ -1190,7 +1204,7 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
       std::string params;
       for (const auto& p : f.parameters)
         params += (params.empty() ? "" : "; ") + p.name + " = " +
-                  html::format_interval(p.value, p.ci95_low, p.ci95_high, 4) +
+                  io::number::readable_interval(p.value, p.ci95_low, p.ci95_high, 4) +
                   (p.unit.empty() || p.unit == "-" ? "" : " " + p.unit) + (p.vary ? "" : " (fixed)");
       std::string shape, medium;
       if (f.context.contains("foot") && f.context["foot"].is_object() &&

@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <map>
 
 #include "terrafit/error.h"
+#include "terrafit/io/number_format.h"
 
 namespace terrafit::report::svg {
 namespace {
@@ -15,19 +15,9 @@ namespace {
 constexpr const char* kFont = "DejaVu Sans, Helvetica, Arial, sans-serif";
 constexpr double kCharWidth11 = 6.4;  // average glyph advance at 11 px (DejaVu Sans is wide) [px]
 
-// Coordinates with two decimals, trailing zeros trimmed ("12.5", "3", "-0.25").
+// A coordinate ("12.5", "3", "-0.25"): a non-finite one drawn at 0, any clamped to +-1e6 px.
 std::string num(double v) {
-  if (!std::isfinite(v)) v = 0.0;
-  v = std::clamp(v, -1e6, 1e6);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  std::string s(buf);
-  if (s.find('.') != std::string::npos) {
-    while (!s.empty() && s.back() == '0') s.pop_back();
-    if (!s.empty() && s.back() == '.') s.pop_back();
-  }
-  if (s == "-0") s = "0";
-  return s;
+  return io::number::fixed_trimmed(std::clamp(std::isfinite(v) ? v : 0.0, -1e6, 1e6), 2);
 }
 
 struct Range {
@@ -341,14 +331,14 @@ class PanelRenderer {
       const double x = sx(t);
       o += "<line x1=\"" + num(x) + "\" y1=\"" + num(py1_) + "\" x2=\"" + num(x) + "\" y2=\"" +
            num(py1_ + 4) + "\" stroke=\"#444\"/><text x=\"" + num(x) + "\" y=\"" + num(py1_ + 16) + "\">" +
-           escape(format_tick(t, xa_.step)) + "</text>";
+           escape(io::number::axis_tick(t, xa_.step)) + "</text>";
     }
     o += "</g><g class=\"tick y\" font-size=\"11\" fill=\"#222\" text-anchor=\"end\">";
     for (double t : ya_.ticks) {
       const double y = sy(t);
       o += "<line x1=\"" + num(px0_ - 4) + "\" y1=\"" + num(y) + "\" x2=\"" + num(px0_) + "\" y2=\"" +
            num(y) + "\" stroke=\"#444\"/><text x=\"" + num(px0_ - 7) + "\" y=\"" + num(y + 4) + "\">" +
-           escape(format_tick(t, ya_.step)) + "</text>";
+           escape(io::number::axis_tick(t, ya_.step)) + "</text>";
     }
     o += "</g>";
     const std::string xt = p_.x.title(), yt = p_.y.title();
@@ -538,23 +528,7 @@ Ticks nice_ticks(double lo, double hi, int target_count) {
   return t;
 }
 
-std::string format_tick(double value, double step) {
-  if (!std::isfinite(value)) return "";
-  if (!(step > 0.0) || !std::isfinite(step)) step = std::fabs(value) > 0 ? std::fabs(value) : 1.0;
-  char buf[48];
-  const double a = std::fabs(value);
-  if (a >= 1e6 || (step < 1e-4 && a != 0.0)) {
-    std::snprintf(buf, sizeof buf, "%.3g", value);
-    return buf;
-  }
-  int decimals = 0;
-  for (double s = step; decimals < 8; ++decimals, s *= 10.0)
-    if (std::fabs(s - std::round(s)) <= 1e-6 * s) break;
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
-  std::string s(buf);
-  if (s.find_first_not_of("-0.") == std::string::npos) s = "0";
-  return s;
-}
+std::string format_tick(double value, double step) { return io::number::axis_tick(value, step); }
 
 const std::vector<std::string>& palette() {
   static const std::vector<std::string> colors = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",

@@ -18,6 +18,7 @@
 #endif
 #include "terrafit/geometry/foot.h"
 #include "terrafit/io/csv.h"
+#include "terrafit/io/number_format.h"
 
 namespace terrafit::suites {
 
@@ -84,11 +85,7 @@ struct PlanRun {
   dem::Scenario s;
 };
 
-std::string num_label(double v) {
-  std::ostringstream os;
-  os << std::setprecision(3) << v;
-  return os.str();
-}
+std::string num_label(double v) { return terrafit::io::number::significant(v, 3); }
 
 // SJKR cohesion between grains only (particle-particle and particle-wall), switched on for the intrusion of a
 // bed prepared without it (same packing as SIM's beds): SJKR on particle-foot would pull the foot down.

@@ -10,8 +10,8 @@
 #include "read_flags.h"
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
+#include "terrafit/io/number_format.h"
 #include "terrafit/io/output_set.h"
-#include "terrafit/report/html.h"
 #include "terrafit/report/report.h"
 
 namespace terrafit::cli {
@@ -40,7 +40,7 @@ int run_compare(const CompareCliOptions& o) {
   outputs.commit();
   const auto& m = r.json["metrics"];
   auto num = [](const nlohmann::json& v, double scale = 1.0) {
-    return v.is_number() ? report::html::format_number(v.get<double>() * scale, 4) : std::string("n/a");
+    return v.is_number() ? io::number::readable(v.get<double>() * scale, 4) : std::string("n/a");
   };
   std::cout << "A = " << o.a << "\nB = " << o.b << "\n";
   std::cout << "overlap " << num(r.json["overlap_m"][0], 1e3) << " - " << num(r.json["overlap_m"][1], 1e3)

@@ -13,6 +13,7 @@
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/json_input.h"
+#include "terrafit/io/number_format.h"
 #include "terrafit/io/output_set.h"
 #include "terrafit/predict.h"
 #include "terrafit/predict/terrain.h"
@@ -60,29 +61,18 @@ json interval(const predict::Prediction& p) {
 
 json num_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-std::string mm(double z) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f mm", z * 1e3);
-  return buf;
-}
-std::string newton(double f) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g N", f);
-  return buf;
-}
+std::string mm(double z) { return io::number::fixed(z * 1e3, 3) + " mm"; }
+std::string newton(double f) { return io::number::significant(f, 4) + " N"; }
 // Interval text, e.g. "(95 % CI 1.000 .. 2.000 mm)"; kind is "CI" (confidence) or "PI" (prediction).
 std::string ci_mm(const predict::Prediction& p, double level, const std::string& kind) {
   if (!p.has_interval()) return "(no interval: the fit has no usable covariance or residual scatter)";
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%g %% %s %.3f .. %.3f mm)", level * 100, kind.c_str(), p.low * 1e3,
-                p.high * 1e3);
-  return buf;
+  return "(" + io::number::significant(level * 100, 6) + " % " + kind + " " +
+         io::number::fixed(p.low * 1e3, 3) + " .. " + mm(p.high) + ")";
 }
 std::string ci_n(const predict::Prediction& p, double level, const std::string& kind) {
   if (!p.has_interval()) return "(no interval: the fit has no usable covariance or residual scatter)";
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%g %% %s %.4g .. %.4g N)", level * 100, kind.c_str(), p.low, p.high);
-  return buf;
+  return "(" + io::number::significant(level * 100, 6) + " % " + kind + " " +
+         io::number::significant(p.low, 4) + " .. " + newton(p.high) + ")";
 }
 
 int run_predict(const PredictCliOptions& o) {

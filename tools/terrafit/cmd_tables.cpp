@@ -13,6 +13,7 @@
 #include "terrafit/calibration/fit.h"
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
+#include "terrafit/io/number_format.h"
 #include "terrafit/io/output_set.h"
 #include "terrafit/models/han2020.h"
 
@@ -29,12 +30,6 @@ struct TablesArgs {
   double scale = 1.0;
   terrafit::io::ReadOptions read;
 };
-
-std::string f(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
 
 int run_tables(const TablesArgs& a) {
   fs::path dir(a.dir);
@@ -97,7 +92,9 @@ int run_tables(const TablesArgs& a) {
                   ps.value("K") * 1e-6, ps.param("K").stderr_ * 1e-6, ps.value("n"), ps.param("n").stderr_,
                   ps.statistics.r2);
     t4 << line << (ps.usable() ? " " : "!") << "| ";
-    if (p4) t4 << f("%.5f", p4->K_MPa) << "   " << f("%.5f", p4->n) << "   " << f("%.5f", p4->r2);
+    if (p4)
+      t4 << terrafit::io::number::fixed(p4->K_MPa, 5) << "   " << terrafit::io::number::fixed(p4->n, 5)
+         << "   " << terrafit::io::number::fixed(p4->r2, 5);
     else t4 << "-";
     t4 << "\n";
     const double K = rv.value("K"), n = rv.value("n");
@@ -111,11 +108,12 @@ int run_tables(const TablesArgs& a) {
       if (p5) kp_paper = p5->a * p4->K_MPa * 1e6;
       kpp_paper = p4->K_MPa * 1e6 * foot.full_area_m2();
     }
-    std::snprintf(line, sizeof line, "%-16s %4d  %-10s  %-10s  %.5f   %.4f%s | %-10s %-10s\n", fname.c_str(), e.sand,
-                  std::isnan(kp) ? "-" : f("%.5f", kp * 1e-6).c_str(), f("%.5f", kpp * 1e-6).c_str(), n,
-                  rv.statistics.r2, rv.usable() ? " " : "!",
-                  std::isnan(kp_paper) ? "-" : f("%.5f", kp_paper * 1e-6).c_str(),
-                  std::isnan(kpp_paper) ? "-" : f("%.5f", kpp_paper * 1e-6).c_str());
+    std::snprintf(line, sizeof line, "%-16s %4d  %-10s  %-10s  %.5f   %.4f%s | %-10s %-10s\n", fname.c_str(),
+                  e.sand, std::isnan(kp) ? "-" : terrafit::io::number::fixed(kp * 1e-6, 5).c_str(),
+                  terrafit::io::number::fixed(kpp * 1e-6, 5).c_str(), n, rv.statistics.r2,
+                  rv.usable() ? " " : "!",
+                  std::isnan(kp_paper) ? "-" : terrafit::io::number::fixed(kp_paper * 1e-6, 5).c_str(),
+                  std::isnan(kpp_paper) ? "-" : terrafit::io::number::fixed(kpp_paper * 1e-6, 5).c_str());
     t6 << line;
     out.push_back({{"file", e.path.string()}, {"foot", fname}, {"sand", e.sand}, {"pressure_sinkage", ps.to_json()},
                    {"revised", rv.to_json()}});

@@ -8,6 +8,7 @@
 #include "command.h"
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
+#include "terrafit/io/number_format.h"
 #include "terrafit/io/output_set.h"
 #include "terrafit/predict/terrain.h"
 
@@ -51,10 +52,10 @@ int run_list(const TerrainOptions& o) {
               "points");
   for (const predict::TerrainEntry& e : lib.entries()) {
     const auto& p = e.predictor.parameters();
-    char range[32];
-    std::snprintf(range, sizeof range, "%.1f-%.1f", p.depth_min_m * 1e3, p.depth_max_m * 1e3);
+    const std::string range =
+        io::number::fixed(p.depth_min_m * 1e3, 1) + "-" + io::number::fixed(p.depth_max_m * 1e3, 1);
     std::printf("%-16s %-16s %-17s %9.5f %10.4g %9s %7d\n", e.medium.c_str(), e.foot.name().c_str(),
-                e.model.c_str(), e.r2, e.rmse, range, e.n_points);
+                e.model.c_str(), e.r2, e.rmse, range.c_str(), e.n_points);
   }
   return kExitOk;
 }
