@@ -567,6 +567,22 @@ NoiseModel noise_of(const NoiseModel& base, const CandidateFit& c) {
   return m;
 }
 
+// Whether candidate a (effects a) contains candidate b as a special or limiting case: a pair contains its singles,
+// a single effect the limits its sub-model lists (compaction and floor contain shape's pure scale-up, l_s held).
+bool nests(const std::vector<Effect>& a, const std::vector<Effect>& b,
+           const std::function<bool(const char* parameter)>& b_held) {
+  if (b.empty() || a.size() < b.size()) return false;
+  if (a.size() > b.size()) {
+    for (Effect e : b)
+      if (std::find(a.begin(), a.end(), e) == a.end()) return false;
+    return true;
+  }
+  if (a.size() != 1) return false;
+  for (const Limit& l : effect_model(a[0]).limits)
+    if (l.other == b[0] && b_held(l.held)) return true;
+  return false;
+}
+
 void sort_by_aicc(std::vector<CandidateFit>& v) {
   std::stable_sort(v.begin(), v.end(),
                    [](const CandidateFit& a, const CandidateFit& b) { return a.aicc < b.aicc; });

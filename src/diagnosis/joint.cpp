@@ -375,6 +375,7 @@ JointCandidate evaluate(const JointForm& f, const std::vector<JointEntry>& entri
     c.explained_rms_N.push_back(pipeline::rms(expl));
   }
   c.criterion = joint_criterion(st, c.fitted_N, c.k);
+  for (std::size_t i = 0; i < st.size(); ++i) c.loglik += entry_loglik(st[i], c.fitted_N[i]);
   // Shared parameters in physical units, SEs from the joint covariance (weights already carry tau).
   for (std::size_t g = 0; g < f.globals.size(); ++g) {
     const Global& G = f.globals[g];
@@ -439,6 +440,8 @@ JointCandidate evaluate(const JointForm& f, const std::vector<JointEntry>& entri
       }
       pipeline::check_plausibility(one, st[i].s->ctx, st[i].s->conditions);
       if (!one.plausible) c.plausible = false;
+      c.documented = c.documented || one.documented;
+      c.corroborated = c.corroborated || one.corroborated;
       for (const auto& n : one.notes) c.notes.push_back(st[i].label + ": " + n);
     }
     (void)entries;
@@ -482,6 +485,89 @@ bool visible(const JointCandidate& c, const std::vector<EntryState>& st, const D
 std::string fmt_param(const JointParameter& p) {
   return p.name + " = " + text::fmt(p.value) + (p.stderr_ > 0 ? " ± " + text::fmt(p.stderr_) : std::string()) +
          (p.unit == "-" || p.unit.empty() ? std::string() : " " + p.unit) + " (" + p.shared_over + ": " + p.group + ")";
+}
+
+struct Selection {
+  std::vector<const JointCandidate*> plausible;  // converged and plausible, not none, best first
+  std::vector<const JointCandidate*> group;      // those the joint data cannot tell from the best
+  const JointCandidate* best = nullptr;          // the one named first
+};
+
+// The same rules as one pair's stage_select (docs/diagnosis.md, 3), on the joint criterion: ambiguity (|d| < 2,
+// or < min_delta_aicc while the corrected curves differ by less than the noise under every condition), a
+// candidate containing a simpler near-tie gives way to it, an instrument to its physical look-alike, a
+// documented candidate named first unless the curves favour another by min_delta_aicc, a corroborated one
+// first among the indistinguishable. (Blocked CV among near-ties is not computed jointly.)
+Selection select(const std::vector<JointCandidate>& cands, const std::vector<EntryState>& st,
+                 const std::vector<JointEntry>& entries, const DiagnoseOptions& o) {
+  Selection s;
+  for (const auto& c : cands)
+    if (c.effect != Effect::kNone && c.converged && c.plausible) s.plausible.push_back(&c);
+  if (s.plausible.empty()) return s;
+  const JointCandidate* top = s.plausible.front();
+  auto indistinguishable = [&](const JointCandidate* a, const JointCandidate* b) {
+    const double dd = std::fabs(a->criterion - b->criterion);
+    if (dd < o.ambiguity_delta_aicc) return true;
+    if (dd >= o.min_delta_aicc) return false;
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      std::vector<double> diff(a->fitted_N[i].size());
+      for (std::size_t k = 0; k < diff.size(); ++k) diff[k] = a->fitted_N[i][k] - b->fitted_N[i][k];
+      if (pipeline::rms(diff) >= st[i].s->d.noise.rms_sigma_N()) return false;
+    }
+    return true;
+  };
+  s.group.push_back(top);
+  for (const JointCandidate* c : s.plausible)
+    if (c != top && indistinguishable(c, top)) s.group.push_back(c);
+  const JointCandidate* best = top;
+  auto held = [](const JointCandidate* c) {
+    return [c](const char* name) {
+      for (const auto& p : c->parameters)
+        if (p.fixed && p.name == name) return true;
+      return false;
+    };
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const JointCandidate* c : s.plausible)
+      if (c != best && pipeline::nests({best->effect}, {c->effect}, held(c)) &&
+          c->criterion - best->criterion < o.ambiguity_delta_aicc) {
+        best = c;
+        changed = true;
+        break;
+      }
+  }
+  if (is_instrument(best->effect)) {
+    const auto alikes = look_alikes(best->effect, entries.front().foot);
+    for (const JointCandidate* c : s.group)
+      if (std::find(alikes.begin(), alikes.end(), c->effect) != alikes.end()) {
+        best = c;
+        break;
+      }
+  }
+  if (!best->documented)
+    for (const JointCandidate* c : s.plausible)
+      if (c->documented && c->criterion - top->criterion < o.min_delta_aicc) {
+        if (std::find(s.group.begin(), s.group.end(), c) == s.group.end()) s.group.push_back(c);
+        best = c;
+        break;
+      }
+  if (!best->corroborated)
+    for (const JointCandidate* c : s.group)
+      if (c->corroborated) {
+        best = c;
+        break;
+      }
+  s.best = best;
+  return s;
+}
+
+// Whether the curves want a correction: the best converged candidate, plausible or not, beats none by
+// min_delta_aicc and is visible (the single pair's `wanted`).
+bool wanted(const std::vector<JointCandidate>& cands, const std::vector<EntryState>& st, const DiagnoseOptions& o) {
+  for (const auto& c : cands)
+    if (c.effect != Effect::kNone && c.converged) return c.delta_none <= -o.min_delta_aicc && visible(c, st, o);
+  return false;
 }
 
 }  // namespace
@@ -554,25 +640,29 @@ JointDiagnosis diagnose_joint(const std::vector<JointEntry>& entries, const Diag
   double c_none = 0;
   for (const auto& c : out.candidates)
     if (c.effect == Effect::kNone) c_none = c.criterion;
-  std::vector<const JointCandidate*> eligible;
+  const JointCandidate* none_c = nullptr;
   for (auto& c : out.candidates) {
     c.delta_none = c.criterion - c_none;
-    if (c.effect != Effect::kNone && c.converged && c.plausible && visible(c, st, options)) eligible.push_back(&c);
+    if (c.effect == Effect::kNone) none_c = &c;
   }
   JointVerdict& v = out.verdict;
-  const JointCandidate* best =
-      !eligible.empty() && eligible.front()->delta_none <= -options.min_delta_aicc ? eligible.front() : nullptr;
-  // An instrument error and the physical effect it looks like: the physical one is named while the data
-  // cannot tell them apart (as for one pair, stage_select).
-  if (best && is_instrument(best->effect))
-    for (const JointCandidate* c : eligible)
-      if (c != best && c->criterion - best->criterion < options.ambiguity_delta_aicc) {
-        const auto alikes = look_alikes(best->effect, entries.front().foot);
-        if (std::find(alikes.begin(), alikes.end(), c->effect) != alikes.end()) {
-          best = c;
-          break;
-        }
-      }
+  const Selection sel = select(out.candidates, st, entries, options);
+  const JointCandidate* best = sel.best;
+  const bool shows = best && visible(*best, st, options);
+  bool located = false;  // some condition's mismatch is located (its single-pair segmentation)
+  for (const auto& d : out.single) located = located || !d.intervals.empty();
+  bool accept = shows && located && best->delta_none <= -options.min_delta_aicc;
+  // A documented difference is one pre-specified hypothesis: the likelihood-ratio test against none at
+  // documented_alpha (2 ln LR summed over the conditions, chi^2 with the candidate's k degrees of freedom).
+  if (shows && !accept && best->documented && options.documented_alpha > 0 && none_c) {
+    const double lr = none_c->loglik - best->loglik;
+    if (best->k > 0 && lr > 0) v.documented_p = pipeline::chi2_upper_tail(lr, best->k);
+    accept = v.documented_p < options.documented_alpha;
+  }
+  if (!accept) {
+    best = nullptr;
+    v.documented_p = std::numeric_limits<double>::quiet_NaN();
+  }
   std::string singles;
   bool any_single = false;
   for (std::size_t i = 0; i < out.single.size(); ++i) {
@@ -584,9 +674,10 @@ JointDiagnosis diagnose_joint(const std::vector<JointEntry>& entries, const Diag
     v.effect = best->effect;
     v.delta_none = best->delta_none;
     for (auto& c : out.candidates) c.delta_best = c.criterion - best->criterion;
-    for (const JointCandidate* c : eligible)
-      if (c != best && c->criterion - best->criterion < options.ambiguity_delta_aicc) v.ambiguous_with.push_back(c->effect);
-    for (const JointCandidate* c : eligible)
+    for (bool instrument : {false, true})  // instrument look-alikes last
+      for (const JointCandidate* c : sel.group)
+        if (c != best && is_instrument(c->effect) == instrument) v.ambiguous_with.push_back(c->effect);
+    for (const JointCandidate* c : sel.plausible)
       if (c != best) {
         v.delta_next = best->criterion - c->criterion;
         break;
@@ -596,14 +687,17 @@ JointDiagnosis diagnose_joint(const std::vector<JointEntry>& entries, const Diag
       if (!p.fixed) params += (params.empty() ? "" : "; ") + fmt_param(p);
     v.text = "Over " + std::to_string(st.size()) + " conditions the recordings differ from the simulations by " +
              std::string(to_string(best->effect)) + " with its parameters shared as the physics shares them (" +
-             params + "); criterion " + text::fmt(best->delta_none, 4) + " against none.";
+             params + "); criterion " + text::fmt(best->delta_none, 4) + " against none" +
+             (std::isnan(v.documented_p) ? std::string(".")
+                                         : ", a documented difference in the stated conditions (p = " +
+                                               text::fmt(v.documented_p, 2) + ").");
     if (!v.ambiguous_with.empty()) {
       v.text += " The joint data cannot tell it from";
       for (std::size_t u = 0; u < v.ambiguous_with.size(); ++u)
         v.text += std::string(u ? "," : "") + " " + std::string(to_string(v.ambiguous_with[u]));
       v.text += ": " + separating_measurement(best->effect, v.ambiguous_with.front()) + ".";
     }
-  } else if (any_single) {
+  } else if (located && (any_single || wanted(out.candidates, st, options))) {
     v.effect = Effect::kUnexplained;
     for (const auto& c : out.candidates)
       if (c.effect != Effect::kNone && c.converged) {

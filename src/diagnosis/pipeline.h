@@ -16,6 +16,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,10 @@ CandidateFit evaluate_candidate(const Problem& pb, const std::vector<Effect>& ef
 void blocked_cv(const Problem& pb, CandidateFit& cand, const DiagnoseOptions& o);
 // The generic and the effects' own plausibility and metadata checks of a fitted candidate.
 void check_plausibility(CandidateFit& c, const EffectContext& ctx, const Conditions& cond);
+// Whether candidate a (its effects) contains candidate b as a special or limiting case: a pair its singles, a
+// single effect the limits its sub-model lists when b holds the named parameter at its bound (b_held).
+bool nests(const std::vector<Effect>& a, const std::vector<Effect>& b,
+           const std::function<bool(const char* parameter)>& b_held);
 // Candidates sorted by criterion, ties in their order (stable).
 void sort_by_aicc(std::vector<CandidateFit>& v);
 

@@ -13,22 +13,8 @@ namespace terrafit::diagnosis::pipeline {
 
 namespace {
 
-// Whether candidate a contains candidate b as a special or limiting case: a pair contains its singles, a single
-// effect the limits its sub-model lists (compaction and floor contain shape's pure scale-up).
 bool nests(const CandidateFit& a, const CandidateFit& b) {
-  if (b.effects.empty() || a.effects.size() < b.effects.size()) return false;
-  if (a.effects.size() > b.effects.size()) {
-    for (Effect e : b.effects)
-      if (std::find(a.effects.begin(), a.effects.end(), e) == a.effects.end()) return false;
-    return true;
-  }
-  if (a.effects.size() != 1) return false;
-  const Effect x = a.effects[0], y = b.effects[0];
-  // The sub-model lists its limits (EffectModel::limits): e.g. only shape's pure scale-up (l_s held at its
-  // bound) is such a limit of compaction and floor; a mobilised factor is not.
-  for (const Limit& l : effect_model(x).limits)
-    if (l.other == y && held_at_bound(b, l.held)) return true;
-  return false;
+  return pipeline::nests(a.effects, b.effects, [&b](const char* name) { return held_at_bound(b, name); });
 }
 
 // Whether a's blocked out-of-sample error is lower than b's by more than its standard error (the paired

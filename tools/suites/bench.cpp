@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "terrafit/diagnosis/joint.h"
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
 
@@ -29,7 +30,8 @@ fs::path answer_key_of(const fs::path& root) {
 // Diagnoses the cases of one folder's answer key and appends them to `out`; `suite` is "." for DIR itself, else
 // the sub-suite folder's name, which prefixes its case ids ("dem/dem_06").
 void run_bench_folder(const fs::path& root, const std::string& suite, const DiagnoseOptions& options,
-                      const std::vector<std::string>& only, std::vector<BenchCase>& out) {
+                      const std::vector<std::string>& only, std::vector<BenchCase>& out,
+                      std::vector<BenchCase>& one_by_one) {
   const std::string prefix = suite == "." ? "" : suite + "/";
   // Answer key: answer_key.json (or key.json / answers.json) as {"cases": [{"case", "effect", ...}]}, a bare
   // array of such objects, or an object {id: effect} / {id: {"effect": ...}}. "id" is accepted for "case".
@@ -105,6 +107,48 @@ void run_bench_folder(const fs::path& root, const std::string& suite, const Diag
     // A pair that cannot be read or diagnosed is one row of the table with its reason (scored as a miss),
     // not the end of the suite.
     try {
+      // A joint case: several test conditions in <id>/pairs.json (or pairs/<id>/pairs.json), diagnosed jointly;
+      // each entry's single-pair verdict is scored too (one_by_one), with the same truth.
+      fs::path pj = root / id / "pairs.json";
+      if (!fs::exists(pj)) pj = root / "pairs" / id / "pairs.json";
+      if (fs::exists(pj)) {
+        const JointDiagnosis jd = diagnose_joint(read_joint_pairs(pj.string()), options);
+        bc.foot = "joint";
+        bc.verdict = std::string(to_string(jd.verdict.effect));
+        for (Effect e : jd.verdict.ambiguous_with) bc.ambiguous_with.push_back(std::string(to_string(e)));
+        bc.seconds = jd.seconds;
+        if (const JointCandidate* c = jd.chosen(); c && !c->rmse_N.empty()) {
+          const JointCandidate* none = nullptr;
+          for (const auto& x : jd.candidates)
+            if (x.effect == Effect::kNone) none = &x;
+          for (std::size_t i = 0; i < c->rmse_N.size(); ++i) {
+            bc.rmse_after_N += c->rmse_N[i] / static_cast<double>(c->rmse_N.size());
+            if (none) bc.rmse_before_N += none->rmse_N[i] / static_cast<double>(c->rmse_N.size());
+          }
+        }
+        for (std::size_t i = 0; i < jd.single.size(); ++i) {
+          BenchCase one;
+          one.id = bc.id + "/" + jd.labels[i];
+          one.suite = suite;
+          one.truth = eff;
+          one.foot = jd.single[i].foot;
+          one.verdict = std::string(to_string(jd.single[i].verdict.effect));
+          for (Effect e : jd.single[i].verdict.ambiguous_with) one.ambiguous_with.push_back(std::string(to_string(e)));
+          one.rmse_before_N = jd.single[i].rmse_before_N;
+          one.rmse_after_N = jd.single[i].rmse_after_N;
+          one.seconds = jd.single[i].seconds;
+          one.score = one.verdict == eff ? 1.0
+                      : (std::find(one.ambiguous_with.begin(), one.ambiguous_with.end(), eff) !=
+                                 one.ambiguous_with.end()
+                             ? 0.5
+                             : 0.0);
+          one_by_one.push_back(one);
+        }
+        bc.score = bc.verdict == eff ? 1.0
+                   : (std::find(bc.ambiguous_with.begin(), bc.ambiguous_with.end(), eff) != bc.ambiguous_with.end() ? 0.5 : 0.0);
+        out.push_back(bc);
+        continue;
+      }
       fs::path sp, rp;
       find_pair(id, &sp, &rp);
       const Recording sim = io::read_curve_csv(sp.string());
@@ -224,19 +268,21 @@ std::string Proportion::text() const {
 BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, const std::vector<std::string>& only,
                       bool subsuites) {
   const fs::path root(dir);
-  std::vector<BenchCase> cases;
+  std::vector<BenchCase> cases, one_by_one;
   // Sub-suites: the folders directly under DIR that hold their own answer key (test_data/concealed/dem).
   std::vector<fs::path> subs;
   if (subsuites && fs::is_directory(root))
     for (const auto& e : fs::directory_iterator(root))
       if (e.is_directory() && fs::exists(answer_key_of(e.path()))) subs.push_back(e.path());
   std::sort(subs.begin(), subs.end());
-  if (fs::exists(answer_key_of(root)) || subs.empty()) run_bench_folder(root, ".", options, only, cases);
-  for (const auto& sp : subs) run_bench_folder(sp, sp.filename().string(), options, only, cases);
+  if (fs::exists(answer_key_of(root)) || subs.empty()) run_bench_folder(root, ".", options, only, cases, one_by_one);
+  for (const auto& sp : subs) run_bench_folder(sp, sp.filename().string(), options, only, cases, one_by_one);
   if (cases.empty()) throw InputError(dir + ": expected pairs listed in the answer key, found none to run");
   if (std::all_of(cases.begin(), cases.end(), [](const BenchCase& c) { return !c.error.empty(); }))
     throw InputError(cases.front().error + " (no pair of " + dir + " could be diagnosed)");
-  return summarise_bench(std::move(cases));
+  BenchResult r = summarise_bench(std::move(cases));
+  if (!one_by_one.empty()) r.one_by_one = std::make_shared<BenchResult>(summarise_bench(std::move(one_by_one)));
+  return r;
 }
 
 std::string BenchResult::table() const {
@@ -286,6 +332,8 @@ std::string BenchResult::table() const {
   }
   os << "mean RMSE reduction on true positives: " << 100 * rmse_reduction << " %\n"
      << std::setprecision(0) << "slowest diagnosis: " << max_seconds * 1e3 << " ms\n";
+  if (one_by_one)
+    os << "\nthe same conditions diagnosed one by one (each pair on its own, same truth)\n" << one_by_one->table();
   return os.str();
 }
 
@@ -307,7 +355,8 @@ nlohmann::json BenchResult::to_json() const {
           {"false_alarms", prop(false_alarms)},
           {"by_foot", groups(by_foot)}, {"by_suite", groups(by_suite)}, {"n_null", n_null}, {"n_errors", n_errors},
           {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
-          {"labels", labels},       {"confusion", confusion},       {"cases", cs}};
+          {"labels", labels},       {"confusion", confusion},       {"cases", cs},
+          {"one_by_one", one_by_one ? one_by_one->to_json() : nlohmann::json()}};
 }
 
 }  // namespace terrafit::suites

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -51,6 +52,9 @@ struct BenchResult {
   double max_seconds = 0.0;
   std::map<std::string, std::pair<double, int>> by_foot;   // foot -> (mean score, pairs)
   std::map<std::string, std::pair<double, int>> by_suite;  // "." or sub-suite -> (mean score, pairs)
+  // Joint cases (a case folder with pairs.json, diagnosed by diagnose_joint): each of their conditions
+  // diagnosed on its own and scored against the same truth (null without joint cases).
+  std::shared_ptr<BenchResult> one_by_one;
   std::string table() const;                    // printable summary
   nlohmann::json to_json() const;
 };

@@ -57,6 +57,10 @@ struct JointCandidate {
   double delta_none = 0.0;        // criterion - criterion(none) (negative = better than none)
   double delta_best = 0.0;        // criterion - criterion(best plausible)
   bool converged = false, plausible = true;
+  // Some entry's stated conditions differ the way this effect needs (CandidateFit::documented) and none rules
+  // it out; or corroborate it (CandidateFit::corroborated).
+  bool documented = false, corroborated = false;
+  double loglik = 0.0;             // sum of the entries' -2 ln L (the criterion without its parameter terms)
   std::vector<std::string> notes;  // "60 mm plate: implausible: ..."
   std::vector<JointParameter> parameters;
   std::vector<double> rmse_N;           // per entry: RMS(REAL - corrected) [N]
@@ -70,6 +74,9 @@ struct JointVerdict {
   Effect effect = Effect::kNone;
   std::vector<Effect> ambiguous_with;  // plausible candidates within ambiguity_delta_aicc of the best
   double delta_none = 0.0, delta_next = 0.0;
+  // Accepted as a documented difference by the likelihood-ratio test against none (DiagnoseOptions::
+  // documented_alpha) rather than the dAICc gate: its p-value (NaN otherwise).
+  double documented_p = std::numeric_limits<double>::quiet_NaN();
   std::string best_candidate;  // for kUnexplained: the best candidate by the criterion, plausible or not
   std::string text;
 };
