@@ -9,6 +9,7 @@
 #include <memory>
 #include <numeric>
 
+#include "diagnosis/joint_design.h"
 #include "diagnosis/pipeline.h"
 #include "terrafit/diagnosis/effect_model.h"
 #include "terrafit/error.h"
@@ -88,9 +89,8 @@ std::pair<std::string, std::string> share_key(SharedOver how, const JointEntry& 
       return {"material:" + e.material, e.material.empty() ? "the material" : e.material};
     case SharedOver::kRig:
       return {"rig:" + e.rig, e.rig.empty() ? "the rig" : e.rig};
-    case SharedOver::kPreparation:
-      if (!e.bed.empty()) return {"bed:" + e.bed, e.bed};
-      break;
+    case SharedOver::kPreparation:  // the preparation protocol: one for every entry unless labelled
+      return {"bed:" + e.bed, e.bed.empty() ? "the bed preparation" : e.bed};
     case SharedOver::kFoot:  // the foot's geometry, whatever the sand
       return {"foot:" + geometry::foot_to_json(e.foot).dump(), foot_label(e.foot)};
     case SharedOver::kCondition:
@@ -685,7 +685,7 @@ JointDiagnosis diagnose_joint(const std::vector<JointEntry>& entries, const Diag
     std::string params;
     for (const auto& p : best->parameters)
       if (!p.fixed) params += (params.empty() ? "" : "; ") + fmt_param(p);
-    v.text = "Over " + std::to_string(st.size()) + " conditions the recordings differ from the simulations by " +
+    v.text = "Over " + std::to_string(st.size()) + (st.size() == 1 ? " condition" : " conditions") + " the recordings differ from the simulations by " +
              std::string(to_string(best->effect)) + " with its parameters shared as the physics shares them (" +
              params + "); criterion " + text::fmt(best->delta_none, 4) + " against none" +
              (std::isnan(v.documented_p) ? std::string(".")
@@ -711,6 +711,17 @@ JointDiagnosis diagnose_joint(const std::vector<JointEntry>& entries, const Diag
              ": the mismatch does not scale across the conditions as any one effect does.";
   } else {
     v.text = "No mismatch beyond the noise under any of the " + std::to_string(st.size()) + " conditions.";
+  }
+  if (v.effect != Effect::kNone && v.effect != Effect::kUnexplained && !v.ambiguous_with.empty()) {
+    v.proposal = detail::propose_experiment(out, entries, options);
+    const ExperimentProposal& p = v.proposal;
+    if (!p.condition.empty()) {
+      v.text += " Next test: press " + p.condition + " as well; at " + text::fmt(p.depth_m * 1e3, 3) + " mm";
+      for (std::size_t u = 0; u < p.candidates.size(); ++u)
+        v.text += std::string(u ? "," : "") + " " + p.candidates[u] + " predicts " + text::fmt(p.predicted_N[u], 3) +
+                  " N" + (u ? " (expected difference " + text::fmt(p.expected_delta[u - 1], 2) + ")" : std::string());
+      v.text += ".";
+    }
   }
   v.text += " One by one: " + singles + ".";
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -761,6 +772,16 @@ nlohmann::json to_json(const JointDiagnosis& d) {
                   {"delta_criterion_none", d.verdict.delta_none},
                   {"delta_criterion_next", d.verdict.delta_next},
                   {"best_candidate", d.verdict.best_candidate},
+                  {"documented_p", d.verdict.documented_p},
+                  {"proposal", d.verdict.proposal.condition.empty()
+                                   ? nlohmann::json()
+                                   : nlohmann::json{{"condition", d.verdict.proposal.condition},
+                                                    {"foot", geometry::foot_to_json(d.verdict.proposal.foot)},
+                                                    {"reference", d.verdict.proposal.reference},
+                                                    {"depth_m", d.verdict.proposal.depth_m},
+                                                    {"candidates", d.verdict.proposal.candidates},
+                                                    {"predicted_N", d.verdict.proposal.predicted_N},
+                                                    {"expected_delta", d.verdict.proposal.expected_delta}}},
                   {"text", d.verdict.text}};
   j["seconds"] = d.seconds;
   return j;

@@ -120,3 +120,37 @@ TEST(DiagnosisJoint, OneEntryGivesTheSingleDiagnosisAlongsideAndRefusesNoEntries
 
 }  // namespace
 }  // namespace terrafit::diagnosis
+
+namespace terrafit::diagnosis {
+namespace {
+
+// One plate with an overburden term: the look-alikes remain, and the proposal says which plate to press next.
+// Pressing it (REAL from the same truth, SIM from the same Bekker law) must resolve what the first one could not.
+TEST(DiagnosisJoint, TheProposedNextPlateSeparatesTheLookAlikesItWasProposedFor) {
+  constexpr double g_v = 5.0e4;
+  const auto truth = [](double r, const std::function<double(double)>& S, double z) {
+    return S(z) + (z > 0 ? g_v * kPi * r * r * z * (1.0 + 0.276 * z / (2 * r)) : 0.0);
+  };
+  auto all = plates(truth, 606);
+  std::vector<JointEntry> one{all[1]};
+  const auto d1 = diagnose_joint(one);
+  ASSERT_FALSE(d1.verdict.ambiguous_with.empty()) << d1.verdict.text;
+  const ExperimentProposal& p = d1.verdict.proposal;
+  ASSERT_FALSE(p.condition.empty()) << d1.verdict.text;
+  const double r = p.foot.radius_m;
+  const std::function<double(double)> S = [r](double z) { return bekker(r, z); };
+  JointEntry next;
+  next.label = "proposed plate";
+  const auto sim = synth::replicated_curve(S, 0.02, 3.0, 6061, 120, 0.03);
+  const auto real = synth::replicated_curve([&](double z) { return truth(r, S, z); }, 0.02, 3.0, 6062, 120, 0.03);
+  next.sim = combine_replicates(sim);
+  next.real = combine_replicates(real);
+  next.replicates = ReplicateCurves{sim, real, {}, {}};
+  next.foot = plate(r);
+  one.push_back(next);
+  const auto d2 = diagnose_joint(one);
+  EXPECT_EQ(d2.verdict.effect, Effect::kOverburden) << d2.verdict.text;
+}
+
+}  // namespace
+}  // namespace terrafit::diagnosis

@@ -28,8 +28,9 @@ struct JointEntry {
   ReplicateCurves replicates;
   geometry::Foot foot;
   // What the physics shares (SharedOver): a material parameter takes one value per `material`, a rig parameter
-  // one per `rig`, a preparation parameter one per `bed`. Empty labels: one material and one rig for every
-  // entry, and a bed of its own per entry.
+  // one per `rig`, a preparation parameter one per `bed` (the bed preparation protocol: a systematic packing or
+  // datum difference is the protocol's; bed-to-bed scatter is each entry's noise). Empty labels: one material,
+  // one rig and one preparation for every entry.
   std::string material, rig, bed;
   // REAL's stated test conditions (NaN = from its metadata or unknown), as DiagnoseOptions reads them.
   double speed_m_per_s = std::numeric_limits<double>::quiet_NaN();
@@ -68,6 +69,20 @@ struct JointCandidate {
   std::vector<std::vector<double>> fitted_N;  // per entry: the corrected SIM on the entry's grid [N]
 };
 
+// The next test to run when the joint verdict still has look-alikes (issue 17 part 2): the foot size that
+// separates the named candidate best from every look-alike, predicted with each candidate's fitted parameters.
+struct ExperimentProposal {
+  std::string condition;        // "a circular foot of r 15 mm (0.5 x '60 mm plate')"
+  geometry::Foot foot;          // the proposed foot
+  std::string reference;        // the entry it is derived from (its SIM and noise, scaled)
+  double depth_m = 0.0;         // the depth the predictions are quoted at [m]
+  std::vector<std::string> candidates;      // the named one first, then its look-alikes
+  std::vector<double> predicted_N;          // each candidate's force at depth_m [N]
+  // Per look-alike: the expected criterion difference from the named candidate under this condition alone,
+  // sum (M_best - M_other)^2 / (sigma^2 tau) with the reference's noise scaled to the new forces [-].
+  std::vector<double> expected_delta;
+};
+
 struct JointVerdict {
   // The effect named first on the joint evidence; kNone: no mismatch beyond the noise under any condition;
   // kUnexplained: a mismatch some entry locates that no effect with shared parameters explains.
@@ -77,6 +92,9 @@ struct JointVerdict {
   // Accepted as a documented difference by the likelihood-ratio test against none (DiagnoseOptions::
   // documented_alpha) rather than the dAICc gate: its p-value (NaN otherwise).
   double documented_p = std::numeric_limits<double>::quiet_NaN();
+  // Set when look-alikes remain and some foot size separates them (expected difference >= 2 from each);
+  // empty condition otherwise.
+  ExperimentProposal proposal;
   std::string best_candidate;  // for kUnexplained: the best candidate by the criterion, plausible or not
   std::string text;
 };
