@@ -255,6 +255,12 @@ struct JointFit {
   std::string message;
 };
 
+// The fit: one weighted least-squares problem over every entry's grid points. An entry whose noise model carries
+// a preparation level term (docs/diagnosis.md 1.5: one bed against another, or a few replicates) gets that
+// level eps_e as a nuisance parameter, M_e -> (1 + eps_e) M_e, with its prior as one pseudo-observation
+// eps_e ~ 0 +- sqrt(v) (normal for a known variance; the Student-t prior by one reweighting, weight
+// (nu + 1) / (nu v + eps^2)): the shared parameters' estimates and covariance then carry the uncertainty of
+// the beds' levels instead of ignoring it. The criterion re-profiles eps itself (criterion_rss).
 JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::vector<double> start,
                   int max_iterations) {
   JointFit out;
@@ -263,8 +269,13 @@ JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::ve
     out.ok = true;
     return out;
   }
+  const std::size_t G = f.globals.size();
+  std::vector<long> level(st.size(), -1);  // entry -> index of its eps among the fit's parameters
+  std::size_t P = G;
+  for (std::size_t i = 0; i < st.size(); ++i)
+    if (f.active[i] && st[i].s->pb.prep_level_var > 0) level[i] = static_cast<long>(P++);
   calibration::DataSet data;
-  std::vector<std::pair<std::size_t, std::size_t>> where;  // global point -> (entry, grid index)
+  std::vector<std::pair<std::size_t, std::size_t>> where;  // data point -> (entry, grid index)
   for (std::size_t i = 0; i < st.size(); ++i)
     for (std::size_t k = 0; k < st[i].s->d.grid.size(); ++k) {
       data.x.push_back(static_cast<double>(where.size()));
@@ -272,24 +283,52 @@ JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::ve
       data.sigma.push_back(st[i].sd[k]);
       where.emplace_back(i, k);
     }
+  const std::size_t n_points = where.size();
+  std::vector<std::size_t> prior_entry;  // pseudo-observation -> entry
+  for (std::size_t i = 0; i < st.size(); ++i)
+    if (level[i] >= 0) prior_entry.push_back(i);
+  // The prior's SD on the fit's scale (data weighted by 1 / (sigma^2 tau c_hat)): sqrt(v c_hat) for a known
+  // variance, sqrt((nu v + eps^2) c_hat / (nu + 1)) for the t prior at eps.
+  auto prior_sd = [&](std::size_t i, double eps) {
+    const pipeline::Problem& pb = st[i].s->pb;
+    const double c = pb.known_level ? std::max(pb.c_hat, 1.0) : 1.0, v = pb.prep_level_var, nu = pb.prep_level_dof;
+    return std::sqrt(std::isfinite(nu) ? (nu * v + eps * eps) * c / (nu + 1.0) : v * c);
+  };
+  for (std::size_t u = 0; u < prior_entry.size(); ++u) {
+    data.x.push_back(static_cast<double>(n_points + u));
+    data.y.push_back(0.0);
+    data.sigma.push_back(prior_sd(prior_entry[u], 0.0));
+  }
+  auto effect_value = [&](std::size_t i, double z, std::vector<double>& p) {
+    const EntryState& e = st[i];
+    return f.active[i] ? apply(f.effect, e.s->ctx, p.data(), z, e.s->pb.sim) : e.s->pb.sim(z);
+  };
   calibration::ModelValue value = [&](double x, int, const double* theta) {
-    const auto [i, k] = where[static_cast<std::size_t>(x)];
+    const std::size_t idx = static_cast<std::size_t>(x);
+    if (idx >= n_points) return theta[level[prior_entry[idx - n_points]]];
+    const auto [i, k] = where[idx];
     thread_local std::vector<double> p;
     entry_params(f, i, theta, p);
-    const EntryState& e = st[i];
-    const double z = e.s->d.grid.z_m[k];
-    return f.active[i] ? apply(f.effect, e.s->ctx, p.data(), z, e.s->pb.sim) : e.s->pb.sim(z);
+    const double m = effect_value(i, st[i].s->d.grid.z_m[k], p);
+    return level[i] >= 0 ? (1.0 + theta[level[i]]) * m : m;
   };
   // d value / d theta: only the parameters of the point's own entry act on it (central differences on the
   // entry's internal parameter, chained through theta's change of units).
   calibration::ModelGradient gradient = [&](double x, int, const double* theta, double* d) {
-    const auto [i, k] = where[static_cast<std::size_t>(x)];
-    std::fill(d, d + f.globals.size(), 0.0);
+    std::fill(d, d + P, 0.0);
+    const std::size_t idx = static_cast<std::size_t>(x);
+    if (idx >= n_points) {
+      d[level[prior_entry[idx - n_points]]] = 1.0;
+      return;
+    }
+    const auto [i, k] = where[idx];
     const EntryState& e = st[i];
-    if (!f.active[i]) return;
     thread_local std::vector<double> p;
     entry_params(f, i, theta, p);
     const double z = e.s->d.grid.z_m[k];
+    const double gain = level[i] >= 0 ? 1.0 + theta[level[i]] : 1.0;
+    if (level[i] >= 0) d[level[i]] = effect_value(i, z, p);
+    if (!f.active[i]) return;
     for (std::size_t j = 0; j < p.size(); ++j) {
       const long g = f.slot[i][j];
       if (g < 0) continue;
@@ -299,12 +338,12 @@ JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::ve
       p[j] = p0 - h;
       const double dn = apply(f.effect, e.s->ctx, p.data(), z, e.s->pb.sim);
       p[j] = p0;
-      const Global& G = f.globals[static_cast<std::size_t>(g)];
-      d[g] += (up - dn) / (2 * h) * f.specs[G.ref][G.spec].scale / f.specs[i][j].scale;
+      const Global& Gl = f.globals[static_cast<std::size_t>(g)];
+      d[g] += gain * (up - dn) / (2 * h) * f.specs[Gl.ref][Gl.spec].scale / f.specs[i][j].scale;
     }
   };
   std::vector<Parameter> params;
-  for (std::size_t g = 0; g < f.globals.size(); ++g) {
+  for (std::size_t g = 0; g < G; ++g) {
     Parameter q;
     q.name = f.specs[f.globals[g].ref][f.globals[g].spec].name + "@" + f.globals[g].group;
     q.value = std::clamp(start[g], f.globals[g].lo, f.globals[g].hi);
@@ -313,14 +352,35 @@ JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::ve
     q.unit = "internal";
     params.push_back(q);
   }
+  for (std::size_t i : prior_entry) {
+    Parameter q;
+    q.name = "level@" + st[i].label;
+    q.value = 0.0;
+    q.min = -0.9;  // a bed cannot resist 10x less or more than another of its preparation
+    q.max = 9.0;
+    q.unit = "-";
+    params.push_back(q);
+  }
   calibration::FitOptions fo;
   fo.max_iterations = max_iterations;
   fo.function_tolerance = 1e-10;
   fo.parameter_tolerance = 1e-10;
   fo.gradient_tolerance = 1e-12;
+  const std::string name = "joint " + std::string(to_string(f.effect));
   try {
-    out.fit = calibration::fit_generic("joint " + std::string(to_string(f.effect)), params, data, value, gradient, fo);
-    for (std::size_t g = 0; g < params.size(); ++g) out.theta[g] = out.fit.parameters[g].value;
+    out.fit = calibration::fit_generic(name, params, data, value, gradient, fo);
+    // The t prior's weight at the fitted levels, once (iteratively reweighted least squares).
+    bool reweight = false;
+    for (std::size_t u = 0; u < prior_entry.size(); ++u) {
+      const std::size_t i = prior_entry[u];
+      reweight = reweight || std::isfinite(st[i].s->pb.prep_level_dof);
+      data.sigma[n_points + u] = prior_sd(i, out.fit.parameters[static_cast<std::size_t>(level[i])].value);
+    }
+    if (reweight) {
+      for (std::size_t j = 0; j < P; ++j) params[j].value = std::clamp(out.fit.parameters[j].value, params[j].min, params[j].max);
+      out.fit = calibration::fit_generic(name, params, data, value, gradient, fo);
+    }
+    for (std::size_t g = 0; g < G; ++g) out.theta[g] = out.fit.parameters[g].value;
     out.ok = true;
   } catch (const std::exception& e) {
     out.message = e.what();

@@ -5,8 +5,11 @@
 // sizes they scale differently, and the joint fit must name the added one and recover its value.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <functional>
+#include <map>
 
 #include "synthetic.h"
 #include "terrafit/diagnosis/joint.h"
@@ -150,6 +153,101 @@ TEST(DiagnosisJoint, TheProposedNextPlateSeparatesTheLookAlikesItWasProposedFor)
   one.push_back(next);
   const auto d2 = diagnose_joint(one);
   EXPECT_EQ(d2.verdict.effect, Effect::kOverburden) << d2.verdict.text;
+}
+
+}  // namespace
+}  // namespace terrafit::diagnosis
+
+namespace terrafit::diagnosis {
+namespace {
+
+std::string pavlov_plates(const char* box) {
+  return std::string(TERRAFIT_SHARED_DIR) + "/data/pavlov-2022/pavlov_cmu_plate_sinkage_" + box + "_box.csv";
+}
+
+// A trial recorded through a rig of compliance C [m/N]: the frame's deflection C F added to the sinkage.
+Curve through_rig(const Curve& t, double C) {
+  Curve c = t;
+  c.depth_m.clear();
+  c.force_N.clear();
+  c.time_s.clear();
+  c.pressure_Pa.clear();
+  c.sd_N.clear();
+  c.sd_Pa.clear();
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double z = t.depth_m[i] + C * t.force_N[i];
+    if (!c.depth_m.empty() && z <= c.depth_m.back()) continue;  // a recording's depth only advances
+    c.depth_m.push_back(z);
+    c.force_N.push_back(t.force_N[i]);
+  }
+  return c;
+}
+
+// One box's three plate sizes (60, 80, 100 mm) as a joint case: REAL = the plate's three trials (optionally
+// through a rig of compliance C), SIM = the model calibrated on them, F = K A z^n fitted to the pooled trials
+// of that plate (least squares in log-log, which is all the calibration this test needs).
+std::vector<JointEntry> measured_series(const char* box, double C) {
+  const Recording rec = io::read_curve_csv(pavlov_plates(box));
+  std::map<double, std::vector<Curve>> by_plate;
+  for (const auto& c : rec.replicates) by_plate[std::stod(c.meta.extra.at("plate_diameter_m"))].push_back(c);
+  std::vector<JointEntry> out;
+  for (const auto& [diameter, trials] : by_plate) {
+    JointEntry e;
+    e.label = std::to_string(static_cast<int>(std::lround(diameter * 1e3))) + " mm plate";
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0, zmax = 0;
+    for (const auto& t : trials)
+      for (std::size_t i = 0; i < t.size(); ++i)
+        if (t.depth_m[i] > 0.002 && t.force_N[i] > 0) {
+          const double x = std::log(t.depth_m[i]), y = std::log(t.force_N[i]);
+          sx += x, sy += y, sxx += x * x, sxy += x * y, ++m;
+          zmax = std::max(zmax, t.depth_m[i]);
+        }
+    const double n = (m * sxy - sx * sy) / (m * sxx - sx * sx), lnk = (sy - n * sx) / m;
+    Curve sim;
+    for (int i = 1; i <= 200; ++i) {
+      const double z = zmax * i / 200.0;
+      sim.depth_m.push_back(z);
+      sim.force_N.push_back(std::exp(lnk) * std::pow(z, n));
+    }
+    sim.meta.source = "model";
+    std::vector<Curve> real;
+    for (const auto& t : trials) real.push_back(C > 0 ? through_rig(t, C) : t);
+    e.sim = sim;
+    e.real = combine_replicates(real);
+    e.replicates = ReplicateCurves{{sim}, real, {}, {}};
+    e.foot.shape = geometry::FootShape::kCircular;
+    e.foot.radius_m = diameter / 2;
+    e.foot.thickness_m = 0.01;
+    out.push_back(e);
+  }
+  return out;
+}
+
+TEST(DiagnosisJointMeasured, OneBoxsThreePlatesAgainstTheirCalibratedModelAreNoneAndAnAddedRigComplianceIsFound) {
+  if (!std::filesystem::exists(pavlov_plates("large"))) GTEST_SKIP() << pavlov_plates("large") << " absent";
+  constexpr double C = 1.0e-5;  // 3 mm of frame deflection at 300 N [m/N]
+  for (const char* box : {"large", "small"}) {
+    const auto null = diagnose_joint(measured_series(box, 0.0));
+    EXPECT_EQ(null.verdict.effect, Effect::kNone) << box << " box: " << null.verdict.text;
+  }
+  // Large box (9 trials of 976-1524 rows): compliance named, one C for the three plates, within 5 % of the added
+  // value (measured: 1.020e-5 +- 0.006e-5 m/N; one by one the plates name compaction, shape and compliance).
+  // The 95 % interval (+-0.6 %) does NOT cover the 2 % bias: it is conditional on SIM, and SIM here is a model
+  // calibrated on three trials whose own uncertainty the diagnosis does not yet propagate (docs/diagnosis.md 8).
+  const auto large = diagnose_joint(measured_series("large", C));
+  ASSERT_EQ(large.verdict.effect, Effect::kCompliance) << large.verdict.text;
+  const JointParameter* p = shared(large, "C");
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->entries.size(), 3u);
+  EXPECT_NEAR(p->value, C, 0.05 * C) << large.verdict.text;
+  EXPECT_GT(p->stderr_, 0.0);
+  // Small box (421-1022 rows a trial): the data cannot tell compliance from a uniform scale-down (shape, gain);
+  // compliance is named or listed, never missed (measured: shape named, compliance listed, dAICc 0.2).
+  const auto small = diagnose_joint(measured_series("small", C));
+  const auto& amb = small.verdict.ambiguous_with;
+  EXPECT_TRUE(small.verdict.effect == Effect::kCompliance ||
+              std::find(amb.begin(), amb.end(), Effect::kCompliance) != amb.end())
+      << small.verdict.text;
 }
 
 }  // namespace
