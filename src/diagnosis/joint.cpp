@@ -29,6 +29,19 @@ struct EntryState {
   std::string label;
   std::vector<double> sd;  // the fit's weights: sigma sqrt(tau c_hat) on the grid [N]
   double rms_sim = 0.0;    // RMS(SIM_smooth) [N]
+  // The bed level this entry's curves carry (a nuisance parameter of every fit): -1 none; else the index of a
+  // level shared with the other entries pressed into the same beds (JointEntry::bed), or of its own.
+  long level = -1;
+  // The entry's Problem for the criterion: its own, or with its level term removed when a shared level
+  // (profiled in the fit, penalised once per group) stands for it.
+  pipeline::Problem pb;
+};
+
+// A bed level nuisance eps: M -> (1 + eps) M for its entries, prior eps ~ N(0, var) (t with dof when finite).
+struct Level {
+  std::vector<std::size_t> entries;
+  double var = 0.0, dof = std::numeric_limits<double>::infinity();
+  bool shared = false;  // several entries: profiled in the fit and penalised in the criterion here
 };
 
 // One global parameter of a joint form: internal units of its group's reference entry.
@@ -90,7 +103,7 @@ std::pair<std::string, std::string> share_key(SharedOver how, const JointEntry& 
     case SharedOver::kRig:
       return {"rig:" + e.rig, e.rig.empty() ? "the rig" : e.rig};
     case SharedOver::kPreparation:  // the preparation protocol: one for every entry unless labelled
-      return {"bed:" + e.bed, e.bed.empty() ? "the bed preparation" : e.bed};
+      return {"preparation:" + e.preparation, e.preparation.empty() ? "the bed preparation" : e.preparation};
     case SharedOver::kFoot:  // the foot's geometry, whatever the sand
       return {"foot:" + geometry::foot_to_json(e.foot).dump(), foot_label(e.foot)};
     case SharedOver::kCondition:
@@ -250,6 +263,7 @@ std::vector<double> best_start(const JointForm& f, const std::vector<EntryState>
 
 struct JointFit {
   std::vector<double> theta;
+  std::vector<double> eps;  // per Level: its fitted value
   calibration::FitResult fit;
   bool ok = false;
   std::string message;
@@ -261,19 +275,22 @@ struct JointFit {
 // eps_e ~ 0 +- sqrt(v) (normal for a known variance; the Student-t prior by one reweighting, weight
 // (nu + 1) / (nu v + eps^2)): the shared parameters' estimates and covariance then carry the uncertainty of
 // the beds' levels instead of ignoring it. The criterion re-profiles eps itself (criterion_rss).
-JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::vector<double> start,
-                  int max_iterations) {
+JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, const std::vector<Level>& levels,
+                  std::vector<double> start, int max_iterations) {
   JointFit out;
   out.theta = start;
-  if (f.globals.empty()) {
+  out.eps.assign(levels.size(), 0.0);
+  bool shared = false;
+  for (const Level& l : levels) shared = shared || l.shared;
+  if (f.globals.empty() && !shared) {  // nothing to fit: none's own levels are profiled by the criterion
     out.ok = true;
     return out;
   }
   const std::size_t G = f.globals.size();
   std::vector<long> level(st.size(), -1);  // entry -> index of its eps among the fit's parameters
-  std::size_t P = G;
   for (std::size_t i = 0; i < st.size(); ++i)
-    if (f.active[i] && st[i].s->pb.prep_level_var > 0) level[i] = static_cast<long>(P++);
+    if (st[i].level >= 0) level[i] = static_cast<long>(G) + st[i].level;
+  const std::size_t P = G + levels.size();
   calibration::DataSet data;
   std::vector<std::pair<std::size_t, std::size_t>> where;  // data point -> (entry, grid index)
   for (std::size_t i = 0; i < st.size(); ++i)
@@ -284,20 +301,17 @@ JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::ve
       where.emplace_back(i, k);
     }
   const std::size_t n_points = where.size();
-  std::vector<std::size_t> prior_entry;  // pseudo-observation -> entry
-  for (std::size_t i = 0; i < st.size(); ++i)
-    if (level[i] >= 0) prior_entry.push_back(i);
   // The prior's SD on the fit's scale (data weighted by 1 / (sigma^2 tau c_hat)): sqrt(v c_hat) for a known
-  // variance, sqrt((nu v + eps^2) c_hat / (nu + 1)) for the t prior at eps.
-  auto prior_sd = [&](std::size_t i, double eps) {
-    const pipeline::Problem& pb = st[i].s->pb;
-    const double c = pb.known_level ? std::max(pb.c_hat, 1.0) : 1.0, v = pb.prep_level_var, nu = pb.prep_level_dof;
+  // variance, sqrt((nu v + eps^2) c_hat / (nu + 1)) for the t prior at eps (c_hat of the level's first entry).
+  auto prior_sd = [&](std::size_t u, double eps) {
+    const pipeline::Problem& pb = st[levels[u].entries.front()].s->pb;
+    const double c = pb.known_level ? std::max(pb.c_hat, 1.0) : 1.0, v = levels[u].var, nu = levels[u].dof;
     return std::sqrt(std::isfinite(nu) ? (nu * v + eps * eps) * c / (nu + 1.0) : v * c);
   };
-  for (std::size_t u = 0; u < prior_entry.size(); ++u) {
+  for (std::size_t u = 0; u < levels.size(); ++u) {
     data.x.push_back(static_cast<double>(n_points + u));
     data.y.push_back(0.0);
-    data.sigma.push_back(prior_sd(prior_entry[u], 0.0));
+    data.sigma.push_back(prior_sd(u, 0.0));
   }
   auto effect_value = [&](std::size_t i, double z, std::vector<double>& p) {
     const EntryState& e = st[i];
@@ -305,7 +319,7 @@ JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::ve
   };
   calibration::ModelValue value = [&](double x, int, const double* theta) {
     const std::size_t idx = static_cast<std::size_t>(x);
-    if (idx >= n_points) return theta[level[prior_entry[idx - n_points]]];
+    if (idx >= n_points) return theta[G + (idx - n_points)];
     const auto [i, k] = where[idx];
     thread_local std::vector<double> p;
     entry_params(f, i, theta, p);
@@ -318,7 +332,7 @@ JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::ve
     std::fill(d, d + P, 0.0);
     const std::size_t idx = static_cast<std::size_t>(x);
     if (idx >= n_points) {
-      d[level[prior_entry[idx - n_points]]] = 1.0;
+      d[G + (idx - n_points)] = 1.0;
       return;
     }
     const auto [i, k] = where[idx];
@@ -352,9 +366,9 @@ JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::ve
     q.unit = "internal";
     params.push_back(q);
   }
-  for (std::size_t i : prior_entry) {
+  for (const Level& l : levels) {
     Parameter q;
-    q.name = "level@" + st[i].label;
+    q.name = "level@" + st[l.entries.front()].label;
     q.value = 0.0;
     q.min = -0.9;  // a bed cannot resist 10x less or more than another of its preparation
     q.max = 9.0;
@@ -371,16 +385,16 @@ JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::ve
     out.fit = calibration::fit_generic(name, params, data, value, gradient, fo);
     // The t prior's weight at the fitted levels, once (iteratively reweighted least squares).
     bool reweight = false;
-    for (std::size_t u = 0; u < prior_entry.size(); ++u) {
-      const std::size_t i = prior_entry[u];
-      reweight = reweight || std::isfinite(st[i].s->pb.prep_level_dof);
-      data.sigma[n_points + u] = prior_sd(i, out.fit.parameters[static_cast<std::size_t>(level[i])].value);
+    for (std::size_t u = 0; u < levels.size(); ++u) {
+      reweight = reweight || std::isfinite(levels[u].dof);
+      data.sigma[n_points + u] = prior_sd(u, out.fit.parameters[G + u].value);
     }
     if (reweight) {
       for (std::size_t j = 0; j < P; ++j) params[j].value = std::clamp(out.fit.parameters[j].value, params[j].min, params[j].max);
       out.fit = calibration::fit_generic(name, params, data, value, gradient, fo);
     }
     for (std::size_t g = 0; g < G; ++g) out.theta[g] = out.fit.parameters[g].value;
+    for (std::size_t u = 0; u < levels.size(); ++u) out.eps[u] = out.fit.parameters[G + u].value;
     out.ok = true;
   } catch (const std::exception& e) {
     out.message = e.what();
@@ -391,17 +405,35 @@ JointFit fit_form(const JointForm& f, const std::vector<EntryState>& st, std::ve
 // -2 ln L of entry i's curve f on its own noise model (pipeline::criterion with no parameter), with the
 // preparation term when the single-pair diagnosis models one.
 double entry_loglik(const EntryState& e, const std::vector<double>& f) {
-  const pipeline::Problem& pb = e.s->pb;
-  return pipeline::criterion(pb, pipeline::criterion_rss(pb, f, e.s->d.noise.sigma_N), f.size(), 0);
+  return pipeline::criterion(e.pb, pipeline::criterion_rss(e.pb, f, e.s->d.noise.sigma_N), f.size(), 0);
 }
 
-double joint_criterion(const std::vector<EntryState>& st, const std::vector<std::vector<double>>& f, int k) {
-  double c = 0, n_eff = 0;
-  bool estimated = false;
+// Sum of the entries' -2 ln L: each entry's curve f with its shared bed level applied, plus each shared level's
+// prior -2 ln p(eps) = eps^2 / var (own levels are profiled inside criterion_rss).
+double joint_loglik(const std::vector<EntryState>& st, const std::vector<Level>& levels,
+                    const std::vector<std::vector<double>>& f, const std::vector<double>& eps) {
+  double c = 0;
   for (std::size_t i = 0; i < st.size(); ++i) {
-    c += entry_loglik(st[i], f[i]);
-    n_eff += st[i].s->pb.n_eff;
-    estimated = estimated || !st[i].s->pb.known_level;
+    const long l = st[i].level;
+    if (l >= 0 && levels[static_cast<std::size_t>(l)].shared) {
+      std::vector<double> g = f[i];
+      for (double& v : g) v *= 1.0 + eps[static_cast<std::size_t>(l)];
+      c += entry_loglik(st[i], g);
+    } else {
+      c += entry_loglik(st[i], f[i]);
+    }
+  }
+  for (std::size_t u = 0; u < levels.size(); ++u)
+    if (levels[u].shared) c += eps[u] * eps[u] / levels[u].var;
+  return c;
+}
+
+double joint_criterion(const std::vector<EntryState>& st, double loglik, int k) {
+  double c = loglik, n_eff = 0;
+  bool estimated = false;
+  for (const auto& e : st) {
+    n_eff += e.pb.n_eff;
+    estimated = estimated || !e.pb.known_level;
   }
   c += 2.0 * k;
   // AICc's small-sample term (Hurvich & Tsai 1989) on the summed effective sample size, when any entry's
@@ -411,13 +443,13 @@ double joint_criterion(const std::vector<EntryState>& st, const std::vector<std:
 }
 
 JointCandidate evaluate(const JointForm& f, const std::vector<JointEntry>& entries, std::vector<EntryState>& st,
-                        const DiagnoseOptions& o) {
+                        const std::vector<Level>& levels, const DiagnoseOptions& o) {
   JointCandidate c;
   c.effect = f.effect;
   c.id = std::string(to_string(f.effect));
-  JointFit jf = fit_form(f, st, best_start(f, st), o.max_iterations);
+  JointFit jf = fit_form(f, st, levels, best_start(f, st), o.max_iterations);
   if (jf.ok && !f.globals.empty() && jf.fit.statistics.termination == calibration::Termination::kIterationLimit) {
-    JointFit again = fit_form(f, st, jf.theta, o.max_iterations);
+    JointFit again = fit_form(f, st, levels, jf.theta, o.max_iterations);
     if (again.ok) jf = std::move(again);
   }
   c.converged = jf.ok && (f.globals.empty() || jf.fit.statistics.converged);
@@ -434,8 +466,8 @@ JointCandidate evaluate(const JointForm& f, const std::vector<JointEntry>& entri
     c.rmse_N.push_back(pipeline::rms(res));
     c.explained_rms_N.push_back(pipeline::rms(expl));
   }
-  c.criterion = joint_criterion(st, c.fitted_N, c.k);
-  for (std::size_t i = 0; i < st.size(); ++i) c.loglik += entry_loglik(st[i], c.fitted_N[i]);
+  c.loglik = joint_loglik(st, levels, c.fitted_N, jf.eps);
+  c.criterion = joint_criterion(st, c.loglik, c.k);
   // Shared parameters in physical units, SEs from the joint covariance (weights already carry tau).
   for (std::size_t g = 0; g < f.globals.size(); ++g) {
     const Global& G = f.globals[g];
@@ -630,6 +662,47 @@ bool wanted(const std::vector<JointCandidate>& cands, const std::vector<EntrySta
   return false;
 }
 
+// The bed levels (docs/diagnosis.md 8, "Bed levels"): entries with the same `bed` label were pressed into the
+// same beds, so the beds' random level is one for them: one shared nuisance, its prior the largest of the
+// members' own (a single bed against another, or a few replicates: stage_noise) or, when both sides are
+// replicated (their SEs carry the level, but not its being common to the entries), the difference of two means
+// of n beds, 2 s_b^2 / n with s_b the between-preparation level SD. An entry of its own keeps its own level
+// term, if its noise model has one. Sets each entry's `level` and its criterion's Problem.
+std::vector<Level> bed_levels(const std::vector<JointEntry>& entries, std::vector<EntryState>& st) {
+  std::vector<Level> out;
+  std::map<std::string, std::vector<std::size_t>> by_bed;
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    if (!entries[i].bed.empty()) by_bed[entries[i].bed].push_back(i);
+  for (std::size_t i = 0; i < st.size(); ++i) st[i].pb = st[i].s->pb;
+  for (const auto& [bed, members] : by_bed) {
+    if (members.size() < 2) continue;
+    Level l;
+    l.entries = members;
+    l.shared = true;
+    for (std::size_t i : members) {
+      const pipeline::Problem& pb = st[i].s->pb;
+      const auto& rep = entries[i].replicates;
+      const double n = static_cast<double>(std::max<std::size_t>(1, std::min(rep.sim.size(), rep.real.size())));
+      const double v = pb.prep_level_var > 0 ? pb.prep_level_var
+                                             : 2.0 * pipeline::kPreparationLevelSd * pipeline::kPreparationLevelSd / n;
+      l.var = std::max(l.var, v);
+      st[i].level = static_cast<long>(out.size());
+      st[i].pb.prep_level_var = 0.0;  // the shared level stands for it
+    }
+    out.push_back(l);
+  }
+  for (std::size_t i = 0; i < st.size(); ++i)
+    if (st[i].level < 0 && st[i].s->pb.prep_level_var > 0) {
+      Level l;
+      l.entries = {i};
+      l.var = st[i].s->pb.prep_level_var;
+      l.dof = st[i].s->pb.prep_level_dof;
+      st[i].level = static_cast<long>(out.size());
+      out.push_back(l);
+    }
+  return out;
+}
+
 }  // namespace
 
 const JointCandidate* JointDiagnosis::chosen() const {
@@ -669,6 +742,7 @@ JointDiagnosis diagnose_joint(const std::vector<JointEntry>& entries, const Diag
     out.labels.push_back(s.label);
     out.single.push_back(s.s->d);
   }
+  const std::vector<Level> levels = bed_levels(entries, st);
   // none, then every effect that applies to every entry's foot and recordings.
   {
     JointForm none;
@@ -678,7 +752,7 @@ JointDiagnosis diagnose_joint(const std::vector<JointEntry>& entries, const Diag
     none.held_value.resize(st.size());
     none.slot.resize(st.size());
     none.active.assign(st.size(), false);
-    out.candidates.push_back(evaluate(none, entries, st, options));
+    out.candidates.push_back(evaluate(none, entries, st, levels, options));
   }
   const std::vector<Effect> effects = options.effects.empty() ? catalogue() : options.effects;
   for (Effect e : effects) {
@@ -686,7 +760,7 @@ JointDiagnosis diagnose_joint(const std::vector<JointEntry>& entries, const Diag
     for (std::size_t i = 0; i < st.size(); ++i) any = any || (applies_to(e, entries[i].foot) && available(e, st[i].s->ctx));
     if (!any) continue;
     std::vector<JointCandidate> forms;
-    for (const JointForm& f : forms_of(e, entries, st)) forms.push_back(evaluate(f, entries, st, options));
+    for (const JointForm& f : forms_of(e, entries, st)) forms.push_back(evaluate(f, entries, st, levels, options));
     // The converged, plausible form with the lower criterion (an implausible one only when every form is).
     auto rank = [](const JointCandidate& x) { return (x.converged ? 0 : 2) + (x.plausible ? 0 : 1); };
     std::size_t b = 0;

@@ -45,7 +45,7 @@ std::vector<JointEntry> read_joint_pairs(const std::string& path, const io::Read
     const std::string where = path + ": pairs[" + std::to_string(i) + "]";
     if (!e.is_object()) throw InputError(where + ": expected an object, found " + kind_of(e));
     for (const auto& [key, value] : e.items()) {
-      static const char* known[] = {"label", "sim", "real", "foot", "foot_scale", "material", "rig", "bed",
+      static const char* known[] = {"label", "sim", "real", "foot", "foot_scale", "material", "rig", "preparation", "bed",
                                     "speed_m_per_s", "bed_depth_m", "container_width_m", "bulk_density_kg_m3"};
       bool ok = false;
       for (const char* k : known) ok = ok || key == k;
@@ -64,6 +64,7 @@ std::vector<JointEntry> read_joint_pairs(const std::string& path, const io::Read
     x.replicates = ReplicateCurves{rs.replicates, rr.replicates, rig_evidence(rs), rig_evidence(rr)};
     x.material = text_field(e, "material", where);
     x.rig = text_field(e, "rig", where);
+    x.preparation = text_field(e, "preparation", where);
     x.bed = text_field(e, "bed", where);
     x.speed_m_per_s = number_field(e, "speed_m_per_s", where);
     x.bed_depth_m = number_field(e, "bed_depth_m", where);

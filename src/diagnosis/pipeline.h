@@ -25,6 +25,10 @@
 
 namespace terrafit::diagnosis::pipeline {
 
+// Between-preparation SD of a bed's force level [-]: run means of one preparation differ by 1.5-6.5 % on
+// terrafit's DEM and the LIGGGHTS nulls, 4.4 % per bed over 288 bed-vs-bed nulls (docs/diagnosis.md 1.5).
+constexpr double kPreparationLevelSd = 0.04;
+
 // ---- Fitting machinery (candidates.cpp) -------------------------------------------------------------------
 
 // A candidate's effects composed into one correction with one parameter vector.

@@ -17,7 +17,6 @@ namespace {
 
 // Prior of the between-preparation level spread (SD of a bed's level factor) and its weight in degrees of
 // freedom (docs/diagnosis.md 1.5): empirical, the centre of 1.5-6.5 % measured on the DEM and LIGGGHTS nulls.
-constexpr double kPreparationLevelSd = 0.04;  // [-]
 constexpr double kPreparationPriorDof = 1.0;  // [-]
 
 }  // namespace

@@ -8,7 +8,8 @@ ran), never its effect; the effect is copied into OUT's key for scoring.
   python3 tools/suites/joint_cases.py SUITE OUT      # SUITE/answer_key.json + SUITE/pairs/<case>/{sim,real}.csv
   build/bin/terrafit diagnose-bench OUT [--ignore-metadata]   # scores jointly and one by one
 
-Every entry shares one material (the suite's one sand) and one rig (the simulator's); each keeps its own beds.
+Every entry shares one material (the suite's one sand), one rig (the simulator's) and, as the generators run them,
+the same beds (one `bed` label per series).
 """
 import json
 import os
@@ -56,7 +57,11 @@ def main():
         pairs = []
         for c in sorted(members, key=lambda c: c["foot"]):
             s, r = pair_files(suite, c["case"])
-            pairs.append({"label": "%s (%s)" % (c["foot"], c["case"]), "sim": s, "real": r})
+            # The generators press every foot into the same bed files (holdout.py: "both feet meet the same beds";
+            # dem_suite.cpp: runs <foot>_<label>_<bed>): one bed label for the series, so that the joint fit
+            # carries one bed level for them all rather than reading it as an effect.
+            pairs.append({"label": "%s (%s)" % (c["foot"], c["case"]), "sim": s, "real": r,
+                          "bed": "beds " + " | ".join(sig[0] + sig[1])})
         os.makedirs(os.path.join(out, cid), exist_ok=True)
         tmp = os.path.join(out, cid, "pairs.json.tmp")
         json.dump({"pairs": pairs}, open(tmp, "w"), indent=1)

@@ -28,10 +28,14 @@ struct JointEntry {
   ReplicateCurves replicates;
   geometry::Foot foot;
   // What the physics shares (SharedOver): a material parameter takes one value per `material`, a rig parameter
-  // one per `rig`, a preparation parameter one per `bed` (the bed preparation protocol: a systematic packing or
-  // datum difference is the protocol's; bed-to-bed scatter is each entry's noise). Empty labels: one material,
-  // one rig and one preparation for every entry.
-  std::string material, rig, bed;
+  // one per `rig`, a preparation parameter one per `preparation` (the bed preparation protocol: a systematic
+  // packing or datum difference is the protocol's). Empty labels: one material, one rig and one preparation for
+  // every entry.
+  std::string material, rig, preparation;
+  // The prepared beds this condition was pressed into: entries with the same `bed` label share those beds
+  // (several plates pressed into one box, or a simulator's bed files reused for every foot), so their beds'
+  // random level is one nuisance for them all. Empty: beds of its own.
+  std::string bed;
   // REAL's stated test conditions (NaN = from its metadata or unknown), as DiagnoseOptions reads them.
   double speed_m_per_s = std::numeric_limits<double>::quiet_NaN();
   double bed_depth_m = std::numeric_limits<double>::quiet_NaN();
