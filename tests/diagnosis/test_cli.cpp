@@ -144,9 +144,11 @@ TEST(DiagnosisCli, PairsFileDiagnosesThreePlatesJointlyAndWritesTheSharedParamet
   nlohmann::json pairs = {{"pairs", nlohmann::json::array()}};
   for (int k = 0; k < 3; ++k) pairs["pairs"].push_back(write_plate_pair(dir, 0.03 + 0.01 * k, k));
   terrafit::io::write_file_atomic((dir / "pairs.json").string(), pairs.dump(2));
-  const fs::path json = dir / "joint.json";
+  const fs::path json = dir / "joint.json", html = dir / "joint.html";
   fs::remove(json);
-  const CliRun r = run("diagnose --pairs " + (dir / "pairs.json").string() + " --json " + json.string());
+  fs::remove(html);
+  const CliRun r = run("diagnose --pairs " + (dir / "pairs.json").string() + " --json " + json.string() + " --report " +
+                       html.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("joint verdict: overburden"), std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(terrafit::io::read_file(json.string()));
@@ -158,6 +160,10 @@ TEST(DiagnosisCli, PairsFileDiagnosesThreePlatesJointlyAndWritesTheSharedParamet
   for (const auto& p : best["parameters"])
     if (p["name"] == "g_v") shared_g_v = p["entries"].size() == 3 && p["shared_over"] == "material";
   EXPECT_TRUE(shared_g_v) << best.dump();
+  const std::string page = terrafit::io::read_file(html.string());
+  EXPECT_NE(page.find("<svg"), std::string::npos);
+  EXPECT_NE(page.find("Shared parameters"), std::string::npos);
+  EXPECT_NE(page.find("g_v"), std::string::npos);
 }
 
 TEST(DiagnosisCli, ABadPairsFileIsExitTwoNamingItWithoutOutput) {
@@ -183,6 +189,7 @@ TEST(DiagnosisCli, ABadPairsFileIsExitTwoNamingItWithoutOutput) {
   const CliRun both = run("diagnose --pairs " + (dir / "pairs.json").string() + " --sim x.csv --real y.csv");
   EXPECT_EQ(both.code, 2);
   EXPECT_NE(both.err.find("do not combine"), std::string::npos) << both.err;
+  EXPECT_FALSE(fs::exists(json));
 }
 
 TEST(DiagnosisCli, ThePapersTwelveCurvesDiagnosedJointlyNameTheVariableAreaOnTheCurvedFeetOnly) {

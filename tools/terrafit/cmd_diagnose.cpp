@@ -48,17 +48,21 @@ diagnosis::DiagnoseOptions options_of(const DiagnoseCli& o) {
 int run_joint(const DiagnoseCli& o) {
   if (o.joint && (!o.paper_case || !o.pairs.empty()))
     throw InputError("diagnose --joint: goes with --paper-case (the paper's 12 curves); use --pairs for your own");
-  if (!o.sim.empty() || !o.real.empty() || (o.paper_case && !o.joint) || o.confirm || !o.report.empty() || !o.foot.empty() ||
+  if (!o.sim.empty() || !o.real.empty() || (o.paper_case && !o.joint) || o.confirm || !o.foot.empty() ||
       o.foot_scale > 0)
     throw InputError(
         "diagnose --pairs: the pairs file gives the curves and feet; --sim, --real, --paper-case, --foot, "
-        "--foot-scale, --confirm and --report do not combine with it");
+        "--foot-scale and --confirm do not combine with it");
   const diagnosis::DiagnoseOptions opt = options_of(o);
   io::OutputSet outputs;
   outputs.add_file(o.json, "--json");
+  outputs.add_file(o.report, "--report");
   const diagnosis::JointDiagnosis d = diagnosis::diagnose_joint(
       o.joint ? diagnosis::paper_joint_entries(o.data_dir, o.read) : diagnosis::read_joint_pairs(o.pairs, o.read), opt);
   if (!o.json.empty()) outputs.stage(o.json, cli::json_text(diagnosis::to_json(d)));
+  if (!o.report.empty())
+    outputs.stage(o.report, diagnosis::render_html(d, "Joint mismatch diagnosis: " +
+                                                          (o.joint ? std::string("the paper's 12 curves") : o.pairs)));
   outputs.commit();
   if (!o.quiet) std::cout << diagnosis::summary_text(d);
   return kExitOk;

@@ -122,5 +122,8 @@ std::vector<JointEntry> read_joint_pairs(const std::string& path, const io::Read
 
 nlohmann::json to_json(const JointDiagnosis& d);
 std::string summary_text(const JointDiagnosis& d);
+// Self-contained HTML page (inline SVG, no scripts): the verdict, every condition's curves, the shared
+// parameters, the candidates' joint scores, the proposed next test.
+std::string render_html(const JointDiagnosis& d, const std::string& title);
 
 }  // namespace terrafit::diagnosis
