@@ -16,3 +16,7 @@ if(TARGET terrafit::dem)
   target_compile_definitions(terrafit_suites PRIVATE TERRAFIT_SUITES_HAS_DEM=1)
 endif()
 terrafit_set_warnings(terrafit_suites)
+# The joint diagnosis's experiment-design check (slow; a command, not a test: docs/diagnosis.md, 8).
+add_executable(terrafit_design_check design_check.cpp)
+target_link_libraries(terrafit_design_check PRIVATE terrafit::suites)
+terrafit_set_warnings(terrafit_design_check)
