@@ -33,8 +33,9 @@ bool DemSuiteOptions::IsValid(std::string* error) const {
   if (threads < 0) return fail("threads must be >= 0");
   if (shards < 1 || shard < 0 || shard >= shards) return fail("shard must lie in 0..shards-1 (shards >= 1)");
   if (replicates < 2 || replicates > 8) return fail("replicates must lie in 2..8 (the diagnosis needs a replicate SD)");
-  if (!magnitude.empty() && magnitude != "small" && magnitude != "large" && magnitude != "random")
-    return fail("magnitude must be empty, \"small\", \"large\" or \"random\"");
+  if (!magnitude.empty() && magnitude != "small" && magnitude != "large" && magnitude != "random" &&
+      magnitude != "series")
+    return fail("magnitude must be empty, \"small\", \"large\", \"random\" or \"series\"");
   if (feet.empty()) return fail("feet must name at least one foot");
   for (std::size_t i = 0; i < feet.size(); ++i) {
     try {
@@ -172,9 +173,13 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
   const std::vector<Mag> wall = {{"small", 0.044}, {"large", 0.040}};           // container width [m]
   const std::vector<Mag> inertia = {{"small", 0.25}, {"large", 0.5}};           // speed [m/s]
 
+  // "series": the random draw with each effect's magnitude drawn once and pressed by every foot on the same beds,
+  // a test series over foot conditions for the joint diagnosis (tools/suites/joint_cases.py groups it).
+  const bool series = o.magnitude == "series";
+  const bool random_draw = o.magnitude == "random" || series;
   // Whether a pair of magnitude `mag` ("-" for nulls) belongs to this draw (--dem-magnitude).
   auto drawn = [&](const std::string& mag) {
-    return o.magnitude.empty() || mag == "-" || mag == o.magnitude || (o.magnitude == "random" && mag == "milder");
+    return o.magnitude.empty() || mag == "-" || mag == o.magnitude || (random_draw && (mag == "milder" || mag == "random"));
   };
   auto add_pair = [&](const std::string& effect, const std::string& foot, const std::string& mag, nlohmann::json truth,
                       std::vector<std::string> sim, std::vector<std::string> real) {
@@ -189,7 +194,7 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
     p.pairs.push_back(std::move(ps));
   };
   const std::vector<std::string>& feet = o.feet;
-  if (o.magnitude == "random") {
+  if (random_draw) {
     // A validation draw (docs/concealed-dem.md, "Random draws with changed conditions"): per foot, one pair per
     // effect with its magnitude drawn from a continuous range; stated conditions changed on pairs that do not
     // carry the matching effect (a deeper bed on a null and on the cohesion pair, a wider box under the shape
@@ -214,8 +219,27 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
     const auto bedsD = beds("D36", deep, sd + 700);
     const auto bedsX = beds("X60", wide, sd + 800);
     const std::string rnd = "random";
+    // One draw of every effect's magnitude, in this order (a random draw makes one per foot, a series one for all).
+    struct Draw {
+      double k, mu, pc, h, w, v;
+    };
+    auto draw = [&] {
+      Draw m;
+      m.k = sig3(log_uniform(1.5e4, 8.0e4));  // SJKR cohesion energy density [J/m^3]
+      m.mu = sig3(uniform(0.03, 0.12));       // SIM's rolling friction [-] (REAL 0.2)
+      m.pc = sig3(log_uniform(2.0e3, 1.0e4)); // plate-compaction pressure [Pa]
+      m.h = sig3(uniform(0.0165, 0.021));     // REAL's bed depth [m]
+      m.w = sig3(uniform(0.039, 0.045));      // REAL's container width [m]
+      m.v = sig3(uniform(0.25, 0.6));         // REAL's speed [m/s]
+      return m;
+    };
+    const Draw shared = series ? draw() : Draw{};
     for (std::size_t fi = 0; fi < feet.size(); ++fi) {
       const std::string& foot = feet[fi];
+      const Draw m = series ? shared : draw();
+      // Bed groups of an effect's own preparation: per foot in a random draw, one for every foot in a series.
+      const std::string bed_tag = series ? "" : foot + "_";
+      const std::uint64_t bed_off = series ? 0 : 10 * fi;
       const dem::Scenario b = dem_base(foot, o.threads);
       dem::Scenario slow = b;
       slow.intrusion.speed_m_per_s = kDecoySpeed;
@@ -231,13 +255,13 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
                {{"box_m", kDecoyBox}, {"sim_box_m", kDemBox}, {"direction", "REAL's container wider than SIM's"}}, sim,
                realX);
       {
-        const double k = sig3(log_uniform(1.5e4, 8.0e4));
+        const double k = m.k;
         nlohmann::json truth = grain_cohesion_truth(k);
         truth["decoy_bed_depth_target_m"] = kDecoyBed;
         add_pair("cohesion", foot, rnd, truth, sim, runs(foot + "_coh" + num_label(k), with_grain_cohesion(b, k), bedsD));
       }
       {
-        const double mu = sig3(uniform(0.03, 0.12));
+        const double mu = m.mu;
         dem::Scenario sm = b;
         sm.sand.particle_particle.rolling_friction = mu;
         add_pair("shape", foot, rnd,
@@ -246,37 +270,37 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
                  runs(foot + "_mur" + num_label(mu), sm, bedsA), realX);
       }
       {
-        const double pc = sig3(log_uniform(2.0e3, 1.0e4));
+        const double pc = m.pc;
         dem::Scenario prep = base;
         prep.bed.compacted = true;
         prep.bed.compaction_pressure_Pa = pc;
-        const auto bk = beds(foot + "_P" + num_label(pc), prep, sd + 400 + 10 * fi);
+        const auto bk = beds(bed_tag + "P" + num_label(pc), prep, sd + 400 + bed_off);
         add_pair("compaction", foot, rnd,
                  {{"compaction_pressure_Pa", pc}, {"also", "SIM at 0.07 m/s against REAL's 0.1 m/s (inertia)"}},
                  runs(foot + "_v" + num_label(kDecoySpeed), slow, bedsA), runs(foot + "_base", b, bk));
       }
       {
-        const double h = sig3(uniform(0.0165, 0.021));
+        const double h = m.h;
         dem::Scenario prep = base;
         prep.bed.bed_depth_m = h;
-        const auto bk = beds(foot + "_H" + num_label(h * 1e3), prep, sd + 500 + 10 * fi);
+        const auto bk = beds(bed_tag + "H" + num_label(h * 1e3), prep, sd + 500 + bed_off);
         add_pair("floor", foot, rnd, {{"bed_depth_target_m", h}, {"sim_bed_depth_target_m", kDemBedDepth}}, sim,
                  runs(foot + "_base", b, bk));
       }
       {
-        const double w = sig3(uniform(0.039, 0.045));
+        const double w = m.w;
         dem::Scenario prep = base;
         prep.bed.box_x_m = prep.bed.box_y_m = w;
         std::string why;
         if (!foot_fits(b, prep, &why)) {
           p.skipped.push_back("wall " + num_label(w * 1e3) + " mm on the " + foot + " foot: " + why);
         } else {
-          const auto bk = beds(foot + "_W" + num_label(w * 1e3), prep, sd + 600 + 10 * fi);
+          const auto bk = beds(bed_tag + "W" + num_label(w * 1e3), prep, sd + 600 + bed_off);
           add_pair("wall", foot, rnd, {{"box_m", w}, {"sim_box_m", kDemBox}}, sim, runs(foot + "_base", b, bk));
         }
       }
       {
-        const double v = sig3(uniform(0.25, 0.6));
+        const double v = m.v;
         dem::Scenario r = b;
         r.intrusion.speed_m_per_s = v;
         add_pair("inertia", foot, rnd, {{"speed_m_per_s", v}, {"sim_speed_m_per_s", kDemSpeed}}, sim,
@@ -284,7 +308,7 @@ Plan make_plan(const DemSuiteOptions& o, const fs::path& work) {
       }
     }
   }
-  for (std::size_t fi = 0; fi < feet.size() && o.magnitude != "random"; ++fi) {
+  for (std::size_t fi = 0; fi < feet.size() && !random_draw; ++fi) {
     const std::string& foot = feet[fi];
     const dem::Scenario b = dem_base(foot, o.threads);
     const auto sim = runs(foot + "_base", b, bedsA);
@@ -602,7 +626,8 @@ int generate_dem_pairs(const DemSuiteOptions& o) {
      << "- `pairs/<case>/sim.csv`, `real.csv`: " << o.replicates << " replicates each (one DEM run per bed seed, long\n"
      << "  form with a `replicate` column). SIM = the base physics on beds A; REAL = one effect switched on\n"
      << "  (cohesion, shape, compaction, floor, wall, inertia; " << o.feet.size() << (o.feet.size() == 1 ? " foot" : " feet")
-     << (o.magnitude == "random" ? " x magnitudes drawn at random, with decoy conditions" : " x 2 magnitudes")
+     << (o.magnitude == "series" ? " x magnitudes drawn at random once per effect (a series over the feet), with decoy conditions"
+       : o.magnitude == "random" ? " x magnitudes drawn at random, with decoy conditions" : " x 2 magnitudes")
      << ") on other beds, or nothing (null\n"
      << "  pairs: same physics, other beds). Metadata: foot, foot scale, medium, speed, the container (measured\n"
      << "  bed depth, inner width) and the bed's bulk density (core sample): what a lab would know.\n"

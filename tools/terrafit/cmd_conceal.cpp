@@ -33,7 +33,8 @@ const bool registered = register_command(
       sub.add_option("--dem-magnitude", d->magnitude,
                      "with --dem: only the 'small' or the 'large' effect pairs (null pairs always); with another --seed "
                      "a cheaper fresh draw for validation; 'random': a validation draw with magnitudes drawn from "
-                     "continuous ranges and decoy conditions on other pairs (docs/concealed-dem.md)");
+                     "continuous ranges and decoy conditions on other pairs (docs/concealed-dem.md); 'series': the same, each effect's "
+                     "magnitude drawn once and pressed by every foot on the same beds (a test series for diagnose --pairs)");
       sub.add_option("--dem-feet", d->feet,
                      "with --dem: the feet, comma-separated (hemispherical, semicylindrical, rectangular, circular); with "
                      "another --seed a fresh draw on other feet")
