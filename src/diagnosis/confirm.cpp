@@ -316,6 +316,31 @@ std::vector<double> valid_starts(const Knob& k, const dem::Scenario& base) {
   return out;
 }
 
+// The parabola chi^2(u) = A (u - vertex)^2 + min through the lowest of the points (u, chi^2) and its two
+// neighbours, when the lowest is bracketed (it has a neighbour on each side); `ok` false otherwise or when the
+// three are level (A = 0). Divided differences: A = second difference / 2, the vertex from the first ones.
+struct BracketParabola {
+  bool ok = false;
+  double x0 = 0, x1 = 0, x2 = 0;  // the bracket: its two ends and the lowest point
+  double A = 0, vertex = 0, min = 0;
+};
+BracketParabola bracket_parabola(std::vector<std::pair<double, double>> pts) {
+  std::sort(pts.begin(), pts.end());
+  BracketParabola q;
+  std::size_t b = 0;
+  for (std::size_t i = 1; i < pts.size(); ++i)
+    if (pts[i].second < pts[b].second) b = i;
+  if (pts.size() < 3 || b == 0 || b + 1 >= pts.size()) return q;
+  q.x0 = pts[b - 1].first, q.x1 = pts[b].first, q.x2 = pts[b + 1].first;
+  const double y0 = pts[b - 1].second, y1 = pts[b].second, y2 = pts[b + 1].second;
+  const double d01 = (y1 - y0) / (q.x1 - q.x0), d12 = (y2 - y1) / (q.x2 - q.x1);
+  q.A = (d12 - d01) / (q.x2 - q.x0);
+  q.ok = q.A > 0;
+  q.vertex = q.ok ? 0.5 * (q.x0 + q.x1) - d01 / (2.0 * q.A) : 0.5 * (q.x0 + q.x2);
+  q.min = q.ok ? y1 - q.A * (q.x1 - q.vertex) * (q.x1 - q.vertex) : y1;
+  return q;
+}
+
 // The next setting of a bounded 1-D search on chi^2(u) (u = ln value or value), from the points evaluated so
 // far, as Brent's minimiser does it: when the best is bracketed, the vertex of the parabola through it and its
 // two neighbours, or -- when that vertex falls on a point already run -- the golden-section point of the larger
@@ -333,15 +358,11 @@ double next_setting(std::vector<std::pair<double, double>> pts, double ulo, doub
   };
   double u = std::numeric_limits<double>::quiet_NaN();
   if (pts.size() >= 3 && b > 0 && b + 1 < pts.size()) {
-    const double x0 = pts[b - 1].first, x1 = pts[b].first, x2 = pts[b + 1].first;
-    const double y0 = pts[b - 1].second, y1 = pts[b].second, y2 = pts[b + 1].second;
-    const double num = (x1 - x0) * (x1 - x0) * (y1 - y2) - (x1 - x2) * (x1 - x2) * (y1 - y0);
-    const double den = (x1 - x0) * (y1 - y2) - (x1 - x2) * (y1 - y0);
-    u = den != 0 ? x1 - 0.5 * num / den : 0.5 * (x0 + x2);
-    u = std::clamp(u, x0, x2);
+    const BracketParabola q = bracket_parabola(pts);
+    u = std::clamp(q.vertex, q.x0, q.x2);
     if (run_already(u)) {
       constexpr double kGolden = 0.3819660112501051;  // (3 - sqrt 5) / 2
-      u = x2 - x1 > x1 - x0 ? x1 + kGolden * (x2 - x1) : x1 - kGolden * (x1 - x0);
+      u = q.x2 - q.x1 > q.x1 - q.x0 ? q.x1 + kGolden * (q.x2 - q.x1) : q.x1 - kGolden * (q.x1 - q.x0);
     }
   } else if (pts.size() >= 2) {
     const double span = pts.back().first - pts.front().first;
@@ -527,28 +548,14 @@ ConfirmResult confirm_in_dem(const Diagnosis& d, const Curve& real, const Confir
   out.lack_of_fit_p = pipeline::chi2_upper_tail(best.chi2, dof);
   out.within_noise = out.lack_of_fit_p >= pipeline::kLackOfFitAlpha;
   out.value = best.value;
-  std::vector<std::pair<double, double>> sorted = pts;
-  std::sort(sorted.begin(), sorted.end());
-  std::size_t b = 0;
-  for (std::size_t i = 1; i < sorted.size(); ++i)
-    if (sorted[i].second < sorted[b].second) b = i;
-  if (sorted.size() >= 3 && b > 0 && b + 1 < sorted.size()) {
-    const double x0 = sorted[b - 1].first, x1 = sorted[b].first, x2 = sorted[b + 1].first;
-    const double y0 = sorted[b - 1].second, y1 = sorted[b].second, y2 = sorted[b + 1].second;
-    // Divided differences: A = second difference / 2, vertex from the first differences.
-    const double d01 = (y1 - y0) / (x1 - x0), d12 = (y2 - y1) / (x2 - x1);
-    const double A = (d12 - d01) / (x2 - x0);
-    if (A > 0) {
-      const double us = 0.5 * (x0 + x1) - d01 / (2.0 * A);
-      const double ymin = y1 - A * (x1 - us) * (x1 - us);
-      const double s2 = std::max(1.0, std::max(ymin, 0.0) / dof);
-      const double half = std::sqrt(3.84 * s2 / A);
-      auto back = [&](double u) { return k.log ? std::exp(u) : u; };
-      out.bracketed = true;
-      out.value = back(std::clamp(us, ulo, uhi));
-      out.ci95_low = back(std::max(ulo, us - half));
-      out.ci95_high = back(std::min(uhi, us + half));
-    }
+  if (const BracketParabola q = bracket_parabola(pts); q.ok) {
+    const double s2 = std::max(1.0, std::max(q.min, 0.0) / dof);
+    const double half = std::sqrt(3.84 * s2 / q.A);
+    auto back = [&](double u) { return k.log ? std::exp(u) : u; };
+    out.bracketed = true;
+    out.value = back(std::clamp(q.vertex, ulo, uhi));
+    out.ci95_low = back(std::max(ulo, q.vertex - half));
+    out.ci95_high = back(std::min(uhi, q.vertex + half));
   }
   std::string where = out.conditions.empty() ? std::string() : " at REAL's stated conditions (";
   for (std::size_t i = 0; i < out.conditions.size(); ++i) where += (i ? ", " : "") + out.conditions[i];

@@ -162,3 +162,37 @@ TEST(ConcealedDem, CohesionActsBetweenGrainsOnlyOnABedPreparedWithoutIt) {
   }
   EXPECT_EQ(n, 4 * 5);  // 4 cohesion pairs x 5 replicates
 }
+
+TEST(ConcealedDem, SeriesDrawPressesEveryFootWithOneMagnitudePerEffectOnTheSameBeds) {
+  // --dem-magnitude series: the random draw's effects and decoys, each effect's magnitude drawn once for every
+  // foot and its own beds shared by the feet, so that tools/suites/joint_cases.py groups a series per effect.
+  DemSuiteOptions o;
+  o.out_dir = (fs::temp_directory_path() / "terrafit_dem_plan").string();
+  o.magnitude = "series";
+  o.seed = 2712;
+  o.feet = {"circular", "hemispherical"};
+  const DemSuitePlan p = dem_suite_plan(o);
+  std::map<std::string, std::set<std::string>> truth_of;  // effect -> its truths over the feet
+  std::map<std::string, std::set<std::string>> real_beds;
+  std::map<std::string, int> per_effect;
+  for (const auto& ps : p.pairs) {
+    ++per_effect[ps.effect];
+    if (ps.effect == "none") continue;  // two kinds of null per foot (beds B, and the deeper beds D)
+    truth_of[ps.effect + (ps.magnitude == "milder" ? "/milder" : "")].insert(ps.truth.dump());
+    // A run key is <foot>_<configuration>_<bed>; the bed part must not name the foot in a series.
+    const std::string& run = ps.real_runs.front();
+    real_beds[ps.effect].insert(run.substr(run.find('_', run.find('_') + 1) + 1));
+  }
+  for (const auto& [effect, truths] : truth_of) EXPECT_EQ(truths.size(), 1u) << effect << " differs between the feet";
+  for (const char* e : {"cohesion", "shape", "compaction", "floor"}) {
+    EXPECT_EQ(per_effect[e], 2) << e;
+    EXPECT_EQ(real_beds[e].size(), 1u) << e << " is pressed on bed groups of its own per foot";
+  }
+  EXPECT_EQ(per_effect["none"], 4);
+  // The random draw gives every foot a magnitude of its own.
+  o.magnitude = "random";
+  std::map<std::string, std::set<std::string>> random_truths;
+  for (const auto& ps : dem_suite_plan(o).pairs)
+    if (ps.magnitude == "random") random_truths[ps.effect].insert(ps.truth.dump());
+  EXPECT_EQ(random_truths["cohesion"].size(), 2u);
+}
