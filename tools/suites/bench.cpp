@@ -117,6 +117,20 @@ void run_bench_folder(const fs::path& root, const std::string& suite, const Diag
         bc.verdict = std::string(to_string(jd.verdict.effect));
         for (Effect e : jd.verdict.ambiguous_with) bc.ambiguous_with.push_back(std::string(to_string(e)));
         bc.seconds = jd.seconds;
+        {
+          const JointCandidate* t = nullptr;
+          double other = std::numeric_limits<double>::infinity(), none_c = std::numeric_limits<double>::quiet_NaN();
+          for (const auto& x : jd.candidates) {
+            if (x.effect == Effect::kNone) none_c = x.criterion;
+            else if (x.converged && std::string(to_string(x.effect)) == eff) t = &x;
+          }
+          for (const auto& x : jd.candidates)
+            if (x.converged && x.effect != Effect::kNone && &x != t) other = std::min(other, x.criterion);
+          if (t) {
+            bc.truth_vs_none = t->criterion - none_c;
+            if (std::isfinite(other)) bc.truth_vs_other = t->criterion - other;
+          }
+        }
         if (const JointCandidate* c = jd.chosen(); c && !c->rmse_N.empty()) {
           const JointCandidate* none = nullptr;
           for (const auto& x : jd.candidates)
@@ -171,6 +185,20 @@ void run_bench_folder(const fs::path& root, const std::string& suite, const Diag
       bc.rmse_before_N = d.rmse_before_N;
       bc.rmse_after_N = d.rmse_after_N;
       bc.seconds = d.seconds;
+      {
+        const diagnosis::CandidateFit* t = nullptr;
+        double other = std::numeric_limits<double>::infinity(), none_c = std::numeric_limits<double>::quiet_NaN();
+        for (const auto& c : d.candidates) {
+          if (c.effects.empty()) none_c = c.aicc;
+          else if (c.converged && c.effects.size() == 1 && std::string(to_string(c.effects[0])) == eff) t = &c;
+        }
+        for (const auto& c : d.candidates)
+          if (c.converged && !c.effects.empty() && &c != t) other = std::min(other, c.aicc);
+        if (t) {
+          bc.truth_vs_none = t->aicc - none_c;
+          if (std::isfinite(other)) bc.truth_vs_other = t->aicc - other;
+        }
+      }
     } catch (const std::exception& e) {
       bc.verdict = "error";
       bc.error = e.what();
@@ -202,7 +230,7 @@ BenchResult summarise_bench(std::vector<BenchCase> cases) {
   for (std::size_t i = 0; i < br.labels.size(); ++i) li[br.labels[i]] = i;
   br.confusion.assign(br.labels.size(), std::vector<int>(br.labels.size(), 0));
   double sum = 0, sum_eff = 0, red = 0;
-  int n_eff = 0, n_tp = 0, fa = 0, first = 0, first_eff = 0, listed = 0;
+  int n_eff = 0, n_tp = 0, fa = 0, first = 0, first_eff = 0, listed = 0, detectable = 0, separable = 0;
   for (const BenchCase& bc : br.cases) {
     const std::string& eff = bc.truth;
     br.max_seconds = std::max(br.max_seconds, bc.seconds);
@@ -221,6 +249,11 @@ BenchResult summarise_bench(std::vector<BenchCase> cases) {
       ++n_eff;
       sum_eff += bc.score;
       first_eff += named;
+      // The gate's and the ambiguity rule's own lines (DiagnoseOptions: min_delta_aicc 10, ambiguity 2).
+      const diagnosis::DiagnoseOptions rules;
+      const bool det = bc.truth_vs_none <= -rules.min_delta_aicc;
+      detectable += det;
+      separable += det && !(bc.truth_vs_other > -rules.ambiguity_delta_aicc);
       if (bc.verdict == eff && bc.rmse_before_N > 0) {
         ++n_tp;
         red += 1.0 - bc.rmse_after_N / bc.rmse_before_N;
@@ -242,6 +275,8 @@ BenchResult summarise_bench(std::vector<BenchCase> cases) {
   br.first_effects = wilson(first_eff, n_eff);
   br.listed = wilson(listed, n);
   br.false_alarms = wilson(fa, br.n_null);
+  br.truth_detectable = wilson(detectable, n_eff);
+  br.truth_separable = wilson(separable, n_eff);
   return br;
 }
 
@@ -288,14 +323,18 @@ BenchResult run_bench(const std::string& dir, const DiagnoseOptions& options, co
 std::string BenchResult::table() const {
   std::ostringstream os;
   os << std::fixed << std::setprecision(3);
-  os << "case       truth          verdict        ambiguous_with        score  RMSE before -> after [N]   ms\n";
+  os << "case       truth          verdict        ambiguous_with        score  RMSE before -> after [N]   ms"
+        "  truth: vs none, vs other\n";
   for (const auto& c : cases) {
     std::string amb;
     for (const auto& a : c.ambiguous_with) amb += (amb.empty() ? "" : ",") + a;
     os << std::left << std::setw(11) << c.id << std::setw(15) << c.truth << std::setw(15) << c.verdict << std::setw(22)
        << (amb.empty() ? "-" : amb) << std::right << std::setw(5) << std::setprecision(1) << c.score << "  "
        << std::setprecision(4) << std::setw(9) << c.rmse_before_N << " -> " << std::setw(9) << c.rmse_after_N << "  "
-       << std::setprecision(0) << std::setw(6) << c.seconds * 1e3 << "\n";
+       << std::setprecision(0) << std::setw(6) << c.seconds * 1e3;
+    if (std::isfinite(c.truth_vs_none))
+      os << std::setprecision(1) << std::setw(9) << c.truth_vs_none << std::setw(7) << c.truth_vs_other;
+    os << "\n";
   }
   os << "\nconfusion matrix (rows: truth, columns: verdict)\n" << std::setw(14) << "";
   for (const auto& l : labels) os << std::setw(6) << l.substr(0, 5);
@@ -309,6 +348,10 @@ std::string BenchResult::table() const {
      << 100 * top1_effects << " % over effect pairs; score 1 named first, 0.5 listed as ambiguous)\n"
      << "truth named first: " << first.text() << "; over effect pairs " << first_effects.text() << "\n"
      << "truth named first or listed: " << listed.text() << "\n";
+  if (truth_detectable.n > 0)
+    os << "what the evidence allows, over effect pairs (the truth's own candidate): beats none by the gate "
+       << truth_detectable.text() << "; and ahead of every other candidate by >= 2: " << truth_separable.text()
+       << "\n";
   // "top-1 by suite: top level 93.0 % (50), dem 85.7 % (28)", when there is more than one group.
   auto groups = [&os](const char* what, const std::map<std::string, std::pair<double, int>>& by) {
     if (by.size() < 2) return;
@@ -343,7 +386,10 @@ nlohmann::json BenchResult::to_json() const {
     cs.push_back({{"case", c.id},           {"suite", c.suite},     {"truth", c.truth},
                   {"foot", c.foot},         {"verdict", c.verdict}, {"ambiguous_with", c.ambiguous_with},
                   {"score", c.score}, {"rmse_before_N", c.rmse_before_N}, {"rmse_after_N", c.rmse_after_N},
-                  {"seconds", c.seconds}, {"error", c.error}});
+                  {"seconds", c.seconds}, {"error", c.error},
+                  // null (JSON has no NaN) when the truth has no converged candidate of its own
+                  {"truth_vs_none", std::isfinite(c.truth_vs_none) ? nlohmann::json(c.truth_vs_none) : nlohmann::json()},
+                  {"truth_vs_other", std::isfinite(c.truth_vs_other) ? nlohmann::json(c.truth_vs_other) : nlohmann::json()}});
   auto groups = [](const std::map<std::string, std::pair<double, int>>& by) {
     nlohmann::json j = nlohmann::json::object();
     for (const auto& [name, v] : by) j[name] = {{"top1", v.first}, {"pairs", v.second}};
@@ -353,6 +399,7 @@ nlohmann::json BenchResult::to_json() const {
   return {{"top1", top1},           {"top1_effects", top1_effects}, {"false_alarm_rate", false_alarm_rate},
           {"named_first", prop(first)}, {"named_first_effects", prop(first_effects)}, {"named_or_listed", prop(listed)},
           {"false_alarms", prop(false_alarms)},
+          {"truth_detectable", prop(truth_detectable)}, {"truth_separable", prop(truth_separable)},
           {"by_foot", groups(by_foot)}, {"by_suite", groups(by_suite)}, {"n_null", n_null}, {"n_errors", n_errors},
           {"rmse_reduction", rmse_reduction}, {"max_seconds", max_seconds},
           {"labels", labels},       {"confusion", confusion},       {"cases", cs},

@@ -2,6 +2,7 @@
 // and scores it against the suite's answer key. Part of terrafit::suites (not installed). docs/diagnosis.md.
 #pragma once
 
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -25,6 +26,13 @@ struct BenchCase {
   double score = 0.0;              // 1 correct, 0.5 truth listed as ambiguous alternative, 0 wrong
   double rmse_before_N = 0.0, rmse_after_N = 0.0;
   double seconds = 0.0;
+  // What the evidence allows, from the truth's own candidate (the single effect the key names), NaN when the
+  // catalogue has no such candidate or it did not converge: its criterion against none, and against the best
+  // other converged candidate (plausible or not). A truth within 2 of another candidate (Burnham & Anderson
+  // 2002: Delta < 2 = substantial support for both) cannot be preferred by any rule that selects among these
+  // fits on this evidence; one above -10 against none is not detected by the none gate.
+  double truth_vs_none = std::numeric_limits<double>::quiet_NaN();   // [-]
+  double truth_vs_other = std::numeric_limits<double>::quiet_NaN();  // [-] (negative: the truth is best)
 };
 // A binomial proportion k / n with its 95 % Wilson score interval (Wilson 1927; Agresti & Coull 1998: close to
 // nominal coverage down to n of a few tens, and never outside [0, 1], unlike the Wald interval).
@@ -45,6 +53,10 @@ struct BenchResult {
   // Strict counts, each a binomial proportion with its 95 % interval: the truth named first; the truth named
   // first or listed among the look-alikes; nulls given an effect (pairs not diagnosed are misses, not alarms).
   Proportion first, first_effects, listed, false_alarms;
+  // Over effect pairs: the truth's candidate detectable (beats none by the gate, Delta <= -10) and separable
+  // (detectable and ahead of every other candidate by more than 2): the share a selection among the catalogue's
+  // fits could name first on this evidence. Not a score of the method: a bound on what its forms can tell.
+  Proportion truth_detectable, truth_separable;
   double false_alarm_rate = 0.0;                // nulls diagnosed as an effect
   int n_null = 0;
   int n_errors = 0;                             // pairs not read or not diagnosed (scored 0, not false alarms)
