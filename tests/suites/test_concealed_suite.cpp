@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -16,6 +17,8 @@
 #include "suites/analytic.h"
 #include "suites/bench.h"
 #include "terrafit/error.h"
+#include "terrafit/diagnosis/rig_evidence.h"
+#include "terrafit/geometry/foot.h"
 #include "terrafit/io/csv.h"
 
 namespace fs = std::filesystem;
@@ -203,4 +206,52 @@ TEST(DiagnosisConcealed, StrictCountsSeparateTheTruthNamedFirstFromTheTruthListe
   EXPECT_EQ(r.false_alarms.n, 2);
   EXPECT_DOUBLE_EQ(r.top1, 2.5 / 5);
   EXPECT_EQ(r.to_json()["named_or_listed"]["k"], 3);
+}
+
+TEST(DiagnosisConcealed, WhatTheEvidenceAllowsCountsTheTruthDetectableByTheGateAndSeparableByTwo) {
+  auto c = [](const char* truth, double vs_none, double vs_other) {
+    BenchCase b;
+    b.id = truth;
+    b.truth = truth;
+    b.verdict = "none";
+    b.truth_vs_none = vs_none;
+    b.truth_vs_other = vs_other;
+    return b;
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // Detectable: vs none <= -10. Separable: detectable and at least 2 ahead of every other candidate (or alone).
+  const BenchResult r = summarise_bench({c("shape", -50, -3), c("wall", -50, -1.9), c("floor", -9.9, -20),
+                                         c("cohesion", -10, nan), c("inertia", nan, nan), c("none", nan, nan)});
+  EXPECT_EQ(r.truth_detectable.n, 5);  // effect pairs only
+  EXPECT_EQ(r.truth_detectable.k, 3);  // shape, wall, cohesion
+  EXPECT_EQ(r.truth_separable.k, 2);   // shape, cohesion
+  EXPECT_EQ(r.to_json()["truth_separable"]["k"], 2);
+  EXPECT_TRUE(r.to_json()["cases"][4]["truth_vs_none"].is_null());
+}
+
+TEST(DiagnosisConcealed, TheTruthsOwnCandidateIsScoredAgainstNoneAndTheBestOther) {
+  // dem/dem_06 of the bundled suite (a floor pair): the bench's two numbers against the candidates of the same
+  // diagnosis run directly, recomputed here from its candidate list.
+  const BenchResult r = run_bench(concealed_dir(), {}, {"dem/dem_06"});
+  ASSERT_EQ(r.cases.size(), 1u);
+  ASSERT_EQ(r.cases[0].truth, "floor");
+  const std::string dir = concealed_dir() + "/dem/pairs/dem_06/";
+  const Recording sim = io::read_curve_csv(dir + "sim.csv"), real = io::read_curve_csv(dir + "real.csv");
+  const auto foot = geometry::Foot::paper(real.combined.meta.foot,
+                                          geometry::foot_scale_from_metadata(real.combined.meta, 1.0, "real"));
+  const diagnosis::Diagnosis d =
+      diagnosis::diagnose(sim.combined, real.combined, foot, {},
+                          diagnosis::ReplicateCurves{sim.replicates, real.replicates, diagnosis::rig_evidence(sim),
+                                                     diagnosis::rig_evidence(real)});
+  double none = 0, floor = 0, other = 1e300;
+  for (const auto& c : d.candidates) {
+    if (c.effects.empty()) none = c.aicc;
+    else if (c.effects.size() == 1 && c.effects[0] == diagnosis::Effect::kFloor) floor = c.aicc;
+  }
+  for (const auto& c : d.candidates)
+    if (c.converged && !c.effects.empty() && !(c.effects.size() == 1 && c.effects[0] == diagnosis::Effect::kFloor))
+      other = std::min(other, c.aicc);
+  EXPECT_NEAR(r.cases[0].truth_vs_none, floor - none, 1e-9);
+  EXPECT_NEAR(r.cases[0].truth_vs_other, floor - other, 1e-9);
+  EXPECT_LT(r.cases[0].truth_vs_none, -10.0);  // the bundled floor pair is detected (verdict floor)
 }

@@ -20,6 +20,23 @@ using namespace terrafit::diagnosis;
 
 namespace {
 
+// BenchCase::truth_vs_none / truth_vs_other of a single-pair diagnosis whose truth is `eff`.
+void truth_evidence(const diagnosis::Diagnosis& d, const std::string& eff, BenchCase& bc) {
+  const diagnosis::CandidateFit* t = nullptr;
+  double other = std::numeric_limits<double>::infinity(), none_c = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& c : d.candidates) {
+    if (c.effects.empty()) none_c = c.aicc;
+    else if (c.converged && c.effects.size() == 1 && std::string(to_string(c.effects[0])) == eff) t = &c;
+  }
+  for (const auto& c : d.candidates)
+    if (c.converged && !c.effects.empty() && &c != t) other = std::min(other, c.aicc);
+  if (t) {
+    bc.truth_vs_none = t->aicc - none_c;
+    if (std::isfinite(other)) bc.truth_vs_other = t->aicc - other;
+  }
+}
+
+
 fs::path answer_key_of(const fs::path& root) {
   fs::path key_path = root / "answer_key.json";
   for (const char* alt : {"key.json", "answers.json"})
@@ -151,6 +168,7 @@ void run_bench_folder(const fs::path& root, const std::string& suite, const Diag
           one.rmse_before_N = jd.single[i].rmse_before_N;
           one.rmse_after_N = jd.single[i].rmse_after_N;
           one.seconds = jd.single[i].seconds;
+          truth_evidence(jd.single[i], eff, one);
           one.score = one.verdict == eff ? 1.0
                       : (std::find(one.ambiguous_with.begin(), one.ambiguous_with.end(), eff) !=
                                  one.ambiguous_with.end()
@@ -185,20 +203,7 @@ void run_bench_folder(const fs::path& root, const std::string& suite, const Diag
       bc.rmse_before_N = d.rmse_before_N;
       bc.rmse_after_N = d.rmse_after_N;
       bc.seconds = d.seconds;
-      {
-        const diagnosis::CandidateFit* t = nullptr;
-        double other = std::numeric_limits<double>::infinity(), none_c = std::numeric_limits<double>::quiet_NaN();
-        for (const auto& c : d.candidates) {
-          if (c.effects.empty()) none_c = c.aicc;
-          else if (c.converged && c.effects.size() == 1 && std::string(to_string(c.effects[0])) == eff) t = &c;
-        }
-        for (const auto& c : d.candidates)
-          if (c.converged && !c.effects.empty() && &c != t) other = std::min(other, c.aicc);
-        if (t) {
-          bc.truth_vs_none = t->aicc - none_c;
-          if (std::isfinite(other)) bc.truth_vs_other = t->aicc - other;
-        }
-      }
+      truth_evidence(d, eff, bc);
     } catch (const std::exception& e) {
       bc.verdict = "error";
       bc.error = e.what();
