@@ -46,6 +46,7 @@ add_subdirectory(src/calibration)
 add_subdirectory(src/predict)
 add_subdirectory(src/dem)
 add_subdirectory(src/liggghts)
+add_subdirectory(src/study)
 add_subdirectory(src/report)
 add_subdirectory(src/diagnosis)
 # Each module includes only what it links (docs/architecture.md); a violation stops the configuration.
