@@ -38,6 +38,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 #   io, geometry  <-  models  <-  calibration  <-  predict, report, diagnosis
 #   geometry      <-  dem     <-  diagnosis  <-  suites (tools/suites: not in the umbrella, not installed)
 #                     dem     <-  liggghts (the LIGGGHTS engine: deck, meshes, run, ingest)
+#                     dem     <-  study (the paper's DEM studies: sweeps, cached runs, their statistics)
 # terrafit::terrafit is the umbrella that a user links.
 add_subdirectory(src/io)
 add_subdirectory(src/geometry)
