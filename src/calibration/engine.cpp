@@ -189,6 +189,61 @@ SolveOutcome solve(std::vector<double>& p, const std::vector<Parameter>& params,
   return out;
 }
 
+// Gauss-Newton polish of a converged least-squares estimate (no robust loss): LM accepts steps by their cost
+// decrease, which on noisy data (large cost) vanishes in rounding ~1e-7 standard errors before the optimum;
+// a step solved from the gradient (J delta = r by QR) still points at it. At most three steps, each accepted
+// only if it is small (||delta|| <= 1e-6 ||p||), keeps every varying parameter strictly inside its bounds and
+// does not raise chi^2 beyond rounding; stops once ||delta|| <= 1e-13 ||p||. Returns the steps taken.
+int polish(std::vector<double>& p, const std::vector<Parameter>& params, const DataSet& data,
+           const ModelValue& value, const ModelGradient& gradient, const std::vector<char>& vary, int n_vary) {
+  const std::size_t n = data.x.size(), k = p.size();
+  std::vector<double> grad(k), trial(k);
+  Eigen::MatrixXd j(static_cast<Eigen::Index>(n), n_vary);
+  Eigen::VectorXd r(static_cast<Eigen::Index>(n));
+  auto chi2_at = [&](std::vector<double>& q, bool with_jacobian) {
+    double c = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const int g = data.group.empty() ? 0 : data.group[i];
+      const double sig = data.sigma.empty() ? 1.0 : data.sigma[i];
+      const double ri = (data.y[i] - value(data.x[i], g, q.data())) / sig;
+      c += ri * ri;
+      if (!with_jacobian) continue;
+      r[static_cast<Eigen::Index>(i)] = ri;
+      model_gradient(value, gradient, data.x[i], g, q.data(), vary, grad.data());
+      int col = 0;
+      for (std::size_t a = 0; a < k; ++a)
+        if (vary[a]) j(static_cast<Eigen::Index>(i), col++) = grad[a] / sig;
+    }
+    return c;
+  };
+  int steps = 0;
+  for (int it = 0; it < 3; ++it) {
+    const double c0 = chi2_at(p, true);
+    if (!std::isfinite(c0) || !j.allFinite()) break;
+    const Eigen::VectorXd d = j.colPivHouseholderQr().solve(r);
+    if (!d.allFinite()) break;
+    double pn = 0.0;
+    for (double v : p) pn += v * v;
+    const double dn = d.norm();
+    pn = std::sqrt(pn);
+    if (dn <= 1e-13 * pn || dn > 1e-6 * pn) break;
+    trial = p;
+    int col = 0;
+    bool inside = true;
+    for (std::size_t a = 0; a < k; ++a) {
+      if (!vary[a]) continue;
+      trial[a] += d[col++];
+      if (!(trial[a] > params[a].min && trial[a] < params[a].max)) inside = false;
+    }
+    if (!inside) break;
+    const double c1 = chi2_at(trial, false);
+    if (!(c1 <= c0 * (1.0 + 1e-14))) break;
+    p = trial;
+    ++steps;
+  }
+  return steps;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return kNaN;
   std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
@@ -248,6 +303,8 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
   double loss_a = 0.0;
   if (n_vary > 0) {
     out = solve(p, parameters, data, value, gradient, vary, options, LossKind::kNone, 0.0);
+    if (out.converged && options.loss == LossKind::kNone)
+      out.iterations += polish(p, parameters, data, value, gradient, vary, n_vary);
     if (options.loss != LossKind::kNone) {
       loss_a = options.loss_scale;
       if (!(loss_a > 0)) {
@@ -327,16 +384,25 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
   s.covariance_scaled = !absolute;
   double scale = 1.0;
   if (!absolute) scale = options.loss != LossKind::kNone ? robust_ss / s.dof : s.reduced_chi2;
-  detail::fill_covariance(fit, jw, scale);
-  detail::flag_bounds(fit);
+  detail::finish_fit(fit, jw, scale);
+  return fit;
+}
+
+namespace detail {
+
+void finish_fit(FitResult& fit, const Eigen::MatrixXd& jw, double scale) {
+  const FitStatistics& s = fit.statistics;
+  fill_covariance(fit, jw, scale);
+  flag_bounds(fit);
   if (!s.converged) fit.warnings.push_back("the solver did not converge: " + s.message);
   if (s.durbin_watson < 1.0)
     fit.warnings.push_back("residuals are strongly autocorrelated (Durbin-Watson " +
                            io::number::significant_unsigned_nan(s.durbin_watson, 3) + ", runs test p " +
                            io::number::significant_unsigned_nan(s.runs_p, 3) +
                            "): the standard errors assume independent points and are likely too small");
-  return fit;
 }
+
+}  // namespace detail
 
 Band confidence_band(const FitResult& fit, const std::vector<double>& xq, const ModelValue& value,
                      const ModelGradient& gradient, int group) {

@@ -29,6 +29,21 @@ void fill_covariance(FitResult& fit, const Eigen::MatrixXd& jw, double scale);
 // (chi2, R^2, adjusted R^2, RMSE, AIC/AICc/BIC, Durbin-Watson, runs test). n_varying must be set.
 void fill_goodness(FitResult& fit);
 
+// The common end of every fit (general Ceres path and the power-law fast path alike): fill_covariance with
+// (jw, scale), flag_bounds, and the warnings for no convergence and strongly autocorrelated residuals.
+// fill_goodness must have run (the Durbin-Watson warning reads it).
+void finish_fit(FitResult& fit, const Eigen::MatrixXd& jw, double scale);
+
+// The power-law fast path with full statistics (power_fit.cpp): P = K Z^n, parameters {K, n} both varying
+// with K's bounds [min <= 0, +inf) and n unbounded, one group, no SD weights, no robust loss. Solves with
+// ceres::TinySolver (fit_power_law_fast), certifies the estimate by Gauss-Newton steps on the analytic Jacobian
+// (relative step <= 1e-10 in K and n, J^T J positive definite, K > 0 away from its bound, chi^2 > 0 and
+// SS_tot > 0), then fills the same FitResult as fit_generic through fill_goodness and finish_fit. Returns
+// false, leaving *out untouched, when a condition does not hold or the estimate is not certified: the caller
+// then runs fit_generic.
+bool fit_power_law_full(const std::string& model_name, const std::vector<Parameter>& parameters,
+                        const DataSet& data, const FitOptions& options, FitResult* out);
+
 // Flags at_bound on varying parameters (within 1e-8 relative of a finite bound) and adds warnings.
 void flag_bounds(FitResult& fit);
 

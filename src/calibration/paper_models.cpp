@@ -2,7 +2,9 @@
 // Equations, units and decisions: docs/models.md. Every model function here has an analytic gradient.
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <set>
+#include <thread>
 
 #include "calibration/internal.h"
 #include "terrafit/error.h"
@@ -205,16 +207,46 @@ FitResult fit_pressure_sinkage(const Curve& curve, const geometry::Foot& foot, c
   const int skipped = append_pressure_points(curve, foot, wants_sd(options), 0, d, "pressure-sinkage fit");
   d.group.clear();
   require_points(d, 2, "pressure-sinkage fit");
-  double K, n;
-  power_guess(d, &K, &n);
-  std::vector<Parameter> ps = {make_param("K", K, kUnitK, 0.0), make_param("n", n, "-")};
-  FitResult r = fit_generic(std::string(models::to_string(models::ModelKind::kPressureSinkage)), ps, d,
-                            power_value, power_grad, options.fit);
+  // The power-law fast path when its conditions hold and it certifies its estimate (docs/statistics.md,
+  // "Fast path"; it makes its own start, so the start values below are only computed for the general path);
+  // otherwise, and always for weights, robust losses and bounds, the general Ceres path.
+  std::vector<Parameter> ps = {make_param("K", 1.0, kUnitK, 0.0), make_param("n", 1.0, "-")};
+  const std::string name(models::to_string(models::ModelKind::kPressureSinkage));
+  FitResult r;
+  if (!detail::fit_power_law_full(name, ps, d, options.fit, &r)) {
+    power_guess(d, &ps[0].value, &ps[1].value);
+    r = fit_generic(name, ps, d, power_value, power_grad, options.fit);
+  }
   r.target = "pressure_Pa";
   r.context = curve_context(curve, foot);
   r.context["pressure_from"] = curve.has_pressure() ? "pressure column" : "force / exact A(Z) of the foot";
   depth_context(r, skipped);
   return r;
+}
+
+std::vector<FitResult> fit_pressure_sinkage_batch(const std::vector<Curve>& curves, const geometry::Foot& foot,
+                                                  const ModelOptions& options, int threads) {
+  if (threads < 1) throw InputError("pressure-sinkage batch: threads must be >= 1");
+  foot.validate();
+  std::vector<FitResult> out(curves.size());
+  const std::size_t t = std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, curves.size()));
+  std::vector<std::exception_ptr> errors(t);
+  auto work = [&](std::size_t k) {
+    try {
+      const std::size_t chunk = (curves.size() + t - 1) / t;
+      const std::size_t end = std::min(curves.size(), (k + 1) * chunk);
+      for (std::size_t i = k * chunk; i < end; ++i) out[i] = fit_pressure_sinkage(curves[i], foot, options);
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t k = 1; k < t; ++k) pool.emplace_back(work, k);
+  work(0);
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  return out;
 }
 
 FitResult fit_area_law(const geometry::Foot& foot, int n_points, const ModelOptions& options) {

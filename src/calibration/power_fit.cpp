@@ -10,6 +10,7 @@
 
 #include "calibration/internal.h"
 #include "terrafit/error.h"
+#include "terrafit/io/number_format.h"
 
 namespace terrafit::calibration {
 
@@ -149,6 +150,110 @@ PowerLawFit fit_power_law_reference(const std::vector<double>& z, const std::vec
   out.converged = summary.termination_type == ceres::CONVERGENCE;
   return out;
 }
+
+namespace detail {
+
+bool fit_power_law_full(const std::string& model_name, const std::vector<Parameter>& parameters,
+                        const DataSet& data, const FitOptions& options, FitResult* out) {
+  // Conditions of use (anything else: the general Ceres path, which also reports bad input).
+  if (!options.allow_fast_path || !options.IsValid(nullptr) || options.loss != LossKind::kNone || !data.sigma.empty()) return false;
+  if (!data.group.empty() || parameters.size() != 2) return false;
+  const Parameter& pk = parameters[0];
+  const Parameter& pn = parameters[1];
+  if (!pk.vary || !pn.vary || !(pk.min <= 0) || pk.max != kInf || pn.min != -kInf || pn.max != kInf) return false;
+  const std::size_t m = data.x.size();
+  if (m < 3 || data.y.size() != m) return false;
+  for (std::size_t i = 0; i < m; ++i)
+    if (!(data.x[i] > 0) || !std::isfinite(data.x[i]) || !std::isfinite(data.y[i])) return false;
+
+  thread_local PowerLawWorkspace ws;
+  const PowerLawFit f = fit_power_law_fast(data.x.data(), data.y.data(), m, ws);
+  if (!f.converged || !(f.K > 0)) return false;
+  // ws.log_z[i] = std::log(data.x[i]) for every point (all x > 0): the same ln Z as power_value's.
+  const double* lz = ws.log_z.data();
+  const double* y = data.y.data();
+  const Eigen::Index n = static_cast<Eigen::Index>(m);
+
+  // Certification: Gauss-Newton steps delta = (J^T J)^-1 J^T r on the analytic Jacobian of P = K Z^n, at most
+  // four; the estimate is accepted when the step is <= 1e-10 relative in K and in n. The last evaluation
+  // (residuals, Jacobian) is the one the statistics use, at exactly the accepted parameters.
+  constexpr double kStepTol = 1e-10;
+  double K = f.K, e = f.n;
+  Eigen::MatrixXd jw(n, 2);
+  std::vector<double> fitted(m), resid(m);
+  bool certified = false;
+  int gn_steps = 0;
+  double last_step = kNaN;
+  for (int pass = 0; pass < 5; ++pass) {
+    double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0;
+    double* j0 = jw.col(0).data();
+    double* j1 = jw.col(1).data();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double zn = std::exp(e * lz[i]);  // power_value / power_grad: K exp(n ln z), d/dK, d/dn
+      const double fi = K * zn, g1 = K * zn * lz[i], ri = y[i] - fi;
+      fitted[static_cast<std::size_t>(i)] = fi;
+      resid[static_cast<std::size_t>(i)] = ri;
+      j0[i] = zn;
+      j1[i] = g1;
+      a00 += zn * zn;
+      a01 += zn * g1;
+      a11 += g1 * g1;
+      b0 += zn * ri;
+      b1 += g1 * ri;
+    }
+    const double det = a00 * a11 - a01 * a01;
+    if (!(a00 > 0) || !(a11 > 0) || !(det > 0) || !std::isfinite(det)) return false;
+    const double dK = (a11 * b0 - a01 * b1) / det, dn = (a00 * b1 - a01 * b0) / det;
+    if (!std::isfinite(dK) || !std::isfinite(dn)) return false;
+    last_step = std::max(std::fabs(dK) / K, std::fabs(e) > 0 ? std::fabs(dn) / std::fabs(e) : kInf);
+    if (last_step <= kStepTol) {
+      certified = true;
+      break;
+    }
+    if (pass == 4) break;
+    K += dK;
+    e += dn;
+    ++gn_steps;
+    if (!(K > 0) || !std::isfinite(e)) return false;
+  }
+  if (!certified) return false;
+  // K must lie away from its lower bound (flag_bounds' 1e-8 test): at or near it the general path decides.
+  if (!(K - pk.min > 1e-8 * std::max(1.0, std::fabs(pk.min)))) return false;
+  const int iterations = f.iterations + gn_steps;
+  if (iterations > options.max_iterations) return false;
+
+  FitResult fit;
+  fit.model = model_name;
+  fit.parameters = parameters;
+  fit.parameters[0].value = K;
+  fit.parameters[1].value = e;
+  fit.x = data.x;
+  fit.group_names = data.group_names;
+  fit.observed = data.y;
+  fit.fitted = std::move(fitted);
+  fit.residuals = std::move(resid);
+  FitStatistics& s = fit.statistics;
+  s.n_varying = 2;
+  s.converged = true;
+  s.termination = Termination::kConverged;
+  s.iterations = iterations;
+  s.method = "Levenberg-Marquardt (Ceres " CERES_VERSION_STRING
+             " TinySolver, power-law fast path), analytic derivatives";
+  s.message = "fast path: TinySolver then " + std::to_string(gn_steps) +
+              " Gauss-Newton step(s); last relative step " + io::number::significant(last_step, 2) +
+              " <= 1e-10";
+  fill_goodness(fit);
+  // Degenerate data: a constant curve (SS_tot = 0, R^2 undefined) or a fit exact to rounding (residuals
+  // below 1e-12 of the data's RMS, where the statistics are rounding noise): the general path decides.
+  double ss_y = 0.0;
+  for (double v : data.y) ss_y += v * v;
+  if (!(s.chi2 > 1e-24 * ss_y) || !std::isfinite(s.r2)) return false;
+  finish_fit(fit, jw, s.reduced_chi2);
+  *out = std::move(fit);
+  return true;
+}
+
+}  // namespace detail
 
 std::vector<PowerLawFit> fit_power_law_batch(const std::vector<std::vector<double>>& z,
                                              const std::vector<std::vector<double>>& y, int threads) {

@@ -2,17 +2,28 @@
 //   BM_FitFast           ceres::TinySolver, analytic Jacobian, ln Z precomputed, log-log start  (target <= 20 us)
 //   BM_FitReferenceCeres the straightforward Ceres set-up: one AutoDiff residual block per point, default options
 //                        (the issue measured 588 us for it; scipy curve_fit 156 us, lmfit 1.33 ms)
-//   BM_FitFullStatistics fit_generic with the full statistics (covariance, CI, tests): the `terrafit fit` path
+//   BM_FitFullStatistics fit_model(kPressureSinkage): exactly what `terrafit fit --model pressure-sinkage` calls,
+//                        full statistics (covariance, SE, t-CI, correlations, R^2, AICc, BIC, DW, runs test);
+//                        takes the power-law fast path (target <= 25 us)
+//   BM_FitFullStatisticsGeneral  the same with allow_fast_path = false: the general Ceres path
+//   BM_FitFullStatisticsUsableBand  fit_model + usable() (Spearman test) + the 95 % band at 50 depths
 //   BM_BatchFast/threads throughput of fit_power_law_batch (target >= 100,000 fits/s with 2 threads)
+//   BM_BatchFullStatistics/threads  fit_pressure_sinkage_batch (target >= 150,000 fits/s with 2 threads)
 // The ratio reference / fast is printed as a counter of BM_FitReferenceCeres.
+// `bench_fit --write-curve=PATH` writes make_curve(1) as a CSV (depth_m,pressure_Pa, %.17g) and prints, as
+// one JSON line, the start values and fit_model's estimates by both paths (tools/bench/fit_vs_scipy.py).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <random>
+#include <string>
 
 #include "terrafit/calibration/fit.h"
 #include "terrafit/calibration/power_fit.h"
+#include "terrafit/geometry/foot.h"
 
 namespace tc = terrafit::calibration;
 
@@ -76,30 +87,71 @@ void BM_FitReferenceCeres(benchmark::State& state) {
 }
 BENCHMARK(BM_FitReferenceCeres)->Unit(benchmark::kMicrosecond);
 
-void BM_FitFullStatistics(benchmark::State& state) {
-  const Curve500 c = make_curve(1);
-  tc::DataSet d;
-  d.x = c.z;
-  d.y = c.p;
-  auto value = [](double z, int, const double* p) { return p[0] * std::exp(p[1] * std::log(z)); };
-  auto grad = [](double z, int, const double* p, double* g) {
-    const double lz = std::log(z), zn = std::exp(p[1] * lz);
-    g[0] = zn;
-    g[1] = p[0] * zn * lz;
-  };
+terrafit::Curve as_curve(const Curve500& c) {
+  terrafit::Curve cv;
+  cv.depth_m = c.z;
+  cv.pressure_Pa = c.p;
+  return cv;
+}
+
+const terrafit::geometry::Foot& circular_foot() {
+  static const terrafit::geometry::Foot foot = terrafit::geometry::Foot::paper(terrafit::geometry::FootShape::kCircular);
+  return foot;
+}
+
+void full_statistics(benchmark::State& state, bool fast) {
+  const terrafit::Curve cv = as_curve(make_curve(1));
+  tc::ModelOptions mo;
+  mo.fit.allow_fast_path = fast;
+  tc::FitResult f;
   for (auto _ : state) {
-    const auto [K0, n0] = tc::guess_power_law(d.x, d.y);
-    tc::Parameter K, n;
-    K.name = "K";
-    K.value = K0;
-    K.min = 0;
-    n.name = "n";
-    n.value = n0;
-    const tc::FitResult f = tc::fit_generic("pressure-sinkage", {K, n}, d, value, grad, {});
+    f = tc::fit_model(terrafit::models::ModelKind::kPressureSinkage, cv, circular_foot(), mo);
     benchmark::DoNotOptimize(f.statistics.chi2);
   }
+  state.counters["K"] = f.value("K");
+  state.counters["n"] = f.value("n");
+  state.counters["fast_path"] = f.statistics.method.find("fast path") != std::string::npos ? 1 : 0;
+  state.SetItemsProcessed(state.iterations());
 }
+void BM_FitFullStatistics(benchmark::State& state) { full_statistics(state, true); }
 BENCHMARK(BM_FitFullStatistics)->Unit(benchmark::kMicrosecond);
+void BM_FitFullStatisticsGeneral(benchmark::State& state) { full_statistics(state, false); }
+BENCHMARK(BM_FitFullStatisticsGeneral)->Unit(benchmark::kMicrosecond);
+
+void BM_FitFullStatisticsUsableBand(benchmark::State& state) {
+  const terrafit::Curve cv = as_curve(make_curve(1));
+  std::vector<double> zq;
+  for (int i = 1; i <= 50; ++i) zq.push_back(0.06 * i / 50);
+  for (auto _ : state) {
+    const tc::FitResult f = tc::fit_model(terrafit::models::ModelKind::kPressureSinkage, cv, circular_foot());
+    const bool usable = f.usable();
+    const tc::Band b = tc::confidence_band(f, zq);
+    benchmark::DoNotOptimize(usable);
+    benchmark::DoNotOptimize(b.high.data());
+  }
+}
+BENCHMARK(BM_FitFullStatisticsUsableBand)->Unit(benchmark::kMicrosecond);
+
+void BM_BatchFullStatistics(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const int curves = 4000;
+  std::vector<terrafit::Curve> distinct;
+  for (int i = 0; i < 64; ++i) distinct.push_back(as_curve(make_curve(100u + static_cast<unsigned>(i))));
+  std::vector<terrafit::Curve> all;
+  for (int i = 0; i < curves; ++i) all.push_back(distinct[static_cast<std::size_t>(i % 64)]);
+  long fast = 0;
+  for (auto _ : state) {
+    auto out = tc::fit_pressure_sinkage_batch(all, circular_foot(), {}, threads);
+    benchmark::DoNotOptimize(out.data());
+    fast = 0;
+    for (const auto& f : out) fast += f.statistics.method.find("fast path") != std::string::npos ? 1 : 0;
+  }
+  state.SetItemsProcessed(state.iterations() * curves);
+  state.counters["fits_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * curves, benchmark::Counter::kIsRate);
+  state.counters["fast_path_share"] = static_cast<double>(fast) / curves;
+}
+BENCHMARK(BM_BatchFullStatistics)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BatchFast(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
@@ -125,6 +177,45 @@ void BM_BatchFast(benchmark::State& state) {
 }
 BENCHMARK(BM_BatchFast)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// --write-curve=PATH: the curve and fit_model's estimates for tools/bench/fit_vs_scipy.py.
+int write_curve(const char* path) {
+  const Curve500 c = make_curve(1);
+  std::FILE* out = std::fopen(path, "w");
+  if (!out) {
+    std::fprintf(stderr, "bench_fit: cannot write %s\n", path);
+    return 2;
+  }
+  std::fprintf(out, "depth_m,pressure_Pa\n");
+  for (std::size_t i = 0; i < c.z.size(); ++i) std::fprintf(out, "%.17g,%.17g\n", c.z[i], c.p[i]);
+  std::fclose(out);
+  const auto [K0, n0] = tc::guess_power_law(c.z, c.p);
+  const terrafit::Curve cv = as_curve(c);
+  tc::ModelOptions general;
+  general.fit.allow_fast_path = false;
+  const tc::FitResult f = tc::fit_model(terrafit::models::ModelKind::kPressureSinkage, cv, circular_foot());
+  const tc::FitResult g = tc::fit_model(terrafit::models::ModelKind::kPressureSinkage, cv, circular_foot(), general);
+  auto fit_json = [](const tc::FitResult& r) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "{\"K\": %.17g, \"n\": %.17g, \"se_K\": %.17g, \"se_n\": %.17g, \"cov_Kn\": %.17g, "
+                  "\"method\": \"%s\"}",
+                  r.value("K"), r.value("n"), r.param("K").stderr_, r.param("n").stderr_, r.covariance(0, 1),
+                  r.statistics.method.c_str());
+    return std::string(buf);
+  };
+  std::printf("{\"K0\": %.17g, \"n0\": %.17g, \"fast\": %s, \"general\": %s}\n", K0, n0, fit_json(f).c_str(),
+              fit_json(g).c_str());
+  return 0;
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::strncmp(argv[i], "--write-curve=", 14) == 0) return write_curve(argv[i] + 14);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -55,11 +55,18 @@ struct FitOptions {
   LossKind loss = LossKind::kNone;
   double loss_scale = 0.0;
   int max_iterations = 200;
-  // Ceres stopping rules. The relative cost change is quadratic in the parameter error, so 1e-15 lets the
-  // parameter-step rule (relative step < parameter_tolerance) decide: estimates are good to ~1e-9 relative.
-  double function_tolerance = 1e-15;
+  // Ceres stopping rules. The relative cost change is quadratic in the parameter error and, on noisy data
+  // (large cost), tiny: 1e-15 stopped a 240-point fit with 8 % noise 2e-8 (relative) short of its optimum.
+  // 1e-18, below rounding, leaves the decision to the parameter-step rule (relative step <
+  // parameter_tolerance): estimates are good to ~1e-11 relative (test FastFullStatistics.*).
+  double function_tolerance = 1e-18;
   double parameter_tolerance = 1e-12;
   double gradient_tolerance = 1e-14;
+  // fit_pressure_sinkage (and so fit_model / `terrafit fit --model pressure-sinkage`) may use the power-law
+  // fast path: TinySolver plus a Gauss-Newton certificate, then the same statistics (docs/statistics.md,
+  // "Fast path"). It is used only unweighted, without robust loss, and when it certifies its estimate; false
+  // forces the general Ceres path (tests and benchmarks compare the two).
+  bool allow_fast_path = true;
   // Returns false and fills *error if an option is out of range.
   bool IsValid(std::string* error) const;
 };
@@ -164,6 +171,11 @@ struct ModelOptions {
 // Bernstein-Goriatchkin P = K Z^n fitted to pressure P = F / A(Z) (uses pressure_Pa if the curve has it,
 // else force_N / foot.cross_section_m2). Parameters K [Pa m^-n], n [-].
 FitResult fit_pressure_sinkage(const Curve& curve, const geometry::Foot& foot, const ModelOptions& options = {});
+// fit_pressure_sinkage of every curve on the same foot, on `threads` std::threads (>= 1; at most one per
+// curve), each with the full statistics; out[i] belongs to curves[i]. The first InputError of any curve is
+// rethrown (after every thread has finished).
+std::vector<FitResult> fit_pressure_sinkage_batch(const std::vector<Curve>& curves, const geometry::Foot& foot,
+                                                  const ModelOptions& options, int threads);
 // A = a Z^b fitted to the foot's exact A(Z) on (0, Z_t] (n_points samples), Table 5's analogue.
 FitResult fit_area_law(const geometry::Foot& foot, int n_points = 200, const ModelOptions& options = {});
 // A = a Z^b fitted to measured areas.
