@@ -131,6 +131,9 @@ int append_pressure_points(const Curve& c, const geometry::Foot& foot, bool sd, 
   if (sd && !(c.has_pressure() ? !c.sd_Pa.empty() : c.has_sd()))
     throw InputError(what + ": weights 'sd' need an SD column (sd_N or sd_kPa/sd_Pa)");
   int skipped = 0;
+  d.x.reserve(d.x.size() + c.size());
+  d.y.reserve(d.y.size() + c.size());
+  d.group.reserve(d.group.size() + c.size());
   for (std::size_t i = 0; i < c.size(); ++i) {
     const double z = c.depth_m[i];
     double area = 1.0;

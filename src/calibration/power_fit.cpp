@@ -5,6 +5,7 @@
 #include <ceres/ceres.h>
 #include <ceres/tiny_solver.h>
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
 
@@ -28,7 +29,9 @@ struct PowerFunctor {
   // TinySolver evaluates a trial point without Jacobian and, if it accepts it, the same point again with the
   // Jacobian: the exponentials of the trial are cached so that each iteration costs one pass of exp.
   double* e_trial;  // n values of work space
+  double* e_final;  // n values: the exponentials of the last Jacobian evaluation (TinySolver's final x)
   mutable double x_trial[2] = {kNaN, kNaN};
+  mutable double x_jacobian[2] = {kNaN, kNaN};  // where e_final was computed
   int NumResiduals() const { return static_cast<int>(n); }
   // Scalar loops: glibc's exp is faster than Eigen's SSE2 packet exp on a baseline x86-64 build.
   bool operator()(const double* x, double* residuals, double* jacobian) const {
@@ -39,11 +42,14 @@ struct PowerFunctor {
       const bool cached = x[0] == x_trial[0] && x[1] == x_trial[1];
       for (Eigen::Index i = 0; i < n; ++i) {
         const double e = cached ? e_trial[i] : std::exp(x[0] + x[1] * lz[i]);
+        e_final[i] = e;
         j0[i] = e;
         j1[i] = e * lz[i];
         residuals[i] = e - y[i];
         acc += e;
       }
+      x_jacobian[0] = x[0];
+      x_jacobian[1] = x[1];
       return std::isfinite(acc);
     }
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -106,13 +112,23 @@ PowerLawFit fit_power_law_fast(const double* z, const double* y, std::size_t cou
     x[0] = (swy - x[1] * swx) / sw - std::log(s);
   }
   work.scratch.resize(m);
-  PowerFunctor f{work.log_z.data(), work.y.data(), n, work.scratch.data()};
+  work.e_final.resize(m);
+  PowerFunctor f{work.log_z.data(), work.y.data(), n, work.scratch.data(), work.e_final.data()};
   thread_local ceres::TinySolver<PowerFunctor> solver;  // keeps its buffers between fits
   solver.options.max_num_iterations = 100;
   solver.options.function_tolerance = 1e-13 * static_cast<double>(m);
   solver.options.parameter_tolerance = 1e-11;
   solver.options.gradient_tolerance = 1e-14;
   const auto& summary = solver.Solve(f, &x);
+  // e_final at the returned x: TinySolver's last Jacobian evaluation, or the accepted trial it stopped on
+  // without one (COST_CHANGE_TOO_SMALL), else recomputed.
+  if (!(x[0] == f.x_jacobian[0] && x[1] == f.x_jacobian[1])) {
+    if (x[0] == f.x_trial[0] && x[1] == f.x_trial[1])
+      std::copy(work.scratch.begin(), work.scratch.end(), work.e_final.begin());
+    else
+      for (Eigen::Index i = 0; i < n; ++i) work.e_final[static_cast<std::size_t>(i)] = std::exp(x[0] + x[1] * work.log_z[static_cast<std::size_t>(i)]);
+  }
+  out.y_scale = s;
   out.K = s * std::exp(x[0]);
   out.n = x[1];
   out.sse = 2.0 * summary.final_cost * s * s;
@@ -184,12 +200,33 @@ bool fit_power_law_full(const std::string& model_name, const std::vector<Paramet
   bool certified = false;
   int gn_steps = 0;
   double last_step = kNaN;
+  // TinySolver's last Jacobian evaluation was at exactly (K, n) = (s e^c, n): Z^n = e_final / e^c there, so
+  // the first pass needs no exp (rounding-level difference from exp(n ln Z)); later passes call exp.
+  // After a step dn, Z^n changes by the factor exp(dn ln Z) = 1 + t + t^2/2 + t^3/6 (t = dn ln Z) to within
+  // t^4/24 <= 4e-22 relative when |t| <= 1e-5, i.e. to rounding: such a pass needs no exp either.
+  const double* ef = ws.e_final.data();
+  const double inv_ec = f.y_scale / f.K;
+  double* zn_prev = ws.scratch.data();  // Z^n of the previous pass (TinySolver is done with it)
+  double lz_max = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) lz_max = std::max(lz_max, std::fabs(lz[i]));
+  double dn_prev = 0.0;
   for (int pass = 0; pass < 5; ++pass) {
     double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0;
     double* j0 = jw.col(0).data();
     double* j1 = jw.col(1).data();
+    const bool taylor = pass > 0 && std::fabs(dn_prev) * lz_max <= 1e-5;
     for (Eigen::Index i = 0; i < n; ++i) {
-      const double zn = std::exp(e * lz[i]);  // power_value / power_grad: K exp(n ln z), d/dK, d/dn
+      // power_value / power_grad: K exp(n ln z), d/dK = Z^n, d/dn = K Z^n ln Z
+      double zn;
+      if (pass == 0) {
+        zn = ef[i] * inv_ec;
+      } else if (taylor) {
+        const double t = dn_prev * lz[i];
+        zn = zn_prev[i] * (1.0 + t * (1.0 + t * (0.5 + t * (1.0 / 6.0))));
+      } else {
+        zn = std::exp(e * lz[i]);
+      }
+      zn_prev[i] = zn;
       const double fi = K * zn, g1 = K * zn * lz[i], ri = y[i] - fi;
       fitted[static_cast<std::size_t>(i)] = fi;
       resid[static_cast<std::size_t>(i)] = ri;
@@ -213,6 +250,7 @@ bool fit_power_law_full(const std::string& model_name, const std::vector<Paramet
     if (pass == 4) break;
     K += dK;
     e += dn;
+    dn_prev = dn;
     ++gn_steps;
     if (!(K > 0) || !std::isfinite(e)) return false;
   }

@@ -70,8 +70,11 @@ void fill_covariance(FitResult& fit, const Eigen::MatrixXd& jw, double scale) {
   for (int j = 0; j < m && why.empty(); ++j)
     if (!(d[j] > 0)) why = "parameter '" + fit.parameters[idx[j]].name + "' has no effect on the model";
   if (why.empty()) {
-    Eigen::MatrixXd js = jw * d.cwiseInverse().asDiagonal();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(js, Eigen::ComputeThinV);
+    // js = Q R (Householder): js and the m x m factor R have the same singular values and right singular
+    // vectors, so the SVD runs on R (a 500 x 2 SVD cost more than the rest of a fast-path fit's statistics).
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(jw * d.cwiseInverse().asDiagonal());
+    const Eigen::MatrixXd r = qr.matrixQR().topRows(m).triangularView<Eigen::Upper>();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(r, Eigen::ComputeFullV);
     const Eigen::VectorXd s = svd.singularValues();
     const double rcond = s.minCoeff() / s.maxCoeff();
     if (!(rcond > 1e-7)) {

@@ -195,12 +195,12 @@ int write_curve(const char* path) {
   const tc::FitResult f = tc::fit_model(terrafit::models::ModelKind::kPressureSinkage, cv, circular_foot());
   const tc::FitResult g = tc::fit_model(terrafit::models::ModelKind::kPressureSinkage, cv, circular_foot(), general);
   auto fit_json = [](const tc::FitResult& r) {
-    char buf[512];
+    char buf[1024];
     std::snprintf(buf, sizeof buf,
                   "{\"K\": %.17g, \"n\": %.17g, \"se_K\": %.17g, \"se_n\": %.17g, \"cov_Kn\": %.17g, "
-                  "\"method\": \"%s\"}",
+                  "\"method\": \"%s\", \"message\": \"%s\", \"iterations\": %d}",
                   r.value("K"), r.value("n"), r.param("K").stderr_, r.param("n").stderr_, r.covariance(0, 1),
-                  r.statistics.method.c_str());
+                  r.statistics.method.c_str(), r.statistics.message.c_str(), r.statistics.iterations);
     return std::string(buf);
   };
   std::printf("{\"K0\": %.17g, \"n0\": %.17g, \"fast\": %s, \"general\": %s}\n", K0, n0, fit_json(f).c_str(),

@@ -16,6 +16,7 @@ struct PowerLawFit {
   double K = 0.0;      // [Pa m^-n] (or the unit of y per unit of x^n)
   double n = 0.0;      // [-]
   double sse = 0.0;    // sum of squared residuals at the estimate [Pa^2]
+  double y_scale = 0.0;  // s, the RMS of y the solver scaled by (K = s exp(c))
   int iterations = 0;
   bool converged = false;
 };
@@ -23,6 +24,9 @@ struct PowerLawFit {
 // Reusable work space, so that repeated fits do not allocate (one per thread).
 struct PowerLawWorkspace {
   std::vector<double> log_z, y, scratch;
+  // After a fit: exp(c + n ln z_i) at the returned estimate (c = ln(K / s), s = RMS of y), i.e. the model
+  // value over s at every point kept; the full-statistics fast path reuses it instead of a pass of exp.
+  std::vector<double> e_final;
 };
 
 PowerLawFit fit_power_law_fast(const double* z, const double* y, std::size_t n, PowerLawWorkspace& work);
