@@ -386,10 +386,14 @@ FitResult fit_revised(const Curve& curve, const geometry::Foot& foot, const Mode
     const int nodes = 41;
     json prof_z = json::array(), prof_c = json::array();
     double best = kInf, best_zt = zt, bK = K, bn = n;
+    // The nodes only rank chi^2: a relative cost change of 1e-12 is ample for that (the refinement below runs
+    // with the caller's tolerances), and it saves about a third of the profile's time.
+    FitOptions node_options = options.fit;
+    node_options.function_tolerance = std::max(node_options.function_tolerance, 1e-12);
     for (int i = 0; i < nodes; ++i) {
       const double zi = lo + (hi - lo) * i / (nodes - 1);
       FitResult pf = fit_generic(name, params_at(K, n, zi, false, -kInf, kInf), d, revised_value, revised_grad,
-                                 options.fit);
+                                 node_options);
       prof_z.push_back(zi);
       prof_c.push_back(pf.statistics.chi2);
       if (pf.statistics.converged && pf.statistics.chi2 < best) {
