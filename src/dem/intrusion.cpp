@@ -11,6 +11,7 @@
 #include "terrafit/dem/scenario.h"
 #include "terrafit/error.h"
 #include "terrafit/geometry/foot.h"
+#include "terrafit/geometry/foot_json.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/number_format.h"
 
@@ -24,7 +25,7 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
   double tr = 0.0;
   const double dt = choose_time_step(s, &tr);  // refuses an unstable requested step before any work
   const int threads = resolve_threads(s.numerics.threads);
-  const geometry::Foot foot = geometry::Foot::paper(s.intrusion.foot, s.intrusion.foot_scale);
+  const geometry::Foot foot = s.intrusion.solid();
 
   PreparedBed bed;
   const bool loaded = !s.bed_file.empty();
@@ -153,7 +154,10 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
   c.meta.extra["shape_mix"] = std::string(to_string(s.shape));
   c.meta.extra["compacted"] = bed.compacted ? "true" : "false";
   c.meta.extra["seed"] = std::to_string(bed.seed);
-  c.meta.extra["foot_scale"] = io::number::significant(io_.foot_scale, 6);
+  if (io_.foot_geometry)
+    geometry::foot_to_metadata(*io_.foot_geometry, &c.meta);
+  else
+    c.meta.extra["foot_scale"] = io::number::significant(io_.foot_scale, 6);
   c.meta.extra["size_scale"] = io::number::significant(s.sand.size_scale, 6);
   c.meta.extra["particles"] = std::to_string(r.n_bodies);
   c.meta.extra["dt_s"] = io::number::significant(dt, 6);

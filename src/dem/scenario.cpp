@@ -12,6 +12,7 @@
 #include "terrafit/dem/contact.h"
 #include "terrafit/error.h"
 #include "terrafit/geometry/foot.h"
+#include "terrafit/geometry/foot_json.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/json_input.h"
 #include "terrafit/io/number_format.h"
@@ -152,6 +153,10 @@ bool BedOptions::IsValid(std::string* error) const {
   return true;
 }
 
+geometry::Foot IntrusionOptions::solid() const {
+  return foot_geometry ? *foot_geometry : geometry::Foot::paper(foot, foot_scale);
+}
+
 bool IntrusionOptions::IsValid(std::string* error) const {
   try {
     (void)geometry::foot_shape_from_string(foot);
@@ -159,6 +164,16 @@ bool IntrusionOptions::IsValid(std::string* error) const {
     return fail(error, std::string("intrusion.foot: ") + e.what());
   }
   if (!finite_pos(foot_scale)) return fail(error, "intrusion.foot_scale must be positive");
+  if (foot_geometry) {
+    try {
+      foot_geometry->validate();
+    } catch (const InputError& e) {
+      return fail(error, std::string("intrusion.foot_geometry: ") + e.what());
+    }
+    if (foot_geometry->shape != geometry::foot_shape_from_string(foot))
+      return fail(error, "intrusion.foot_geometry is a " + foot_geometry->name() + " foot but the scenario's foot is '" +
+                             foot + "'");
+  }
   if (!finite_pos(speed_m_per_s)) return fail(error, "intrusion.speed_m_per_s must be positive");
   if (!finite_pos(max_depth_m)) return fail(error, "intrusion.max_depth_m must be positive");
   if (!finite_pos(depth_step_m) || depth_step_m > max_depth_m)
@@ -190,7 +205,7 @@ bool Scenario::IsValid(std::string* error) const {
   if (!numerics.IsValid(&e)) return fail(error, e);
   if (!(output.vtk_every_m > 0.0)) return fail(error, "output.vtk_every_m must be positive");
   // Geometry: the foot must fit in the box with room for grains, and the bed must be deeper than the intrusion.
-  const geometry::Foot f = geometry::Foot::paper(intrusion.foot, intrusion.foot_scale);
+  const geometry::Foot f = intrusion.solid();
   double d_max = 0.0;
   for (const auto& c : sand.size_distribution) d_max = std::max(d_max, c.d_max_m);
   d_max *= sand.size_scale;
@@ -358,6 +373,7 @@ class Reader {
     throw InputError(src_ + ": key '" + (k.empty() ? std::string("<root>") : k) + "': " + msg);
   }
   std::string at(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const json& doc() const { return j_; }
   bool has(const std::string& key) {
     seen_.insert(key);
     return j_.contains(key);
@@ -536,6 +552,10 @@ Scenario scenario_from_json_text(const std::string& text, const std::string& sou
     if (f != s.intrusion.foot && root.has("foot")) r.err("foot", "conflicts with the top-level 'foot'");
     s.intrusion.foot = f;
     r.num("foot_scale", s.intrusion.foot_scale);
+    if (r.has("foot_geometry") && !r.doc().at("foot_geometry").is_null()) {
+      s.intrusion.foot_geometry = geometry::foot_from_json(r.doc().at("foot_geometry"), source + ": intrusion.foot_geometry");
+      if (!root.has("foot") && !r.has("foot")) s.intrusion.foot = s.intrusion.foot_geometry->name();
+    }
     r.num("speed_m_per_s", s.intrusion.speed_m_per_s);
     r.num("max_depth_m", s.intrusion.max_depth_m);
     r.num("depth_step_m", s.intrusion.depth_step_m);
@@ -618,6 +638,7 @@ std::string scenario_to_json_text(const Scenario& s) {
                     {"average_window_m", s.intrusion.average_window_m},
                     {"start_gap_m", s.intrusion.start_gap_m},
                     {"inertial_number_limit", s.intrusion.inertial_number_limit}};
+  if (s.intrusion.foot_geometry) j["intrusion"]["foot_geometry"] = geometry::foot_to_json(*s.intrusion.foot_geometry);
   j["numerics"] = {{"dt_safety", s.numerics.dt_safety},
                    {"dt_stable_limit", s.numerics.dt_stable_limit},
                    {"dt_s", s.numerics.dt_s},

@@ -262,7 +262,7 @@ std::optional<Knob> make_knob(const Diagnosis& d, Effect e, const dem::Scenario&
     }
     case Effect::kWall: {
       const double zw = param("z_w");
-      const geometry::Foot foot = geometry::Foot::paper(base.intrusion.foot, base.intrusion.foot_scale);
+      const geometry::Foot foot = base.intrusion.solid();
       const double bmax = std::max(foot.extent_x_m(), foot.extent_y_m());
       const double bmin = std::min(foot.extent_x_m(), foot.extent_y_m());
       // Failure-zone reach 4.8 (B/2 + z) for phi ~ 32 deg (docs/physics.md): the width that puts the walls at

@@ -1,6 +1,7 @@
 // Exact geometry of the paper's four feet. Derivations: docs/geometry.md.
 #include "terrafit/geometry/foot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -189,6 +190,18 @@ double Foot::surface_height_m(double x, double y) const {
       return (x * x + y * y > radius_m * radius_m) ? kInf : 0.0;
   }
   return kInf;
+}
+
+double bekker_plate_width_m(const Foot& foot) {
+  foot.validate();
+  switch (foot.shape) {
+    case FootShape::kCircular: return foot.radius_m;
+    case FootShape::kRectangular: return std::min(foot.length_m, foot.width_m);
+    case FootShape::kHemispherical:
+    case FootShape::kSemicylindrical: break;
+  }
+  throw InputError("Bekker plate: expected a flat plate (circular or rectangular), found a " + foot.name() +
+                   " foot (its area grows with depth)");
 }
 
 double foot_scale_from_metadata(const CurveMetadata& meta, double fallback, const std::string& source) {

@@ -152,7 +152,7 @@ Deck render_deck(const dem::Scenario& s, const DeckOptions& o) {
   d.insert_every = static_cast<long long>(std::ceil(std::sqrt(2.0 * d.insertion_height_m / g) / dt));
   const double particle_rate = static_cast<double>(d.insert_bodies) / waves_nominal / (d.insert_every * dt);
 
-  const geometry::Foot foot = geometry::Foot::paper(s.intrusion.foot, s.intrusion.foot_scale);
+  const geometry::Foot foot = s.intrusion.solid();
   FootMeshOptions fo;
   fo.prism_height_m = o.foot_prism_height_m;
   d.files.push_back({kFootFile, stl_text(foot_mesh(foot, fo), "foot")});

@@ -21,6 +21,7 @@
 
 #include "terrafit/dem/scenario.h"
 #include "terrafit/error.h"
+#include "terrafit/geometry/foot_json.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/number_format.h"
 
@@ -243,7 +244,7 @@ RunResult ingest_run_dir(const std::string& dir) {
                      " m: expected them to reach intrusion.max_depth_m's last sample, " +
                      io::number::significant(end_depth, 6) + " m (a run cut short?)");
 
-  const geometry::Foot foot = geometry::Foot::paper(io_.foot, io_.foot_scale);
+  const geometry::Foot foot = io_.solid();
   RunResult r;
   r.curve = sample_force_trace(depth, force, io_, foot);
   r.dt_s = fact(facts, dir, "dt_s");
@@ -283,7 +284,10 @@ RunResult ingest_run_dir(const std::string& dir) {
   m.extra["shape_mix"] = std::string(to_string(s.shape));
   m.extra["compacted"] = s.bed.compacted ? "true" : "false";
   m.extra["seed"] = std::to_string(s.bed.seed);
-  m.extra["foot_scale"] = io::number::significant(io_.foot_scale, 6);
+  if (io_.foot_geometry)
+    geometry::foot_to_metadata(*io_.foot_geometry, &m);
+  else
+    m.extra["foot_scale"] = io::number::significant(io_.foot_scale, 6);
   m.extra["size_scale"] = io::number::significant(s.sand.size_scale, 6);
   m.extra["particles"] = std::to_string(r.n_bodies);
   m.extra["dt_s"] = io::number::significant(r.dt_s, 6);

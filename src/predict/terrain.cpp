@@ -138,7 +138,7 @@ TerrainLibrary TerrainLibrary::parse(std::string_view json_text, const std::stri
                                             ? e.at("source_file").get<std::string>()
                                             : std::string(),
                                         num("r2"), num("rmse"), static_cast<int>(num("n_points")), pred,
-                                        fit_warnings(fit, where)});
+                                        fit_warnings(fit, where), fit});
   }
   for (std::size_t i = 0; i < lib.entries_.size(); ++i)
     for (std::size_t k = 0; k < i; ++k)

@@ -12,6 +12,7 @@
 
 #include "internal.h"
 #include "terrafit/error.h"
+#include "terrafit/geometry/foot_json.h"
 #include "terrafit/geometry/foot.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/number_format.h"
@@ -272,7 +273,9 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
     it.sand = sand_number(it.medium);
     if (!it.foot_name.empty()) {
       try {
-        it.foot = geometry::Foot::paper(it.foot_name);
+        // A foot given by its dimensions (`# foot_json:`) as itself; a shape name as the paper's full-size foot.
+        it.foot = it.c.meta.extra.count("foot_json") ? geometry::foot_from_metadata(it.c.meta, it.rec->path)
+                                                     : std::optional<geometry::Foot>(geometry::Foot::paper(it.foot_name));
         it.foot_name = it.foot->name();
       } catch (const InputError&) {
         it.foot.reset();

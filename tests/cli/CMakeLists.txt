@@ -5,4 +5,9 @@ if(TARGET terrafit_cli)
   terrafit_add_test(robustness_cli SOURCES test_cli.cpp LIBS terrafit::io TIMEOUT 120)
   target_compile_definitions(test_robustness_cli PRIVATE TERRAFIT_CLI="$<TARGET_FILE:terrafit_cli>")
   add_dependencies(test_robustness_cli terrafit_cli)
+  # The foot options every command that takes a foot shares (docs/cli.md, "The foot").
+  terrafit_add_test(foot_cli SOURCES test_foot_options.cpp LIBS terrafit::calibration terrafit::geometry terrafit::io
+                    TIMEOUT 300)
+  target_compile_definitions(test_foot_cli PRIVATE TERRAFIT_CLI="$<TARGET_FILE:terrafit_cli>")
+  add_dependencies(test_foot_cli terrafit_cli)
 endif()

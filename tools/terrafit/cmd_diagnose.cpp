@@ -17,9 +17,9 @@ namespace terrafit::cli {
 namespace {
 
 struct DiagnoseCli {
-  std::string sim, real, foot, json, report;
+  std::string sim, real, json, report;
+  FootFlags foot;
   std::string pairs;  // PAIRS.json: several conditions diagnosed jointly
-  double foot_scale = -1.0;  // < 0 = from the curves' `# foot_scale` metadata, else 1
   double speed = -1, bed_depth = -1, container_width = -1, bed_density = -1;  // < 0 = not given
   bool quiet = false;
   bool ignore_metadata = false;
@@ -51,11 +51,11 @@ diagnosis::DiagnoseOptions options_of(const DiagnoseCli& o) {
 int run_joint(const DiagnoseCli& o) {
   if (o.joint && (!o.paper_case || !o.pairs.empty()))
     throw InputError("diagnose --joint: goes with --paper-case (the paper's 12 curves); use --pairs for your own");
-  if (!o.sim.empty() || !o.real.empty() || (o.paper_case && !o.joint) || o.confirm || !o.foot.empty() ||
-      o.foot_scale > 0)
+  if (!o.sim.empty() || !o.real.empty() || (o.paper_case && !o.joint) || o.confirm || o.foot.named() ||
+      o.foot.dimensioned() || o.foot.scale() > 0)
     throw InputError(
-        "diagnose --pairs: the pairs file gives the curves and feet; --sim, --real, --paper-case, --foot, "
-        "--foot-scale and --confirm do not combine with it");
+        "diagnose --pairs: the pairs file gives the curves and feet; --sim, --real, --paper-case, the foot "
+        "options (--foot, --foot-scale, dimensions) and --confirm do not combine with it");
   const diagnosis::DiagnoseOptions opt = options_of(o);
   io::OutputSet outputs;
   outputs.add_file(o.json, "--json");
@@ -78,11 +78,12 @@ int run(const DiagnoseCli& o) {
   outputs.add_file(o.json, "--json");
   outputs.add_file(o.report, "--report");
   Recording sim, real;
-  std::string foot_name = o.foot;
+  o.foot.check();
   if (o.paper_case) {
     // The paper's own case: the constant-area B-G model (Table 4) against the bundled curved-foot curve.
-    if (foot_name.empty()) foot_name = "hemispherical";
-    const geometry::FootShape shape = geometry::foot_shape_from_string(foot_name);
+    if (o.foot.dimensioned() || !o.foot.foot_json.empty() || o.foot.scale() > 0)
+      throw InputError("diagnose --paper-case: the paper's case is the paper's full-size feet: give --foot NAME only");
+    const geometry::FootShape shape = geometry::foot_shape_from_string(o.foot.foot.empty() ? "hemispherical" : o.foot.foot);
     sim.path = "constant-area model (Han et al. 2020 Table 4, sand 2)";
     sim.combined = diagnosis::paper_constant_area_curve(shape, 2);
     sim.replicates = {sim.combined};
@@ -95,17 +96,24 @@ int run(const DiagnoseCli& o) {
     sim = io::read_curve_csv(o.sim, o.read);
     real = io::read_curve_csv(o.real, o.read);
   }
-  if (foot_name.empty()) foot_name = real.combined.meta.foot.empty() ? sim.combined.meta.foot : real.combined.meta.foot;
-  if (foot_name.empty() && !real.replicates.empty()) foot_name = real.replicates.front().meta.foot;
-  if (foot_name.empty()) throw InputError("diagnose: expected --foot (the curves carry no '# foot' metadata)");
-  // REAL's metadata wins over SIM's: the scale is a fact of the test.
-  const double scale =
-      o.foot_scale > 0 ? o.foot_scale
-                        : geometry::foot_scale_from_metadata(
-                              real.combined.meta, geometry::foot_scale_from_metadata(sim.combined.meta, 1.0, o.sim),
-                              o.real);
-  if (!(scale > 0)) throw InputError("--foot-scale: expected a positive number, found " + std::to_string(scale));
-  const geometry::Foot foot = geometry::Foot::paper(foot_name, scale);
+  // REAL's metadata wins over SIM's: the foot and its scale are facts of the test.
+  const double meta_scale = geometry::foot_scale_from_metadata(
+      real.combined.meta, geometry::foot_scale_from_metadata(sim.combined.meta, 1.0, o.sim), o.real);
+  geometry::Foot foot;
+  if (o.paper_case) {
+    foot = geometry::Foot::paper(o.foot.foot.empty() ? "hemispherical" : o.foot.foot);
+  } else if (o.foot.named()) {
+    foot = *o.foot.from_options(meta_scale);
+  } else {
+    auto names_foot = [](const CurveMetadata& m) { return !m.foot.empty() || m.extra.count("foot_json"); };
+    const CurveMetadata* m = nullptr;
+    std::string src;
+    if (names_foot(real.combined.meta)) m = &real.combined.meta, src = o.real;
+    else if (names_foot(sim.combined.meta)) m = &sim.combined.meta, src = o.sim;
+    else if (!real.replicates.empty() && names_foot(real.replicates.front().meta)) m = &real.replicates.front().meta, src = o.real;
+    if (!m) throw InputError("diagnose: expected --foot (the curves carry no '# foot' metadata)");
+    foot = o.foot.for_curve(*m, src, meta_scale);
+  }
   const diagnosis::Diagnosis d =
       diagnosis::diagnose(sim.combined, real.combined, foot, opt, diagnosis::ReplicateCurves{sim.replicates, real.replicates, diagnosis::rig_evidence(sim), diagnosis::rig_evidence(real)});
   // Render everything first, then write: no partial output when something fails.
@@ -150,12 +158,15 @@ const bool registered = register_command(
       sub.add_option("--real", o->real, "recorded curve CSV (REAL)");
       sub.add_option("--pairs", o->pairs, "PAIRS.json: several test conditions (SIM/REAL pairs) diagnosed jointly (docs/data-format.md)");
       add_read_flags(sub, o->read);
-      sub.add_option("--foot", o->foot, "foot: hemispherical, semicylindrical, rectangular, circular (default: the curves' # foot)");
+      add_foot_flags(sub, o->foot,
+                     {.foot_default = "default: the curves' # foot",
+                      .scale_default = "default: the curves' # foot_scale, else 1",
+                      .scale_alias = false,
+                      .shape_only = false});
       sub.add_flag("--paper-case", o->paper_case,
                    "the paper's case: SIM = constant-area model (Table 4), REAL = test_data/han2020/<foot>_quartz-sand-2.csv");
       sub.add_flag("--joint", o->joint, "with --paper-case: the paper's 12 curves (4 feet x 3 sands) diagnosed jointly");
       sub.add_option("--data-dir", o->data_dir, "bundled data folder for --paper-case")->capture_default_str();
-      sub.add_option("--foot-scale", o->foot_scale, "linear scale of the paper's foot (0.25 = the DEM feet); default: the curves' # foot_scale, else 1")->check(kPositive);
       sub.add_option("--speed", o->speed, "REAL's intrusion speed [m/s] (plausibility of inertia; default: REAL's # speed_m_per_s)")->check(kPositive);
       sub.add_option("--bed-depth", o->bed_depth, "REAL's bed depth, surface to floor [m] (plausibility of floor; default: REAL's # bed_depth_m)")->check(kPositive);
       sub.add_option("--container-width", o->container_width, "REAL's container inner width [m] (plausibility of wall; default: REAL's # container_width_m)")->check(kPositive);

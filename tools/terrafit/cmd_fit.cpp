@@ -1,29 +1,31 @@
 // terrafit fit: calibrate one of the paper's models on a force-depth CSV and print the lmfit-style report.
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "command.h"
 #include "read_flags.h"
 #include "terrafit/calibration/fit.h"
 #include "terrafit/error.h"
+#include "terrafit/geometry/foot_json.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/output_set.h"
 
 namespace {
 
 struct FitArgs {
-  std::string data;
-  std::string foot;
+  std::vector<std::string> data;  // one curve CSV; several only for --model bekker (one plate each)
+  terrafit::cli::FootFlags foot;
   std::string model = "pressure-sinkage";
   std::string json;
   std::string weights = "none";
   std::string loss = "none";
   double loss_scale = 0.0;
   std::string zt;               // "" = foot thickness, "auto", or a depth in m
-  double scale = 0.0;           // 0 (not given) = the curve's "# foot_scale" metadata, else 1
   std::string plate_column;
   bool absolute_sigma = false;
   bool joint = false;
@@ -124,35 +126,83 @@ int run_fit(const FitArgs& a) {
                                a.model + "'");
   terrafit::io::OutputSet outputs;  // checked before the fit (docs/robustness.md)
   outputs.add_file(a.json, "--json");
-  const terrafit::Recording rec = terrafit::io::read_curve_csv(a.data, a.read);
-  for (const auto& w : rec.warnings) std::cerr << "terrafit: note: " << w << "\n";
+  a.foot.check();  // a conflicting foot is refused before any file is read
+  if (a.data.size() > 1 && kind != terrafit::models::ModelKind::kBekker)
+    throw terrafit::InputError("several curve files are fitted together only by --model bekker (one plate each); "
+                               "--model " + a.model + " fits one file");
+  std::vector<terrafit::Recording> recs;
+  for (const std::string& path : a.data) {
+    recs.push_back(terrafit::io::read_curve_csv(path, a.read));
+    for (const auto& w : recs.back().warnings) std::cerr << "terrafit: note: " << w << "\n";
+  }
+  const terrafit::Recording& rec = recs.front();
+  std::vector<std::string> warnings;
+  for (const auto& r : recs) warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
 
   tc::FitResult fit;
   if (kind == terrafit::models::ModelKind::kBekker) {
-    if (a.plate_column.empty())
-      throw terrafit::InputError("--model bekker needs --plate-column COLUMN (plate size per replicate)");
-    const auto plates = replicate_column(a.data, a.plate_column);
-    // A diameter column is halved: Bekker's b of a circular plate is its radius (docs/models.md).
-    const bool diameter = a.plate_column.find("diameter") != std::string::npos;
+    std::vector<terrafit::Curve> curves;
     std::vector<double> widths;
-    for (const auto& c : rec.replicates) {
-      auto it = plates.find(c.replicate);
-      if (it == plates.end())
-        throw terrafit::InputError(a.data, 0, a.plate_column, "no plate size for replicate '" + c.replicate + "'");
-      widths.push_back(diameter ? it->second / 2 : it->second);
+    if (!a.plate_column.empty()) {
+      // The plate size of each replicate from a column of the file(s).
+      if (a.foot.named() || a.foot.dimensioned() || a.foot.scale() > 0)
+        throw terrafit::InputError("--plate-column gives the plates' sizes: it does not combine with the foot options");
+      // A diameter column is halved: Bekker's b of a circular plate is its radius (docs/models.md).
+      const bool diameter = a.plate_column.find("diameter") != std::string::npos;
+      for (std::size_t i = 0; i < recs.size(); ++i) {
+        const auto plates = replicate_column(a.data[i], a.plate_column);
+        for (const auto& c : recs[i].replicates) {
+          auto it = plates.find(c.replicate);
+          if (it == plates.end())
+            throw terrafit::InputError(a.data[i], 0, a.plate_column, "no plate size for replicate '" + c.replicate + "'");
+          curves.push_back(c);
+          widths.push_back(diameter ? it->second / 2 : it->second);
+        }
+      }
+      fit.context["plate_column"] = a.plate_column;
+    } else {
+      // The plate of each replicate: the foot options (the same plate for every file), else its own metadata:
+      // a per-replicate plate_diameter_m column, the file's `# foot_json:`, or `# foot:` at `# foot_scale:`.
+      nlohmann::json feet = nlohmann::json::array();
+      for (std::size_t i = 0; i < recs.size(); ++i) {
+        const std::optional<terrafit::geometry::Foot> given =
+            a.foot.named() ? std::optional(a.foot.for_curve(recs[i].combined.meta, a.data[i])) : std::nullopt;
+        for (terrafit::Curve c : recs[i].replicates) {
+          const terrafit::geometry::Foot plate = given ? *given : a.foot.for_curve(c.meta, a.data[i]);
+          const double b = terrafit::geometry::bekker_plate_width_m(plate);
+          feet.push_back({{"file", a.data[i]}, {"replicate", c.replicate},
+                          {"foot", terrafit::geometry::foot_to_json(plate)}, {"b_m", b}});
+          if (!c.has_pressure()) {
+            // Pressure from the force on the plate's sole (flat plates: constant area).
+            c.pressure_Pa.clear();
+            for (double f : c.force_N) c.pressure_Pa.push_back(f / plate.full_area_m2());
+            if (!c.sd_N.empty()) {
+              c.sd_Pa.clear();
+              for (double sd : c.sd_N) c.sd_Pa.push_back(sd / plate.full_area_m2());
+            }
+          }
+          if (recs.size() > 1) c.replicate = a.data[i] + ":" + (c.replicate.empty() ? "mean" : c.replicate);
+          curves.push_back(std::move(c));
+          widths.push_back(b);
+        }
+      }
+      if (std::all_of(widths.begin(), widths.end(), [&](double b) { return b == widths.front(); }))
+        throw terrafit::InputError(
+            "--model bekker separates k_c from k_phi only with plates of at least two sizes, and every curve here "
+            "has the plate of b = " + std::to_string(widths.front()) + " m: give --plate-column COLUMN (a size per "
+            "replicate) or several files, each with its own plate ('# foot:' / '# foot_json:' metadata)");
+      fit.context["plates"] = feet;
     }
-    fit = tc::fit_bekker(rec.replicates, widths, mo);
-    fit.context["plate_column"] = a.plate_column;
+    const nlohmann::json ctx = fit.context;
+    fit = tc::fit_bekker(curves, widths, mo);
+    for (auto it = ctx.begin(); it != ctx.end(); ++it) fit.context[it.key()] = it.value();
   } else {
-    // The foot and its scale default to the curve's own metadata (`# foot:`, `# foot_scale:`), as DEM curves
-    // written by `terrafit simulate` carry them.
-    const std::string foot_name = a.foot.empty() ? rec.combined.meta.foot : a.foot;
-    if (foot_name.empty())
-      throw terrafit::InputError(a.data, 0, "", "--foot NAME is required for --model " + a.model +
-                                                    " (the file has no '# foot:' line)");
-    const double scale =
-        a.scale > 0.0 ? a.scale : terrafit::geometry::foot_scale_from_metadata(rec.combined.meta, 1.0, a.data);
-    const auto foot = terrafit::geometry::Foot::paper(foot_name, scale);
+    // The foot: the options (dimensions, JSON or the paper's foot at --foot-scale), else the curve's own
+    // metadata (`# foot:`, `# foot_json:`, `# foot_scale:`), as DEM curves written by `terrafit simulate` carry it.
+    if (!a.foot.named() && !terrafit::geometry::foot_from_metadata(rec.combined.meta, a.data.front()))
+      throw terrafit::InputError(a.data.front(), 0, "", "--foot NAME is required for --model " + a.model +
+                                                            " (the file has no '# foot:' line)");
+    const terrafit::geometry::Foot foot = a.foot.for_curve(rec.combined.meta, a.data.front());
     const terrafit::Curve* curve = &rec.combined;
     if (!a.replicate.empty()) {
       curve = nullptr;
@@ -162,17 +212,24 @@ int run_fit(const FitArgs& a) {
         ids += (ids.empty() ? "" : ", ") + c.replicate;
       }
       if (!curve)
-        throw terrafit::InputError(a.data, 0, "replicate", "no replicate '" + a.replicate + "' (found: " + ids + ")");
+        throw terrafit::InputError(a.data.front(), 0, "replicate", "no replicate '" + a.replicate + "' (found: " + ids + ")");
     }
     if (a.joint)
       fit = tc::fit_replicates_joint(rec.replicates, foot, mo);
     else
       fit = tc::fit_model(kind, *curve, foot, mo);
     if (!a.replicate.empty()) fit.context["replicate"] = a.replicate;
-    fit.context["foot_scale"] = scale;
+    // The paper foot's scale when the foot is one (a foot given by its dimensions has none).
+    if (!a.foot.dimensioned() && a.foot.foot_json.empty() && !rec.combined.meta.extra.count("foot_json"))
+      fit.context["foot_scale"] = a.foot.scale() > 0 ? a.foot.scale()
+                                                     : terrafit::geometry::foot_scale_from_metadata(
+                                                           rec.combined.meta, 1.0, a.data.front());
   }
-  fit.context["data_file"] = a.data;
-  fit.context["read_warnings"] = rec.warnings;
+  if (a.data.size() == 1)
+    fit.context["data_file"] = a.data.front();
+  else
+    fit.context["data_files"] = a.data;
+  fit.context["read_warnings"] = warnings;
   std::cout << (a.brief ? fit.brief_report() : fit.full_report());
   if (!a.json.empty()) {
     outputs.stage(a.json, terrafit::cli::json_text(fit.to_json()));
@@ -188,9 +245,15 @@ int run_fit(const FitArgs& a) {
 const bool registered = terrafit::cli::register_command(
     "fit", "Fit a model (pressure-sinkage, area, revised, bekker) to a force-depth CSV", [](CLI::App& sub) {
       auto a = std::make_shared<FitArgs>();
-      sub.add_option("data", a->data, "curve CSV (units in the header, e.g. depth_mm, force_N)")->required();
-      sub.add_option("--foot", a->foot,
-                     "foot: hemispherical, semicylindrical, rectangular, circular (default: the file's '# foot:' line)");
+      sub.add_option("data", a->data,
+                     "curve CSV (units in the header, e.g. depth_mm, force_N); several with --model bekker, one "
+                     "plate each")
+          ->required();
+      terrafit::cli::add_foot_flags(sub, a->foot,
+                                    {.foot_default = "default: the file's '# foot:' line",
+                                     .scale_default = "default: the file's '# foot_scale:', else 1",
+                                     .scale_alias = true,
+                                     .shape_only = false});
       sub.add_option("--model", a->model, "pressure-sinkage | area | revised | bekker")
           ->capture_default_str();
       sub.add_option("--json", a->json, "also write the result as JSON (atomically; input of later commands)");
@@ -201,11 +264,9 @@ const bool registered = terrafit::cli::register_command(
           ->check(terrafit::cli::kNonNegative);
       sub.add_option("--zt", a->zt, "revised model breakpoint: auto (profile + refine) or a depth in m "
                                     "(default: the foot's thickness)");
-      sub.add_option("--scale", a->scale,
-                     "linear scale of the paper foot (0.25 = the DEM feet; default: the file's '# foot_scale', else 1)")
-          ->check(terrafit::cli::kPositive);
       sub.add_option("--plate-column", a->plate_column,
-                     "bekker: per-replicate plate size column (a '*diameter*' column is halved to the radius)");
+                     "bekker: per-replicate plate size column [m] (a '*diameter*' column is halved to the radius); "
+                     "without it each file's plate is its foot (the foot options or the file's '# foot:')");
       sub.add_flag("--joint", a->joint, "pressure-sinkage: fit all replicates jointly instead of their mean");
       sub.add_option("--replicate", a->replicate, "fit this replicate (trial) alone instead of the replicates' mean");
       sub.add_flag("--brief", a->brief, "one-line report");
@@ -220,6 +281,9 @@ const bool registered = terrafit::cli::register_command(
           "      --zt auto --json fit.json\n"
           "  terrafit fit test_data/han2020/semicylindrical_quartz-sand-3.csv --foot semicylindrical --model area\n"
           "  terrafit fit plates.csv --model bekker --plate-column plate_diameter_m --loss huber\n"
+          "  terrafit fit plate60.csv plate80.csv plate100.csv --model bekker   # each file's '# foot:' plate\n"
+          "  terrafit fit plate.csv --foot circular --diameter 0.08 --model pressure-sinkage\n"
+          "  terrafit fit dem_circular.csv --foot circular --foot-scale 0.25\n"
           "  terrafit fit plates.csv --foot circular --replicate force-displacement_4 --brief");
       return terrafit::cli::Runner([a] { return run_fit(*a); });
     });

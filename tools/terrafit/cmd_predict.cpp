@@ -9,8 +9,10 @@
 #include <sstream>
 
 #include "command.h"
+#include "read_flags.h"
 #include "terrafit/calibration/fit.h"
 #include "terrafit/error.h"
+#include "terrafit/geometry/foot_json.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/json_input.h"
 #include "terrafit/io/number_format.h"
@@ -24,7 +26,8 @@ namespace {
 using nlohmann::json;
 
 struct PredictCliOptions {
-  std::string terrain, foot, library, fit;
+  std::string terrain, library, fit;
+  FootFlags foot;
   std::vector<double> loads, depths;
   std::string load_range, depth_range;
   double robot_mass_kg = predict::kNaN, robot_weight_N = predict::kNaN;
@@ -86,6 +89,11 @@ int run_predict(const PredictCliOptions& o) {
   outputs.add_file(o.json_out, "--json");
   // ---- Which model ----
   if (!o.fit.empty() && !o.terrain.empty()) throw InputError("give either --fit FIT.json or --terrain NAME, not both");
+  // The foot: --foot NAME (the paper's foot, at --foot-scale), with dimensions, or --foot-json.
+  const std::optional<geometry::Foot> foot = o.foot.from_options();
+  if (!foot && o.foot.scale() > 0) throw InputError("--foot-scale scales the paper's foot: give --foot NAME with it");
+  // A foot other than the paper's full-size one (the terrain library's feet).
+  const bool other_foot = foot && (o.foot.dimensioned() || !o.foot.foot_json.empty() || o.foot.scale() > 0);
   std::optional<predict::Predictor> pred;
   std::string source, medium;
   std::vector<std::string> fit_warnings;
@@ -93,7 +101,7 @@ int run_predict(const PredictCliOptions& o) {
     const std::string text = io::read_file(o.fit);
     // Parsed here first, so a document that is not JSON (or holds 1e999) is reported with its file, line, column.
     const json doc = io::parse_json(text, o.fit);
-    if (o.foot.empty()) {
+    if (!foot) {
       pred = predict::Predictor::from_json_text(text, o.fit, po);
     } else {
       calibration::FitResult fit;
@@ -102,7 +110,7 @@ int run_predict(const PredictCliOptions& o) {
       } catch (const InputError& e) {
         throw InputError(o.fit + ": " + e.what());
       }
-      pred = predict::Predictor::from_fit(fit, geometry::Foot::paper(o.foot), po);
+      pred = predict::Predictor::from_fit(fit, *foot, po);
     }
     // The fit's own warnings (already validated as a document above).
     if (doc.contains("warnings") && doc.at("warnings").is_array())
@@ -113,12 +121,17 @@ int run_predict(const PredictCliOptions& o) {
     if (o.terrain.empty())
       throw InputError("no model: give --terrain NAME --foot SHAPE (bundled library; `terrafit terrain list`) or "
                        "--fit FIT.json");
-    if (o.foot.empty())
+    if (!foot)
       throw InputError("--terrain needs --foot (hemispherical, semicylindrical, rectangular or circular)");
     const predict::TerrainLibrary lib = o.library.empty() ? predict::TerrainLibrary::load_bundled(po)
                                                           : predict::TerrainLibrary::load(o.library, po);
-    const predict::TerrainEntry& e = lib.find(o.terrain, o.foot);
-    pred = e.predictor;
+    const predict::TerrainEntry& e = lib.find(o.terrain, foot->name());
+    // The library's model of that shape; for another foot of the shape, the same fit carried to it
+    // (Predictor::from_fit with the foot, docs/predict.md).
+    if (other_foot)
+      pred = predict::Predictor::from_fit(calibration::FitResult::from_json(e.fit), *foot, po);
+    else
+      pred = e.predictor;
     medium = e.medium;
     fit_warnings = e.warnings;
     source = lib.path();
@@ -157,6 +170,7 @@ int run_predict(const PredictCliOptions& o) {
   std::cout << "source " << source << (medium.empty() ? "" : ", medium " + medium) << "; fitted depths "
             << mm(mp.depth_min_m) << " .. " << mm(mp.depth_max_m) << "\n";
   json out = {{"source", source}, {"model", std::string(models::to_string(mp.model))}, {"foot", mp.foot.name()},
+              {"foot_geometry", geometry::foot_to_json(mp.foot)},
               {"description", p.describe()}, {"confidence", level}, {"interval_kind", o.interval},
               {"fitted_depth_range_m", {mp.depth_min_m, num_or_null(mp.depth_max_m)}},
               {"model_range", {{"max_depth_m", num_or_null(mp.valid_depth_max_m)},
@@ -286,7 +300,10 @@ const bool registered = register_command(
     [](CLI::App& sub) {
       auto o = std::make_shared<PredictCliOptions>();
       sub.add_option("--terrain", o->terrain, "medium in the terrain library, e.g. quartz-sand-2");
-      sub.add_option("--foot", o->foot, "foot: hemispherical, semicylindrical, rectangular, circular");
+      add_foot_flags(sub, o->foot, {.foot_default = "with --fit: default the fit's own foot",
+                                    .scale_default = "",
+                                    .scale_alias = false,
+                                    .shape_only = false});
       sub.add_option("--library", o->library, "terrain library JSON (default: the bundled one)");
       sub.add_option("--fit", o->fit, "fit result JSON written by `terrafit fit` (instead of --terrain)");
       sub.add_option("--load", o->loads, "vertical load per foot [N] -> sinkage (repeatable)");
@@ -315,6 +332,7 @@ const bool registered = register_command(
           "  terrafit predict --terrain quartz-sand-1 --foot circular --load-range 5:60:5 --json table.json\n"
           "  terrafit predict --terrain quartz-sand-2 --foot circular --robot-mass 12 --feet 4 --sinkage-limit 0.015\n"
           "  terrafit predict --fit fit.json --depth 0.02 --interval prediction\n"
+          "  terrafit predict --fit fit.json --foot circular --diameter 0.08 --load 30\n"
           "  terrafit terrain list");
       return Runner([o] { return run_predict(*o); });
     });

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "command.h"
+#include "read_flags.h"
 #include "terrafit/dem/scenario.h"
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
@@ -30,12 +31,13 @@ namespace terrafit::cli {
 namespace {
 
 struct SimulateCliOptions {
-  std::string scenario, foot, sand = "quartz-sand-3", shape, out, json, vtk, bed;
+  std::string scenario, sand = "quartz-sand-3", shape, out, json, vtk, bed;
+  FootFlags foot;
   std::string rolling;  // --rolling: the rolling-resistance sub-model (overrides the scenario)
   std::string engine = "thin", export_dir, run_dir;
   int np = 1;
   bool compacted = false, loose = false, progress = false, no_progress = false, print_scenario = false;
-  double speed = 0.0, max_depth = 0.0, size_scale = 0.0, foot_scale = 0.0;
+  double speed = 0.0, max_depth = 0.0, size_scale = 0.0;
   long long seed = -1;
   int threads = -1;
 };
@@ -43,6 +45,17 @@ struct SimulateCliOptions {
 std::string default_out(const dem::Scenario& s, const std::string& engine) {
   return (engine == "liggghts" ? "liggghts_" : "dem_") + s.intrusion.foot + "_" + s.sand.name + (s.shape == dem::ShapeMix::kSpheres ? "_spheres" : "") +
          (s.bed.compacted ? "_compacted" : "") + ".csv";
+}
+
+// "circular foot (scale 0.25)", or for a foot given by its dimensions "circular foot (5026.5 mm^2 sole)".
+std::string foot_text(const dem::Scenario& s) {
+  std::ostringstream t;
+  t << std::setprecision(5) << s.intrusion.foot << " foot (";
+  if (s.intrusion.foot_geometry)
+    t << "given by its dimensions, " << s.intrusion.foot_geometry->full_area_m2() * 1e6 << " mm^2 cross-section)";
+  else
+    t << "scale " << s.intrusion.foot_scale << ")";
+  return t.str();
 }
 
 std::string sidecar(const std::string& csv) {
@@ -99,7 +112,7 @@ int run_liggghts_engine(const dem::Scenario& s, const SimulateCliOptions& o) {
   outputs.stage(json, json_text(nlohmann::json::parse(r.scenario_json)));
   outputs.commit();
   std::cout << std::setprecision(4) << "LIGGGHTS (" << r.liggghts_version << ", " << r.ranks << (r.ranks == 1 ? " rank" : " ranks")
-            << "): " << s.intrusion.foot << " foot (scale " << s.intrusion.foot_scale << ") into " << s.sand.name << " ("
+            << "): " << foot_text(s) << " into " << s.sand.name << " ("
             << dem::to_string(s.shape) << ", " << (s.bed.compacted ? "compacted" : "loose") << ", seed " << s.bed.seed << ")\n"
             << "  " << r.n_bodies << " particles (" << r.n_spheres << " spheres), dt " << r.dt_s * 1e6 << " us, " << r.steps
             << " steps (" << r.intrusion_steps << " intrusion), " << std::setprecision(3) << r.wall_seconds << " s wall\n"
@@ -117,10 +130,14 @@ int run_simulate(const SimulateCliOptions& o, CLI::App& sub) {
     // A scenario file names its foot and sand: they select the preset every key not given keeps, and a default
     // foot is never what an unattended run meant (docs/robustness.md).
     s = dem::scenario_from_json_text(io::read_file(o.scenario), o.scenario, {.require_foot_and_sand = true});
-    if (sub.count("--foot")) throw InputError("simulate: give --foot or --scenario, not both");
+    if (o.foot.named()) throw InputError("simulate: give --foot or --scenario, not both");
+    o.foot.check();
   } else {
-    if (o.foot.empty()) throw InputError("simulate: --foot NAME or --scenario FILE.json is required");
-    s = dem::Scenario::preset(o.foot, o.sand);
+    // The foot: --foot NAME (the paper's, at --foot-scale, default 0.25), with its dimensions, or --foot-json.
+    const std::optional<geometry::Foot> foot = o.foot.from_options();
+    if (!foot) throw InputError("simulate: --foot NAME or --scenario FILE.json is required");
+    s = dem::Scenario::preset(foot->name(), o.sand);
+    if (o.foot.dimensioned() || !o.foot.foot_json.empty()) s.intrusion.foot_geometry = *foot;
   }
   if (!o.scenario.empty() && sub.count("--sand")) throw InputError("simulate: give --sand or --scenario, not both");
   if (!o.shape.empty()) s.shape = dem::shape_mix_from_string(o.shape);
@@ -130,7 +147,11 @@ int run_simulate(const SimulateCliOptions& o, CLI::App& sub) {
   if (sub.count("--speed")) s.intrusion.speed_m_per_s = o.speed;
   if (sub.count("--max-depth")) s.intrusion.max_depth_m = o.max_depth;
   if (sub.count("--size-scale")) s.sand.size_scale = o.size_scale;
-  if (sub.count("--foot-scale")) s.intrusion.foot_scale = o.foot_scale;
+  if (o.foot.scale() > 0) {
+    if (s.intrusion.foot_geometry)
+      throw InputError("simulate: --foot-scale scales the paper's foot; the scenario gives its foot by its dimensions");
+    s.intrusion.foot_scale = o.foot.scale();
+  }
   if (sub.count("--seed")) s.bed.seed = static_cast<uint64_t>(o.seed);
   if (sub.count("--threads")) s.numerics.threads = o.threads;
   if (!o.vtk.empty()) s.output.vtk_dir = o.vtk;
@@ -190,7 +211,7 @@ int run_simulate(const SimulateCliOptions& o, CLI::App& sub) {
   outputs.stage(json, json_text(sj));
   outputs.commit();
   std::cout << std::setprecision(4);
-  std::cout << "DEM: " << s.intrusion.foot << " foot (scale " << s.intrusion.foot_scale << ") into " << s.sand.name
+  std::cout << "DEM: " << foot_text(s) << " into " << s.sand.name
             << " (" << dem::to_string(s.shape) << ", " << (s.bed.compacted ? "compacted" : "loose") << ", seed "
             << s.bed.seed << ")\n";
   std::cout << "  " << r.n_bodies << " particles (" << r.n_spheres << " spheres), dt " << r.dt_s * 1e6
@@ -222,7 +243,10 @@ const bool registered = register_command(
     [](CLI::App& sub) {
       auto o = std::make_shared<SimulateCliOptions>();
       sub.add_option("--scenario", o->scenario, "scenario JSON (docs/dem.md lists the keys)");
-      sub.add_option("--foot", o->foot, "hemispherical | semicylindrical | rectangular | circular");
+      add_foot_flags(sub, o->foot, {.foot_default = "",
+                                    .scale_default = "default 0.25",
+                                    .scale_alias = false,
+                                    .shape_only = false});
       sub.add_option("--sand", o->sand, "quartz-sand-1 | quartz-sand-2 | quartz-sand-3")->capture_default_str();
       sub.add_option("--shape", o->shape, "particle shapes: irregular (sphere/strip/polygon mix) | spheres");
       sub.add_option("--rolling", o->rolling,
@@ -233,7 +257,6 @@ const bool registered = register_command(
       sub.add_option("--max-depth", o->max_depth, "final depth below the free surface [m]")->check(kPositive);
       sub.add_option("--size-scale", o->size_scale, "coarse-graining factor on particle diameters (>= 1)")
           ->check(kPositive);
-      sub.add_option("--foot-scale", o->foot_scale, "linear scale of the paper's foot (default 0.25)")->check(kPositive);
       sub.add_option("--out,-o", o->out, "curve CSV to write (default dem_<foot>_<sand>.csv)");
       sub.add_option("--json", o->json, "scenario JSON to write (default beside the curve: .scenario.json)");
       sub.add_option("--vtk", o->vtk, "folder for VTK particle snapshots (ParaView: open particles.pvd)");

@@ -27,7 +27,7 @@ namespace han = terrafit::models::han2020;
 struct TablesArgs {
   std::string dir = "test_data/han2020";
   std::string json;
-  double scale = 1.0;
+  terrafit::cli::FootFlags foot;  // --foot-scale (and the deprecated --scale) only: the feet come by file name
   terrafit::io::ReadOptions read;
 };
 
@@ -35,6 +35,7 @@ int run_tables(const TablesArgs& a) {
   fs::path dir(a.dir);
   if (fs::is_directory(dir / "han2020")) dir /= "han2020";
   if (!fs::is_directory(dir)) throw terrafit::InputError(a.dir + ": not a folder");
+  const double scale = a.foot.scale() > 0 ? a.foot.scale() : 1.0;
   terrafit::io::OutputSet outputs;  // checked before the fits (docs/robustness.md)
   outputs.add_file(a.json, "--json");
   // A batch: each bad file is reported on its own line and skipped; the others are fitted; exit 2 at the end.
@@ -81,7 +82,7 @@ int run_tables(const TablesArgs& a) {
       skip(e.path, x.what());
       continue;
     }
-    const geo::Foot foot = geo::Foot::paper(e.shape, a.scale);
+    const geo::Foot foot = geo::Foot::paper(e.shape, scale);
     const tc::FitResult ps = tc::fit_pressure_sinkage(rec.combined, foot);
     const tc::FitResult rv = tc::fit_revised(rec.combined, foot);
     all_usable = all_usable && ps.usable() && rv.usable();
@@ -122,7 +123,7 @@ int run_tables(const TablesArgs& a) {
   t5 << "Table 5 analogue: A = a Z^b fitted (least squares in A) to the exact A(Z) on (0, 35 mm]\n";
   t5 << "foot             a (ours)            b (ours)            R2 (ours) | a paper  b paper  R2 paper\n";
   for (const auto& row : han::kTable5) {
-    const geo::Foot foot = geo::Foot::paper(row.foot, a.scale);
+    const geo::Foot foot = geo::Foot::paper(row.foot, scale);
     const tc::FitResult af = tc::fit_area_law(foot, 200);
     all_usable = all_usable && af.usable();
     char line[256];
@@ -156,9 +157,11 @@ const bool registered = terrafit::cli::register_command(
       auto a = std::make_shared<TablesArgs>();
       sub.add_option("dir", a->dir, "folder with <foot>_quartz-sand-<N>.csv (or its parent)")->capture_default_str();
       sub.add_option("--json", a->json, "also write every fit as JSON (atomically)");
-      sub.add_option("--scale", a->scale, "linear scale of the paper feet")
-          ->capture_default_str()
-          ->check(terrafit::cli::kPositive);
+      terrafit::cli::add_foot_flags(sub, a->foot,
+                                    {.foot_default = "",
+                                     .scale_default = "default 1; the feet are the paper's, named by the files",
+                                     .scale_alias = true,
+                                     .shape_only = true});
       terrafit::cli::add_read_flags(sub, a->read);
       sub.footer("Example:\n  terrafit tables test_data\nExit codes: 0 all fits usable, 1 some fit not usable, "
                  "2 bad input.");

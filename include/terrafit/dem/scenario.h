@@ -11,10 +11,12 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "terrafit/geometry/foot.h"
 #include "terrafit/io/curve.h"
 
 namespace terrafit::dem {
@@ -141,6 +143,11 @@ struct IntrusionOptions {
   // samples deeper than one mean diameter and flags the run if it exceeds this value [-]. L = foot width,
   // d = mean diameter, rho = particle density, p = force / cross-section.
   double inertial_number_limit = 1e-2;
+  // The foot given by its dimensions (JSON key intrusion.foot_geometry, geometry/foot_json.h); its shape is
+  // `foot`'s, and `foot_scale` does not apply. Unset: the paper's foot `foot` at `foot_scale`.
+  std::optional<geometry::Foot> foot_geometry;
+  // The foot the intrusion drives: foot_geometry, else the paper's foot at foot_scale.
+  geometry::Foot solid() const;
   bool IsValid(std::string* error) const;
 };
 

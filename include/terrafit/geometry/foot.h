@@ -61,6 +61,11 @@ struct Foot {
   void validate() const;
 };
 
+// Bekker's plate width b of a flat foot [m]: the radius of a circular plate, the smaller side of a rectangular
+// one (docs/models.md, "Bekker plate width"). Throws InputError for a curved foot (its area grows with depth:
+// it is no Bekker plate).
+double bekker_plate_width_m(const Foot& foot);
+
 // Linear scale of the paper foot a curve was recorded with, from its `# foot_scale:` metadata line (as
 // `terrafit simulate` writes it); `fallback` when the line is absent. Throws InputError naming `source` if the
 // value is not a positive number.

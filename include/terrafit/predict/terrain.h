@@ -3,6 +3,7 @@
 // built from curve files by `terrafit terrain build`. Format and provenance: docs/predict.md.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,6 +22,7 @@ struct TerrainEntry {
   int n_points = 0;          // points fitted
   Predictor predictor;
   std::vector<std::string> warnings;  // the fit's warnings (e.g. autocorrelated residuals: intervals too narrow)
+  nlohmann::json fit;        // the fit result document (FitResult::from_json): for another foot of this shape
 };
 
 class TerrainLibrary {
