@@ -270,34 +270,65 @@ double measure_free_surface(const System& sys, double lx, double ly) {
 }
 
 double measure_packing_fraction(const System& sys, double lx, double ly, double surface_z) {
+  // Core region: 2 mean diameters from the side walls, the floor and the free surface. Each body counts with
+  // its mass times the share of its volume inside the core: 1 when its member spheres' bounding box lies inside,
+  // 0 when outside, and for a body cut by the core's boundary the share by point sampling of its members' union
+  // (16 points per body diameter). Interior bodies are counted exactly, so a lattice whose cells tile the core
+  // gives its exact solid fraction (tests/dem/test_bulk.cpp).
   const double dm = mean_diameter(sys);
   const double m = 2.0 * dm;
   const Vec3 lo(m, m, m), hi(lx - m, ly - m, surface_z - m);
   if (!(hi.x() > lo.x() && hi.y() > lo.y() && hi.z() > lo.z())) return 0.0;
-  const double h = dm / 8.0;
-  const int nx = static_cast<int>((hi.x() - lo.x()) / h), ny = static_cast<int>((hi.y() - lo.y()) / h),
-            nz = static_cast<int>((hi.z() - lo.z()) / h);
-  if (nx < 1 || ny < 1 || nz < 1) return 0.0;
-  std::vector<char> in(static_cast<std::size_t>(nx) * ny * nz, 0);
-  for (std::size_t s = 0; s < sys.n_spheres(); ++s) {
-    const Vec3 p = sys.sphere_position(s);
-    const double r = sys.sphere_radius(s);
-    const int x0 = std::max(0, static_cast<int>(std::floor((p.x() - r - lo.x()) / h)));
-    const int x1 = std::min(nx - 1, static_cast<int>(std::floor((p.x() + r - lo.x()) / h)));
-    const int y0 = std::max(0, static_cast<int>(std::floor((p.y() - r - lo.y()) / h)));
-    const int y1 = std::min(ny - 1, static_cast<int>(std::floor((p.y() + r - lo.y()) / h)));
-    const int z0 = std::max(0, static_cast<int>(std::floor((p.z() - r - lo.z()) / h)));
-    const int z1 = std::min(nz - 1, static_cast<int>(std::floor((p.z() + r - lo.z()) / h)));
-    for (int k = z0; k <= z1; ++k)
-      for (int j = y0; j <= y1; ++j)
-        for (int i = x0; i <= x1; ++i) {
-          const Vec3 q = lo + Vec3((i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h);
-          if ((q - p).squaredNorm() <= r * r) in[(static_cast<std::size_t>(k) * ny + j) * nx + i] = 1;
-        }
+  const double rho = sys.options().particle.density_kg_m3;
+  double mass_in = 0.0;
+  const std::size_t ns = sys.n_spheres();
+  for (std::size_t s0 = 0; s0 < ns;) {
+    const std::size_t b = sys.sphere_body(s0);
+    std::size_t s1 = s0;
+    Vec3 bmin = Vec3::Constant(1e300), bmax = Vec3::Constant(-1e300);
+    while (s1 < ns && sys.sphere_body(s1) == b) {
+      const Vec3 p = sys.sphere_position(s1);
+      const double r = sys.sphere_radius(s1);
+      bmin = bmin.cwiseMin(p - Vec3::Constant(r));
+      bmax = bmax.cwiseMax(p + Vec3::Constant(r));
+      ++s1;
+    }
+    const double mass = sys.body_mass(b);
+    if ((bmin.array() >= lo.array()).all() && (bmax.array() <= hi.array()).all()) {
+      mass_in += mass;
+    } else if ((bmax.array() > lo.array()).all() && (bmin.array() < hi.array()).all()) {
+      // Sample points on a grid anchored at the core's corner, so that the core's faces fall between points:
+      // the in/out test is then exact and only the sphere surfaces are discretised (in both counts alike).
+      const double h = sys.body_diameter(b) / 16.0;
+      int i0[3], i1[3];
+      for (int a = 0; a < 3; ++a) {
+        i0[a] = static_cast<int>(std::floor((bmin[a] - lo[a]) / h));
+        i1[a] = static_cast<int>(std::ceil((bmax[a] - lo[a]) / h));
+      }
+      std::size_t all = 0, in = 0;
+      for (int k = i0[2]; k < i1[2]; ++k)
+        for (int j = i0[1]; j < i1[1]; ++j)
+          for (int i = i0[0]; i < i1[0]; ++i) {
+            const Vec3 q = lo + h * Vec3(i + 0.5, j + 0.5, k + 0.5);
+            bool inside = false;
+            for (std::size_t t = s0; t < s1 && !inside; ++t) {
+              const double r = sys.sphere_radius(t);
+              inside = (q - sys.sphere_position(t)).squaredNorm() <= r * r;
+            }
+            if (!inside) continue;
+            ++all;
+            if ((q.array() >= lo.array()).all() && (q.array() <= hi.array()).all()) ++in;
+          }
+      if (all > 0) mass_in += mass * static_cast<double>(in) / static_cast<double>(all);
+    }
+    s0 = s1;
   }
-  std::size_t c = 0;
-  for (char v : in) c += v;
-  return static_cast<double>(c) / static_cast<double>(in.size());
+  const Vec3 e = hi - lo;
+  return mass_in / (rho * e.x() * e.y() * e.z());
+}
+
+double measure_bulk_density(const System& sys, double lx, double ly, double surface_z) {
+  return sys.options().particle.density_kg_m3 * measure_packing_fraction(sys, lx, ly, surface_z);
 }
 
 double settle_measure(const System& sys) {

@@ -232,6 +232,7 @@ bool System::advance_positions() {
     }
   }
   walls_.plate_z += dt * walls_.plate_vz;
+  walls_.x_max_bottom_z += dt * walls_.x_max_bottom_vz;
   walls_.foot_origin.z() += dt * walls_.foot_vz;
   return moved != 0;
 }
@@ -241,7 +242,10 @@ void System::rebuild_neighbours() {
   const std::size_t ns = n_spheres();
   std::vector<uint32_t> old_start = std::move(nl_start_), old_j = std::move(nl_j_);
   std::vector<double> old_hist = std::move(nl_hist_);
-  const bool have_old = old_start.size() == ns + 1;
+  // Spheres added since the last rebuild are appended (add_body), so the old indices still name the same
+  // spheres: the histories of the old ones are carried over.
+  const std::size_t old_ns = old_start.empty() ? 0 : old_start.size() - 1;
+  const bool have_old = !old_start.empty() && old_ns <= ns;
   nl_start_.assign(ns + 1, 0);
   nl_j_.clear();
   nl_hist_.clear();
@@ -320,7 +324,7 @@ void System::rebuild_neighbours() {
     uint32_t k = nl_start_[i];
     visit(static_cast<std::size_t>(i), [&](uint32_t j) { nl_j_[k++] = j; });
     std::sort(nl_j_.begin() + nl_start_[i], nl_j_.begin() + nl_start_[i + 1]);
-    if (have_old) {
+    if (have_old && static_cast<std::size_t>(i) < old_ns) {
       // Carry the tangential history of pairs that stay in the list.
       uint32_t o = old_start[i];
       const uint32_t oe = old_start[i + 1];
@@ -537,12 +541,13 @@ void System::compute_forces(bool kick) {
         return Vec3::Zero();
       };
       const Vec3 zero = Vec3::Zero();
-      if (w.floor) plane(0, ri - zi, Vec3(0, 0, 1), zero);
+      if (w.floor) plane(0, w.floor_at(xi, yi) ? ri - zi : -1.0, Vec3(0, 0, 1), zero);
       if (w.sides) {
-        plane(1, ri - xi, Vec3(1, 0, 0), zero);
-        plane(2, ri - (w.x_max - xi), Vec3(-1, 0, 0), zero);
-        plane(3, ri - yi, Vec3(0, 1, 0), zero);
-        plane(4, ri - (w.y_max - yi), Vec3(0, -1, 0), zero);
+        // An absent wall (or the part below a lifted x_max plate) is a negative overlap: its history is cleared.
+        plane(1, w.wall_x0 ? ri - xi : -1.0, Vec3(1, 0, 0), zero);
+        plane(2, w.wall_x1 && zi > w.x_max_bottom_z ? ri - (w.x_max - xi) : -1.0, Vec3(-1, 0, 0), zero);
+        plane(3, w.wall_y0 ? ri - yi : -1.0, Vec3(0, 1, 0), zero);
+        plane(4, w.wall_y1 ? ri - (w.y_max - yi) : -1.0, Vec3(0, -1, 0), zero);
       }
       if (w.plate) fpz -= plane(5, ri - (w.plate_z - zi), Vec3(0, 0, -1), Vec3(0, 0, w.plate_vz)).z();
       if (w.foot_on) {
@@ -668,13 +673,102 @@ double System::elastic_energy() const {
   for (std::size_t i = 0; i < n_spheres(); ++i) {
     const double r = sr_[i];
     auto add = [&](double ov) { if (ov > 0) e += hertz_energy(pc_pw_.e_star, r, ov); };
-    if (walls_.floor) add(r - sz_[i]);
+    if (walls_.floor && walls_.floor_at(sx_[i], sy_[i])) add(r - sz_[i]);
     if (walls_.sides) {
-      add(r - sx_[i]); add(r - (walls_.x_max - sx_[i]));
-      add(r - sy_[i]); add(r - (walls_.y_max - sy_[i]));
+      if (walls_.wall_x0) add(r - sx_[i]);
+      if (walls_.wall_x1 && sz_[i] > walls_.x_max_bottom_z) add(r - (walls_.x_max - sx_[i]));
+      if (walls_.wall_y0) add(r - sy_[i]);
+      if (walls_.wall_y1) add(r - (walls_.y_max - sy_[i]));
     }
   }
   return e;
+}
+
+std::size_t System::remove_bodies(const std::vector<char>& remove) {
+  const std::size_t nb = n_bodies(), ns = n_spheres();
+  if (remove.size() != nb) throw InputError("remove_bodies: one flag per body expected");
+  std::size_t removed = 0;
+  for (char r : remove) removed += r != 0;
+  if (removed == 0) return 0;
+  // New index of each kept body and sphere (order kept); kNone for removed ones.
+  constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+  std::vector<uint32_t> body_map(nb, kNone), sphere_map(ns, kNone);
+  uint32_t nbk = 0, nsk = 0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (remove[b]) continue;
+    body_map[b] = nbk++;
+    for (uint32_t s = bfirst_[b]; s < bfirst_[b] + bcount_[b]; ++s) sphere_map[s] = nsk++;
+  }
+  auto compact_bodies = [&](auto& v) {
+    for (std::size_t b = 0; b < nb; ++b)
+      if (body_map[b] != kNone) v[body_map[b]] = v[b];
+    v.resize(nbk);
+  };
+  for (auto* v : {&bx_, &by_, &bz_, &bvx_, &bvy_, &bvz_, &bwx_, &bwy_, &bwz_, &blx_, &bly_, &blz_, &qw_, &qx_,
+                  &qy_, &qz_, &bfx_, &bfy_, &bfz_, &btx_, &bty_, &btz_, &mass_, &ixx_, &iyy_, &izz_, &bdiam_,
+                  &inv_i_min_, &inv_mass_})
+    compact_bodies(*v);
+  compact_bodies(shape_);
+  compact_bodies(bflags_);
+  compact_bodies(bcount_);
+  {
+    uint32_t f = 0;
+    for (std::size_t b = 0; b < nbk; ++b) {
+      bfirst_[b] = f;
+      f += bcount_[b];
+    }
+    bfirst_.resize(nbk);
+  }
+  auto compact_spheres = [&](auto& v, std::size_t per) {
+    if (v.size() != per * ns) return;  // e.g. sx0_ before the first rebuild
+    for (std::size_t s = 0; s < ns; ++s)
+      if (sphere_map[s] != kNone)
+        for (std::size_t k = 0; k < per; ++k) v[per * sphere_map[s] + k] = v[per * s + k];
+    v.resize(per * nsk);
+  };
+  for (auto* v : {&sx_, &sy_, &sz_, &sr_, &sox_, &soy_, &soz_, &sx0_, &sy0_, &sz0_}) compact_spheres(*v, 1);
+  compact_spheres(sbody_, 1);
+  for (auto& b : sbody_) b = body_map[b];
+  compact_spheres(wall_hist_, 3 * kWallSlots);
+  compact_spheres(wall_touch_, 1);
+  // Neighbour list: drop the pairs of removed spheres, renumber the rest (j > i is kept by the monotone map).
+  if (nl_start_.size() == ns + 1) {
+    std::vector<uint32_t> start(nsk + 1, 0), js;
+    std::vector<double> hist;
+    js.reserve(nl_j_.size());
+    hist.reserve(nl_hist_.size());
+    for (std::size_t i = 0; i < ns; ++i) {
+      if (sphere_map[i] == kNone) continue;
+      for (uint32_t p = nl_start_[i]; p < nl_start_[i + 1]; ++p) {
+        const uint32_t j = sphere_map[nl_j_[p]];
+        if (j == kNone) continue;
+        js.push_back(j);
+        hist.insert(hist.end(), nl_hist_.begin() + 3 * p, nl_hist_.begin() + 3 * p + 3);
+      }
+      start[sphere_map[i] + 1] = static_cast<uint32_t>(js.size());
+    }
+    nl_start_ = std::move(start);
+    nl_j_ = std::move(js);
+    nl_hist_ = std::move(hist);
+  } else {
+    nl_start_.clear();
+    list_valid_ = false;
+  }
+  r_max_ = 0.0;
+  r_min_ = 1e300;
+  for (double r : sr_) {
+    r_max_ = std::max(r_max_, r);
+    r_min_ = std::min(r_min_, r);
+  }
+  split_list_ = static_cast<std::size_t>(-1);  // thread ranges are recomputed
+  forces_valid_ = false;
+  return removed;
+}
+
+std::size_t System::remove_bodies_below(double z) {
+  std::vector<char> remove(n_bodies(), 0);
+  for (std::size_t b = 0; b < n_bodies(); ++b) remove[b] = bz_[b] < z;
+  return remove_bodies(remove);
 }
 
 void System::sort_spatially() {

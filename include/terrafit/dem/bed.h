@@ -58,8 +58,12 @@ std::vector<BodyState> extract_bodies(const System& sys);
 // Free surface: the box's central region (2 largest grains from the walls) is cut into square columns of
 // width 2 mean diameters; the surface is the mean over columns of the highest sphere top in each [m].
 double measure_free_surface(const System& sys, double box_x, double box_y);
-// Solid fraction of the central bulk (2 mean diameters from walls, floor and surface) by point sampling [-].
+// Solid fraction of the central bulk (2 mean diameters from walls, floor and surface): the mass of the bodies
+// inside it (a body cut by its boundary by the sampled share of its volume) over particle density x its volume
+// [-]. The one rule for a DEM bed's packing and bulk density (simulate, bulk-test; docs/dem-bulk-tests.md).
 double measure_packing_fraction(const System& sys, double box_x, double box_y, double surface_z);
+// Dry bulk density of the same core: particle density x measure_packing_fraction [kg/m^3].
+double measure_bulk_density(const System& sys, double box_x, double box_y, double surface_z);
 
 // Mean kinetic energy per body divided by (mean body weight x mean diameter) [-].
 double settle_measure(const System& sys);

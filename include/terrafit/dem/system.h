@@ -4,7 +4,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -74,6 +76,25 @@ struct Walls {
   Vec3 foot_origin = Vec3::Zero();    // lowest point of the foot [m]
   double foot_vz = 0.0;               // [m/s]
   double slope_deg = 0.0;             // gravity tilt about y for slope tests [deg]
+  // Open sides and a finite floor (bulk tests, docs/dem-bulk-tests.md); the defaults are the closed box.
+  // With `sides`, each side wall can be left out; the x = x_max wall (a side plate) exists only above
+  // x_max_bottom_z, which rises at x_max_bottom_vz: lifting it from 0 lets the grains out under it, and
+  // +infinity removes it.
+  bool wall_x0 = true, wall_x1 = true, wall_y0 = true, wall_y1 = true;
+  double x_max_bottom_z = 0.0;        // [m]
+  double x_max_bottom_vz = 0.0;       // [m/s]
+  // The floor exists only for x <= floor_x_max and within floor_radius of (floor_cx, floor_cy); a sphere
+  // whose centre is outside falls past its edge [m].
+  double floor_x_max = std::numeric_limits<double>::infinity();
+  double floor_radius = std::numeric_limits<double>::infinity();
+  double floor_cx = 0.0, floor_cy = 0.0;
+  // Whether the floor supports a sphere centred at (x, y).
+  bool floor_at(double x, double y) const {
+    if (x > floor_x_max) return false;
+    if (std::isinf(floor_radius)) return true;
+    const double dx = x - floor_cx, dy = y - floor_cy;
+    return dx * dx + dy * dy <= floor_radius * floor_radius;
+  }
 };
 
 struct SystemOptions {
@@ -149,6 +170,12 @@ class System {
   // The same by O(N^2) search (for tests).
   std::vector<std::pair<std::size_t, std::size_t>> brute_force_pairs() const;
   void rebuild_neighbours();
+
+  // Deletes the bodies with remove[b] != 0 (remove.size() == n_bodies()); the others keep their order, state
+  // and contact histories (pair and wall). Returns how many were removed.
+  std::size_t remove_bodies(const std::vector<char>& remove);
+  // Deletes the bodies whose centre of mass is below z [m] (grains that left over an open edge).
+  std::size_t remove_bodies_below(double z);
 
   // Sorted-by-space re-ordering of bodies (for cache locality); call before the run, drops contact history.
   void sort_spatially();
