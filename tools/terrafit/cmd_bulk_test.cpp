@@ -30,6 +30,7 @@ struct BulkCliOptions {
   long long seed = 1;
   int threads = 1;
   double size_scale = 0.0, friction = -1.0, rolling_friction = -1.0, restitution = -1.0;
+  dem::BulkTestOptions test;  // geometry (the defaults of dem::BulkTestOptions unless given)
 };
 
 // Two-sided 95 % Student t quantile t_{0.975, df}.
@@ -75,8 +76,9 @@ int run(const BulkCliOptions& o, CLI::App& sub) {
   s.numerics.threads = o.threads;
   std::string err;
   if (!s.IsValid(&err)) throw InputError("scenario: " + err);
-  dem::BulkTestOptions bo;
+  dem::BulkTestOptions bo = o.test;
   bo.method = method;
+  if (!bo.IsValid(&err)) throw InputError("bulk test: " + err);
   const std::string mname(dem::to_string(method));
   const std::string out = o.out.empty() ? "bulk-test_" + o.sand + "_" + mname : o.out;
   io::OutputSet outputs;  // checked before the runs
@@ -85,7 +87,7 @@ int run(const BulkCliOptions& o, CLI::App& sub) {
   std::cout << "bulk-test " << mname << " " << s.sand.name << " (" << dem::to_string(s.shape) << ", size scale "
             << s.sand.size_scale << ", friction " << s.sand.particle_particle.friction << ", rolling friction "
             << s.sand.particle_particle.rolling_friction << ", restitution " << s.sand.particle_particle.restitution
-            << "), " << o.replicates << " replicate(s)\n";
+            << "), " << o.replicates << " replicate(s)" << std::endl;
   std::vector<dem::BulkTestResult> results;
   std::vector<double> angles, densities;
   for (int k = 0; k < o.replicates; ++k) {
@@ -102,7 +104,7 @@ int run(const BulkCliOptions& o, CLI::App& sub) {
       densities.push_back(r.bulk_density_kg_m3);
     }
     std::cout << std::setprecision(2) << ", bodies " << r.bodies_initial << " -> " << r.bodies_final << ", "
-              << r.sim_time_s << " s simulated, " << std::setprecision(1) << r.wall_seconds << " s wall\n";
+              << r.sim_time_s << " s simulated, " << std::setprecision(1) << r.wall_seconds << " s wall" << std::endl;
     results.push_back(std::move(r));
   }
   const Stats a = stats(angles), d = stats(densities);
@@ -232,6 +234,12 @@ const bool registered = register_command(
           ->check(kNonNegative);
       sub.add_option("--restitution", o->restitution, "particle-particle restitution (default: the preset's)")
           ->check(kPositive);
+      sub.add_option("--box-x", o->test.plate_box_x_m, "drawing plate: box length [m]")->check(kPositive)->capture_default_str();
+      sub.add_option("--box-y", o->test.plate_box_y_m, "drawing plate: box width [m]")->check(kPositive)->capture_default_str();
+      sub.add_option("--fill-height", o->test.plate_fill_height_m, "drawing plate: fill height [m]")
+          ->check(kPositive)
+          ->capture_default_str();
+      sub.add_option("--base-radius", o->test.base_radius_m, "funnel: base disc radius [m]")->check(kPositive)->capture_default_str();
       sub.footer("Example:\n  terrafit bulk-test --sand quartz-sand-3 --method drawing-plate --replicates 3 --out bulk3\n"
                  "Geometry and the angle estimator: docs/dem-bulk-tests.md.\n"
                  "Exit codes: 0 written, 1 a run did not settle or gave no slope, 2 bad input (nothing is written).");
