@@ -541,11 +541,17 @@ void System::compute_forces(bool kick) {
         return Vec3::Zero();
       };
       const Vec3 zero = Vec3::Zero();
-      if (w.floor) plane(0, w.floor_at(xi, yi) ? ri - zi : -1.0, Vec3(0, 0, 1), zero);
+      // A finite floor is a sheet, not a half-space: a sphere whose centre is outside it or has sunk below half
+      // its radius has gone past the edge and is not pushed back (a clump's member swinging back under the edge
+      // would otherwise meet a deep overlap and be shot away).
+      if (w.floor)
+        plane(0, w.floor_at(xi, yi) && (w.floor_infinite() || zi > 0.5 * ri) ? ri - zi : -1.0, Vec3(0, 0, 1), zero);
       if (w.sides) {
         // An absent wall (or the part below a lifted x_max plate) is a negative overlap: its history is cleared.
         plane(1, w.wall_x0 ? ri - xi : -1.0, Vec3(1, 0, 0), zero);
-        plane(2, w.wall_x1 && zi > w.x_max_bottom_z ? ri - (w.x_max - xi) : -1.0, Vec3(-1, 0, 0), zero);
+        // Under a lifted plate a sphere that has passed it (centre beyond x_max) is not pushed back either.
+        plane(2, w.wall_x1 && zi > w.x_max_bottom_z && (w.x_max_bottom_z <= 0.0 || xi < w.x_max) ? ri - (w.x_max - xi) : -1.0,
+              Vec3(-1, 0, 0), zero);
         plane(3, w.wall_y0 ? ri - yi : -1.0, Vec3(0, 1, 0), zero);
         plane(4, w.wall_y1 ? ri - (w.y_max - yi) : -1.0, Vec3(0, -1, 0), zero);
       }

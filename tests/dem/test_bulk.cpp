@@ -179,3 +179,20 @@ TEST(BulkDem, FrictionlessSpheresLeaveAMuchFlatterSlopeThanFrictionalOnes) {
   EXPECT_LT(rough.bodies_final, rough.bodies_initial);
   EXPECT_EQ(rough.bodies_initial, smooth.bodies_initial);  // the same bed seed: the same grains
 }
+
+// A finite floor is a sheet: a sphere that has sunk below half its radius at the edge (as a clump's member
+// swinging back under it) is not shot upwards by the deep overlap; on the closed box's floor it would be.
+TEST(BulkDem, AFiniteFloorDoesNotPushBackASphereThatWentPastItsEdge) {
+  SystemOptions o;
+  o.particle = {2650.0, 5.0e6, 0.3};
+  o.dt = 0.2 * rayleigh_time(1e-3, o.particle);
+  o.skin = 2e-4;
+  System ledge(o), closed(o);
+  ledge.walls().sides = closed.walls().sides = false;
+  ledge.walls().floor_x_max = 0.01;
+  for (System* s : {&ledge, &closed}) s->add_sphere(1e-3, Vec3(0.0095, 0.0, 0.3e-3));
+  ledge.step();
+  closed.step();
+  EXPECT_LE(ledge.body_velocity(0).z(), 0.0);
+  EXPECT_GT(closed.body_velocity(0).z(), 0.1);
+}

@@ -88,7 +88,9 @@ struct Walls {
   double floor_x_max = std::numeric_limits<double>::infinity();
   double floor_radius = std::numeric_limits<double>::infinity();
   double floor_cx = 0.0, floor_cy = 0.0;
-  // Whether the floor supports a sphere centred at (x, y).
+  bool floor_infinite() const { return std::isinf(floor_x_max) && std::isinf(floor_radius); }
+  // Whether the floor supports a sphere centred at (x, y) (a finite floor also needs the centre above half the
+  // radius: System::compute_forces).
   bool floor_at(double x, double y) const {
     if (x > floor_x_max) return false;
     if (std::isinf(floor_radius)) return true;
