@@ -133,6 +133,19 @@ std::vector<ProfileBin> profile_radial(const std::vector<SurfaceSphere>& spheres
   return out;
 }
 
+std::string heap_problem(const SlopeFit& f, double dmean_m) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::size_t k = 0; k < f.profile.size(); ++k)
+    if (f.used[k]) lo = std::min(lo, f.profile[k].s), hi = std::max(hi, f.profile[k].s);
+  const double rise = std::fabs(f.slope) * (hi - lo);
+  if (rise >= kMinHeapRiseDmean * dmean_m) return "";
+  std::ostringstream m;
+  m << "the fitted surface rises " << rise * 1e3 << " mm over its " << (hi - lo) * 1e3 << " mm range, less than "
+    << kMinHeapRiseDmean << " mean grain diameters (" << kMinHeapRiseDmean * dmean_m * 1e3
+    << " mm): a layer of grains, not a heap's slope (" << f.angle_deg << " deg is not an angle of stability)";
+  return m.str();
+}
+
 SlopeFit fit_surface_slope(const std::vector<ProfileBin>& profile, double s_lo, double s_hi, double min_top) {
   SlopeFit f;
   f.profile = profile;
@@ -309,6 +322,7 @@ BulkTestResult run_bulk_test(const Scenario& s0, const BulkTestOptions& o, uint6
         r.fit = fit_surface_slope(sloped, r.fit.s_lo, r.fit.s_hi, o.min_top_dmean * z.dmean);
         r.fit.profile = prof;
       }
+      r.heap_problem = heap_problem(r.fit, z.dmean);
     }
     r.steps += sys.steps();
     r.bodies_final = sys.n_bodies();
@@ -380,6 +394,7 @@ BulkTestResult run_bulk_test(const Scenario& s0, const BulkTestOptions& o, uint6
     const auto prof = profile_radial(sp, 0.0, 0.0, R, o.bin_dmean * z.dmean);
     r.fit = fit_surface_slope(prof, o.wall_margin_dmean * z.dmean, R - o.toe_margin_dmean * z.dmean,
                               o.min_top_dmean * z.dmean);
+    r.heap_problem = heap_problem(r.fit, z.dmean);
     r.steps = sys.steps();
     r.bodies_final = sys.n_bodies();
     r.spheres_final = sys.n_spheres();

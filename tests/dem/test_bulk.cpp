@@ -196,3 +196,21 @@ TEST(BulkDem, AFiniteFloorDoesNotPushBackASphereThatWentPastItsEdge) {
   EXPECT_LE(ledge.body_velocity(0).z(), 0.0);
   EXPECT_GT(closed.body_velocity(0).z(), 0.1);
 }
+
+TEST(BulkAngle, ALayerOfGrainsIsNotAHeapAndIsRefusedNotReportedAsAnAngle) {
+  // A 7-degree "slope" over 30 mm rises 3.7 mm: less than 3 mean diameters of 2 mm grains (6 mm), so no angle of
+  // stability; the same line over 60 mm (7.4 mm) is a heap's slope.
+  auto line_profile = [](double length_m) {
+    std::vector<ProfileBin> p;
+    for (int i = 0; i < 30; ++i) {
+      const double s = (i + 0.5) * length_m / 30;
+      p.push_back({s, 0.01 - std::tan(7.0 * 3.14159265358979 / 180.0) * s, 5});
+    }
+    return p;
+  };
+  const SlopeFit short_fit = fit_surface_slope(line_profile(0.03), 0.0, 0.03, -1.0);
+  EXPECT_NEAR(short_fit.angle_deg, 7.0, 1e-6);
+  EXPECT_NE(heap_problem(short_fit, 0.002).find("not a heap's slope"), std::string::npos);
+  const SlopeFit long_fit = fit_surface_slope(line_profile(0.06), 0.0, 0.06, -1.0);
+  EXPECT_EQ(heap_problem(long_fit, 0.002), "");
+}

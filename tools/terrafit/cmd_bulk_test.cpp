@@ -93,6 +93,10 @@ int run(const BulkCliOptions& o, CLI::App& sub) {
   for (int k = 0; k < o.replicates; ++k) {
     const uint64_t seed = static_cast<uint64_t>(o.seed) + static_cast<uint64_t>(k);
     dem::BulkTestResult r = dem::run_bulk_test(s, bo, seed);
+    // No angle of stability without a heap: say so and stop (exit 1, nothing written), never print it as one.
+    if (!r.heap_problem.empty())
+      throw SolverError("bulk-test " + mname + ", replicate " + std::to_string(k + 1) + " (seed " + std::to_string(seed) +
+                        "): no angle of stability: " + r.heap_problem);
     std::cout << std::fixed << std::setprecision(2) << "  replicate " << k + 1 << " (seed " << seed << "):";
     if (r.fit.n > 0) {
       std::cout << " angle " << r.fit.angle_deg << " +- " << r.fit.angle_se_deg << " deg (" << r.fit.n << " bins)";

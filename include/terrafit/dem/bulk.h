@@ -56,6 +56,11 @@ struct SlopeFit {
   std::vector<char> used;               // per bin: in the fit
 };
 SlopeFit fit_surface_slope(const std::vector<ProfileBin>& profile, double s_lo, double s_hi, double min_top);
+// A slope is a heap's only when the fitted line rises at least this many mean grain diameters over the bins it
+// used: a free surface is rough on the scale of one grain, so a smaller rise cannot be told from a layer of grains.
+inline constexpr double kMinHeapRiseDmean = 3.0;  // [-]
+// "" when the fit's rise reaches that, else why its angle is not an angle of stability (rise, range, angle).
+std::string heap_problem(const SlopeFit& fit, double dmean_m);
 
 // Table 2 of the seed paper (measured on the real sands): bulk density and angle of stability by the drawing-plate
 // and funnel methods, mean +- SD [kg/m^3], [deg]. found = false for a sand that is not one of the three presets.
@@ -103,6 +108,9 @@ struct BulkTestResult {
   BulkMethod method = BulkMethod::kDrawingPlate;
   uint64_t seed = 0;
   SlopeFit fit;                          // angle; empty (n = 0) for the density method
+  // Why fit's angle is not an angle of stability ("" = it is: the surface is a heap's slope, heap_problem()).
+  // Such a result is never reported as an angle (the CLI stops with exit 1).
+  std::string heap_problem;
   double bulk_density_kg_m3 = 0.0;       // core of the settled bed before the test (drawing plate, density)
   double packing_fraction = 0.0;
   std::size_t bodies_initial = 0;        // bodies in the test at its start (poured, for the funnel)
