@@ -10,21 +10,11 @@
 
 #include "terrafit/error.h"
 #include "terrafit/study/study.h"
+#include "sample.h"
 
 namespace terrafit::study {
-namespace {
-
-double mean_of(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); }
-
-// Sum of squared deviations from the mean [unit^2].
-double ss_of(const std::vector<double>& v) {
-  const double m = mean_of(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return s;
-}
-
-}  // namespace
+using detail::mean_of;
+using detail::ss_of;
 
 // F = (SS_between / (k - 1)) / (SS_within / (N - k)), p = Q_F(F; k - 1, N - k); eta^2 = SS_between / SS_total;
 // omega^2 = (SS_between - (k - 1) MS_within) / (SS_total + MS_within) (Hays 1963; Olejnik & Algina 2003), the

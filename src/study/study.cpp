@@ -16,11 +16,14 @@
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/number_format.h"
+#include "sample.h"
 
 namespace terrafit::study {
 namespace fs = std::filesystem;
 
 namespace {
+using detail::mean_of;
+using detail::sd_of;
 
 std::string sig3(double v) { return io::number::significant(v, 3); }
 
@@ -62,13 +65,6 @@ double trapezoid_mean(const std::vector<double>& x, const std::vector<double>& y
   return b > a + 1 ? s / (x[b - 1] - x[a]) : y[a];
 }
 
-double mean_of(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); }
-double sd_of(const std::vector<double>& v) {
-  const double m = mean_of(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return v.size() > 1 ? std::sqrt(s / static_cast<double>(v.size() - 1)) : 0.0;
-}
 
 // Holm's step-down over two one-sided tests at level alpha: how many are significant (Holm 1979).
 int holm_two(double p1, double p2, double alpha) {
@@ -156,7 +152,7 @@ StudyPlan plan_study(const dem::Scenario& base, const StudyOptions& o) {
         dem::Scenario s = base;
         s.bed.compacted = true;
         s.bed.compaction_pressure_Pa = x;
-        add("P" + sig3(x), x, "Pa", s);
+        add(sig3(x / 1e3) + "kPa", x, "Pa", s);  // a label of the run files: 5kPa_r1
       }
       break;
     }

@@ -10,23 +10,14 @@
 #include "terrafit/dem/scenario.h"
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
+#include "tiny_scenario.h"
 
 using namespace terrafit::dem;
 
 namespace {
-// A very small intrusion: ~600 spheres, 1/10-scale circular foot, 4 mm deep.
+// The shared tiny intrusion (tests/tiny_scenario.h), 4 mm deep, on `threads` threads.
 Scenario tiny(int threads) {
-  Scenario s = Scenario::preset("circular", "quartz-sand-2");
-  s.shape = ShapeMix::kSpheres;
-  s.sand.size_scale = 3.0;
-  s.bed.box_x_m = s.bed.box_y_m = 0.025;
-  s.bed.bed_depth_m = 0.016;
-  s.bed.settle_ke_fraction = 1e-3;
-  s.bed.min_settle_time_s = 0.03;
-  s.intrusion.foot_scale = 0.1;
-  s.intrusion.max_depth_m = 0.004;
-  s.intrusion.depth_step_m = 0.0005;
-  s.intrusion.speed_m_per_s = 0.1;
+  Scenario s = terrafit::test::tiny_dem_scenario(0.004);
   s.numerics.threads = threads;
   return s;
 }

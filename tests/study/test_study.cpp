@@ -8,6 +8,7 @@
 #include "terrafit/error.h"
 #include "terrafit/io/curve.h"
 #include "terrafit/study/study.h"
+#include "tiny_scenario.h"
 
 namespace fs = std::filesystem;
 using namespace terrafit;
@@ -15,21 +16,8 @@ using namespace terrafit::study;
 
 namespace {
 
-// A very small intrusion (~600 spheres, 1/10-scale circular foot, 3 mm): a few seconds of CPU per run.
-dem::Scenario tiny() {
-  dem::Scenario s = dem::Scenario::preset("circular", "quartz-sand-2");
-  s.shape = dem::ShapeMix::kSpheres;
-  s.sand.size_scale = 3.0;
-  s.bed.box_x_m = s.bed.box_y_m = 0.025;
-  s.bed.bed_depth_m = 0.016;
-  s.bed.min_settle_time_s = 0.03;
-  s.intrusion.foot_scale = 0.1;
-  s.intrusion.max_depth_m = 0.003;
-  s.intrusion.depth_step_m = 0.0005;
-  s.intrusion.speed_m_per_s = 0.1;
-  s.numerics.threads = 1;
-  return s;
-}
+// The shared tiny intrusion (tests/tiny_scenario.h), 3 mm deep.
+dem::Scenario tiny() { return test::tiny_dem_scenario(0.003); }
 
 // F = c z on 0..10 mm: its depth average over the stroke is c * 5 mm exactly (the trapezoid rule is exact).
 Curve line(double c) {

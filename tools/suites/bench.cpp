@@ -36,6 +36,21 @@ void truth_evidence(const diagnosis::Diagnosis& d, const std::string& eff, Bench
   }
 }
 
+// A case's score: 1 if its verdict names the truth, 0.5 if the truth is among the look-alikes, else 0.
+double score_of(const BenchCase& bc) {
+  if (bc.verdict == bc.truth) return 1.0;
+  return std::find(bc.ambiguous_with.begin(), bc.ambiguous_with.end(), bc.truth) != bc.ambiguous_with.end() ? 0.5 : 0.0;
+}
+
+// Everything a case records from one single-pair diagnosis (its score is set by the caller, once the case ends).
+void record_single(const diagnosis::Diagnosis& d, BenchCase& bc) {
+  bc.verdict = std::string(to_string(d.verdict.effect));
+  for (Effect e : d.verdict.ambiguous_with) bc.ambiguous_with.push_back(std::string(to_string(e)));
+  bc.rmse_before_N = d.rmse_before_N;
+  bc.rmse_after_N = d.rmse_after_N;
+  bc.seconds = d.seconds;
+  truth_evidence(d, bc.truth, bc);
+}
 
 fs::path answer_key_of(const fs::path& root) {
   fs::path key_path = root / "answer_key.json";
@@ -163,21 +178,11 @@ void run_bench_folder(const fs::path& root, const std::string& suite, const Diag
           one.suite = suite;
           one.truth = eff;
           one.foot = jd.single[i].foot;
-          one.verdict = std::string(to_string(jd.single[i].verdict.effect));
-          for (Effect e : jd.single[i].verdict.ambiguous_with) one.ambiguous_with.push_back(std::string(to_string(e)));
-          one.rmse_before_N = jd.single[i].rmse_before_N;
-          one.rmse_after_N = jd.single[i].rmse_after_N;
-          one.seconds = jd.single[i].seconds;
-          truth_evidence(jd.single[i], eff, one);
-          one.score = one.verdict == eff ? 1.0
-                      : (std::find(one.ambiguous_with.begin(), one.ambiguous_with.end(), eff) !=
-                                 one.ambiguous_with.end()
-                             ? 0.5
-                             : 0.0);
+          record_single(jd.single[i], one);
+          one.score = score_of(one);
           one_by_one.push_back(one);
         }
-        bc.score = bc.verdict == eff ? 1.0
-                   : (std::find(bc.ambiguous_with.begin(), bc.ambiguous_with.end(), eff) != bc.ambiguous_with.end() ? 0.5 : 0.0);
+        bc.score = score_of(bc);
         out.push_back(bc);
         continue;
       }
@@ -198,19 +203,13 @@ void run_bench_folder(const fs::path& root, const std::string& suite, const Diag
       const geometry::Foot foot = geometry::Foot::paper(foot_name, scale);
       bc.foot = std::string(geometry::to_string(foot.shape));
       const Diagnosis d = diagnose(sim.combined, rc, foot, options, ReplicateCurves{sim.replicates, real.replicates, diagnosis::rig_evidence(sim), diagnosis::rig_evidence(real)});
-      bc.verdict = std::string(to_string(d.verdict.effect));
-      for (Effect e : d.verdict.ambiguous_with) bc.ambiguous_with.push_back(std::string(to_string(e)));
-      bc.rmse_before_N = d.rmse_before_N;
-      bc.rmse_after_N = d.rmse_after_N;
-      bc.seconds = d.seconds;
-      truth_evidence(d, eff, bc);
+      record_single(d, bc);
     } catch (const std::exception& e) {
       bc.verdict = "error";
       bc.error = e.what();
       bc.ambiguous_with.clear();
     }
-    bc.score = bc.verdict == eff ? 1.0
-               : (std::find(bc.ambiguous_with.begin(), bc.ambiguous_with.end(), eff) != bc.ambiguous_with.end() ? 0.5 : 0.0);
+    bc.score = score_of(bc);
     out.push_back(bc);
   }
 }
