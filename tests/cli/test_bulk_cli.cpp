@@ -37,3 +37,21 @@ TEST(BulkTestCli, UnknownSandExitsTwoWithOneLine) {
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(lines(r.err), 1u) << r.err;
 }
+
+TEST(CalibrateDemCli, ARangeWithOneValueExitsTwoWithOneLineAndWritesNothing) {
+  const auto out = scratch("bulk", "calibrate_range");
+  const auto r = run_cli("bulk", "calibrate-dem --sand quartz-sand-3 --static-range 0.5 --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("LO,HI"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(CalibrateDemCli, TheDensityMethodIsRefusedForItGivesNoAngle) {
+  const auto out = scratch("bulk", "calibrate_density");
+  const auto r = run_cli("bulk", "calibrate-dem --sand quartz-sand-3 --method density --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_NE(r.err.find("no angle"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}

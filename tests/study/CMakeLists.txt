@@ -1,1 +1,1 @@
-terrafit_add_test(study SOURCES test_study.cpp LIBS terrafit::study TIMEOUT 300)
+terrafit_add_test(study SOURCES test_study.cpp test_calibrate.cpp LIBS terrafit::study TIMEOUT 300)

@@ -39,7 +39,7 @@ struct StudyOptions {
 };
 
 struct StudyLevel {
-  std::string label;         // "v0.05", "quartz-sand-2", "loose", "P5000", "spheres"
+  std::string label;         // "v0.05", "quartz-sand-2", "loose", "5kPa", "spheres"
   double value = 0.0;        // the condition's number (speed [m/s], mean grain diameter [m], pressure [Pa], 0/1)
   std::string unit;          // "m/s", "m", "Pa", ""
   dem::Scenario scenario;    // replicate 0's scenario; replicate r differs only in bed.seed
