@@ -1,14 +1,17 @@
 // terrafit.diagnose: the single-pair mismatch diagnosis (docs/diagnosis.md) on two curve files, Recordings or
 // Curves, with the same reading and foot rules as `terrafit diagnose --sim --real`: the recordings' combined
 // curves with their replicates and rig evidence, the foot from the argument or the curves' `# foot` lines, the
-// scale from REAL's (else SIM's) `# foot_scale`.
+// scale from REAL's (else SIM's) `# foot_scale`. terrafit.diagnose_joint: `terrafit diagnose --pairs`;
+// terrafit.confirm: `terrafit diagnose --confirm` on a Diagnosis (docs/python.md).
 #include <pybind11/stl.h>
 
 #include <cmath>
 
 #include "bindings.h"
 #include "convert.h"
+#include "terrafit/diagnosis/confirm.h"
 #include "terrafit/diagnosis/diagnosis.h"
+#include "terrafit/diagnosis/joint.h"
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
 
@@ -85,8 +88,9 @@ void bind_diagnosis(py::module_& m) {
       .def_property_readonly("candidates", [](const td::Diagnosis& d) { return to_python(td::to_json(d)["candidates"]); },
                              "every fitted candidate as in the JSON (best first)")
       .def("to_json", [](const td::Diagnosis& d) { return to_python(td::to_json(d)); })
-      .def("summary", &td::summary_text, "the text `terrafit diagnose` prints")
-      .def("html", &td::render_html, py::arg("title") = "Mismatch diagnosis", "a self-contained HTML report");
+      .def("summary", [](const td::Diagnosis& d) { return td::summary_text(d); }, "the text `terrafit diagnose` prints")
+      .def("html", [](const td::Diagnosis& d, const std::string& title) { return td::render_html(d, title); },
+           py::arg("title") = "Mismatch diagnosis", "a self-contained HTML report");
 
   m.def(
       "diagnose",
@@ -133,6 +137,103 @@ foot: a paper foot's name or a terrafit.Foot; None = the curves' '# foot' line. 
   bed_depth_m [m], container_width_m [m], bulk_density_kg_m3 [kg/m^3].
 Returns a Diagnosis (verdict.effect, verdict.ambiguous_with, verdict.text, to_json()). Raises InputError for
 unusable curves or options.)");
+
+  py::class_<td::JointDiagnosis>(m, "JointDiagnosis",
+                                 "One verdict from several test conditions; to_json() gives every field `--json` writes.")
+      .def_readonly("labels", &td::JointDiagnosis::labels, "the entries' labels")
+      .def_readonly("single", &td::JointDiagnosis::single, "each entry diagnosed on its own (Diagnosis)")
+      .def_property_readonly("effect", [](const td::JointDiagnosis& d) { return std::string(td::to_string(d.verdict.effect)); },
+                             "the effect named first on the joint evidence, 'none' or 'unexplained'")
+      .def_property_readonly("ambiguous_with", [](const td::JointDiagnosis& d) { return names(d.verdict.ambiguous_with); })
+      .def_property_readonly("text", [](const td::JointDiagnosis& d) { return d.verdict.text; }, "the joint verdict's sentence")
+      .def_property_readonly("proposal", [](const td::JointDiagnosis& d) { return to_python(td::to_json(d)["verdict"]["proposal"]); },
+                             "the next test that separates the look-alikes (as in the JSON; empty condition = none)")
+      .def_property_readonly("candidates", [](const td::JointDiagnosis& d) { return to_python(td::to_json(d)["candidates"]); },
+                             "every joint candidate with its shared parameters (best first)")
+      .def("to_json", [](const td::JointDiagnosis& d) { return to_python(td::to_json(d)); })
+      .def("summary", [](const td::JointDiagnosis& d) { return td::summary_text(d); }, "the text `terrafit diagnose --pairs` prints")
+      .def("html", [](const td::JointDiagnosis& d, const std::string& title) { return td::render_html(d, title); },
+           py::arg("title") = "Joint mismatch diagnosis", "a self-contained HTML page")
+      .def("__repr__", [](const td::JointDiagnosis& d) {
+        return "<terrafit.JointDiagnosis " + std::string(td::to_string(d.verdict.effect)) + " over " +
+               std::to_string(d.labels.size()) + " conditions>";
+      });
+
+  m.def(
+      "diagnose_joint",
+      [](const py::object& pairs, bool use_metadata) {
+        const std::string path = py::str(pairs);
+        td::DiagnoseOptions opt;
+        opt.use_curve_metadata = use_metadata;
+        py::gil_scoped_release release;
+        return td::diagnose_joint(td::read_joint_pairs(path), opt);
+      },
+      py::arg("pairs"), py::kw_only(), py::arg("use_curve_metadata") = true,
+      R"(One verdict from several SIM/REAL pairs (`terrafit diagnose --pairs PAIRS.json`).
+
+pairs: the PAIRS.json path (schema: docs/data-format.md, "Joint diagnosis pairs"); curve paths in it are
+relative to its folder. Returns a JointDiagnosis (effect, ambiguous_with, text, proposal, single, to_json()).
+Raises InputError naming the file and entry for a bad pairs file.)");
+
+  py::class_<td::ConfirmResult>(m, "ConfirmResult", "The DEM's confirmation of a verdict; to_json() as `--confirm` writes.")
+      .def_readonly("confirmable", &td::ConfirmResult::confirmable, "the DEM has a switch for the effect")
+      .def_readonly("effect", &td::ConfirmResult::effect)
+      .def_readonly("note", &td::ConfirmResult::note, "why not confirmable, or what was done")
+      .def_readonly("parameter", &td::ConfirmResult::parameter)
+      .def_readonly("unit", &td::ConfirmResult::unit)
+      .def_readonly("value", &td::ConfirmResult::value, "the calibrated DEM parameter (NaN unless usable)")
+      .def_readonly("ci95_low", &td::ConfirmResult::ci95_low)
+      .def_readonly("ci95_high", &td::ConfirmResult::ci95_high)
+      .def_readonly("usable", &td::ConfirmResult::usable)
+      .def_readonly("unusable_reason", &td::ConfirmResult::unusable_reason)
+      .def_readonly("within_noise", &td::ConfirmResult::within_noise)
+      .def_readonly("rmse_sim_N", &td::ConfirmResult::rmse_sim_N, "RMS(REAL - SIM) [N]")
+      .def("to_json", [](const td::ConfirmResult& r) { return to_python(r.to_json()); })
+      .def("__repr__", [](const td::ConfirmResult& r) {
+        return "<terrafit.ConfirmResult " + r.effect + (r.usable ? " usable>" : " not usable>");
+      });
+
+  m.def(
+      "confirm",
+      [](const td::Diagnosis& d, const py::object& real, const std::string& scenario, int max_runs, int replicates,
+         const std::string& effect, int threads) {
+        const Recording r = recording_of(real, "real");
+        td::ConfirmOptions co;
+        co.scenario_path = scenario;
+        co.max_runs = max_runs;
+        co.replicates = replicates;
+        co.effect = effect;
+        co.threads = threads;
+        std::string why;
+        if (!co.IsValid(&why)) throw InputError("confirm: " + why);
+        py::gil_scoped_release release;
+        return td::confirm_in_dem(d, r.combined, co);
+      },
+      py::arg("diagnosis"), py::arg("real"), py::kw_only(), py::arg("scenario"), py::arg("max_runs") = 6,
+      py::arg("replicates") = 3, py::arg("effect") = "", py::arg("threads") = 1,
+      R"(Re-simulate a verdict's physics in the DEM and calibrate its parameter (`terrafit diagnose --confirm`).
+
+diagnosis: a Diagnosis of a DEM-made SIM; real: REAL's curve (path, Recording or Curve); scenario: SIM's
+scenario JSON path. max_runs DEM settings at most, replicates bed seeds each; effect: a look-alike to confirm
+instead of the verdict's. Slow (DEM runs). Returns a ConfirmResult; its value is NaN unless usable.)");
+
+  m.def(
+      "confirm_ladder",
+      [](const td::Diagnosis& d, const std::string& scenario, int max_runs, const std::string& effect) {
+        td::ConfirmOptions co;
+        co.scenario_path = scenario;
+        co.max_runs = max_runs;
+        co.effect = effect;
+        std::string why;
+        if (!co.IsValid(&why)) throw InputError("confirm_ladder: " + why);
+        const std::string text = io::read_file(scenario);
+        std::vector<std::pair<std::string, py::object>> out;
+        for (const auto& [setting, json] : td::confirm_ladder(d, text, co))
+          out.emplace_back(setting, to_python(nlohmann::json::parse(json)));
+        return out;
+      },
+      py::arg("diagnosis"), py::arg("scenario"), py::kw_only(), py::arg("max_runs") = 6, py::arg("effect") = "",
+      "The DEM settings confirm() would run first, as (setting, scenario dict) pairs; no DEM run.");
 }
 
 }  // namespace terrafit::python
