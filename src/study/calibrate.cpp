@@ -1,6 +1,7 @@
 // Calibration of particle-particle static and rolling friction against the angle of stability and the bulk
 // density by a response surface (include/terrafit/study/calibrate.h; docs/dem-calibration.md).
 #include "terrafit/study/calibrate.h"
+#include "terrafit/study/study.h"
 
 #include <gsl/gsl_cdf.h>
 
@@ -23,9 +24,6 @@ namespace terrafit::study {
 namespace fs = std::filesystem;
 
 namespace {
-
-using detail::mean_of;
-using detail::sd_of;
 
 constexpr double kChi2OneDof95 = 3.841458820694124;  // chi^2_{1, 0.95}: the angle matches the target at 95 %
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -68,28 +66,6 @@ std::vector<std::array<double, 2>> contour_points(const QuadraticSurface& s, dou
     for (double v : roots_in_unit(b[4], b[2] + b[5] * w, b[0] + b[1] * w + b[3] * w * w - target)) pts.push_back({w, v});
   }
   return pts;
-}
-
-struct Interval {
-  double mean = kNaN, sd = kNaN, lo = kNaN, hi = kNaN;
-  int n = 0;
-};
-// Mean with the 95 % Student-t interval mean +- t(0.975, n - 1) SD / sqrt(n) of the finite values.
-Interval t_interval(const std::vector<double>& x) {
-  std::vector<double> v;
-  for (double a : x)
-    if (std::isfinite(a)) v.push_back(a);
-  Interval r;
-  r.n = static_cast<int>(v.size());
-  if (v.empty()) return r;
-  r.mean = mean_of(v);
-  r.sd = sd_of(v);
-  const double h = v.size() > 1 ? gsl_cdf_tdist_Pinv(0.975, static_cast<double>(v.size() - 1)) * r.sd /
-                                      std::sqrt(static_cast<double>(v.size()))
-                                : kNaN;
-  r.lo = r.mean - h;
-  r.hi = r.mean + h;
-  return r;
 }
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -437,7 +413,7 @@ CalibrationResult run_calibration(const dem::Scenario& base, const CalibrationOp
     vdn.push_back(run.outcome.density_kg_m3);
     r.verification.push_back(std::move(run));
   }
-  const Interval ia = t_interval(va), id = t_interval(vdn);
+  const MeanInterval ia = mean_t_interval(va), id = mean_t_interval(vdn);
   if (o.verify_replicates > 0 && ia.n == 0)
     throw SolverError("calibrate-dem: no confirmation run at static " + sig(r.static_friction) + ", rolling " +
                       sig(r.rolling_friction) + " gave an angle of stability");

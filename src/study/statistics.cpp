@@ -72,4 +72,20 @@ StudyTest welch_greater(const std::vector<double>& a, const std::vector<double>&
   return t;
 }
 
+MeanInterval mean_t_interval(const std::vector<double>& values) {
+  std::vector<double> v;
+  for (double a : values)
+    if (std::isfinite(a)) v.push_back(a);
+  MeanInterval r;
+  r.n = static_cast<int>(v.size());
+  if (v.empty()) return r;
+  r.mean = mean_of(v);
+  if (v.size() < 2) return r;
+  r.sd = detail::sd_of(v);
+  const double h = gsl_cdf_tdist_Pinv(0.975, static_cast<double>(v.size() - 1)) * r.sd / std::sqrt(static_cast<double>(v.size()));
+  r.lo = r.mean - h;
+  r.hi = r.mean + h;
+  return r;
+}
+
 }  // namespace terrafit::study

@@ -213,12 +213,11 @@ StudyResult analyse_study(const StudyPlan& plan, const std::vector<std::vector<C
       f.push_back(std::move(fi));
     }
     s.response_N = resp[l];
-    s.mean_N = mean_of(resp[l]);
-    s.sd_N = sd_of(resp[l]);
-    const double half = gsl_cdf_tdist_Pinv(0.975, static_cast<double>(resp[l].size() - 1)) * s.sd_N /
-                        std::sqrt(static_cast<double>(resp[l].size()));
-    s.ci95_low_N = s.mean_N - half;
-    s.ci95_high_N = s.mean_N + half;
+    const MeanInterval mi = mean_t_interval(resp[l]);
+    s.mean_N = mi.mean;
+    s.sd_N = mi.sd;
+    s.ci95_low_N = mi.lo;
+    s.ci95_high_N = mi.hi;
     for (std::size_t i = 0; i < n; ++i) {
       std::vector<double> col;
       for (const auto& fi : f) col.push_back(fi[i]);

@@ -20,6 +20,7 @@
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/output_set.h"
+#include "terrafit/study/study.h"
 
 namespace terrafit::cli {
 namespace {
@@ -33,35 +34,7 @@ struct BulkCliOptions {
   dem::BulkTestOptions test;  // geometry (the defaults of dem::BulkTestOptions unless given)
 };
 
-// Two-sided 95 % Student t quantile t_{0.975, df}.
-double t975(int df) {
-  static const double t[] = {0,      12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-                             2.201,  2.179,  2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080,
-                             2.074,  2.069,  2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
-  if (df < 1) return std::nan("");
-  return df <= 30 ? t[df] : 1.960 + 2.4 / df;
-}
-
-struct Stats {
-  double mean = 0.0, sd = std::nan(""), lo = std::nan(""), hi = std::nan("");
-  int n = 0;
-};
-Stats stats(const std::vector<double>& v) {
-  Stats s;
-  s.n = static_cast<int>(v.size());
-  if (v.empty()) return s;
-  for (double x : v) s.mean += x;
-  s.mean /= s.n;
-  if (s.n > 1) {
-    double ss = 0.0;
-    for (double x : v) ss += (x - s.mean) * (x - s.mean);
-    s.sd = std::sqrt(ss / (s.n - 1));
-    const double h = t975(s.n - 1) * s.sd / std::sqrt(static_cast<double>(s.n));
-    s.lo = s.mean - h;
-    s.hi = s.mean + h;
-  }
-  return s;
-}
+using Stats = study::MeanInterval;
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -111,7 +84,7 @@ int run(const BulkCliOptions& o, CLI::App& sub) {
               << r.sim_time_s << " s simulated, " << std::setprecision(1) << r.wall_seconds << " s wall" << std::endl;
     results.push_back(std::move(r));
   }
-  const Stats a = stats(angles), d = stats(densities);
+  const Stats a = study::mean_t_interval(angles), d = study::mean_t_interval(densities);
   const dem::MeasuredBulk m = dem::measured_bulk(s.sand.name);
   const double m_angle = method == dem::BulkMethod::kFunnel ? m.funnel_deg : m.plate_deg;
   const double m_angle_sd = method == dem::BulkMethod::kFunnel ? m.funnel_sd : m.plate_sd;

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -105,5 +106,13 @@ struct Anova {
 Anova one_way_anova(const std::vector<std::vector<double>>& groups);  // each group >= 2 values
 // Welch's t for mean(a) - mean(b) > 0 (one-sided p) with the two-sided 95 % interval of the difference.
 StudyTest welch_greater(const std::vector<double>& a, const std::vector<double>& b, const std::string& name);
+// Mean, sample SD and the 95 % Student-t interval mean +- t(0.975, n - 1) SD / sqrt(n) of the finite values
+// (the replicates of a level, a bulk test, a calibration's confirmation); sd, lo, hi NaN for fewer than 2.
+struct MeanInterval {
+  double mean = std::numeric_limits<double>::quiet_NaN(), sd = std::numeric_limits<double>::quiet_NaN();
+  double lo = std::numeric_limits<double>::quiet_NaN(), hi = std::numeric_limits<double>::quiet_NaN();
+  int n = 0;
+};
+MeanInterval mean_t_interval(const std::vector<double>& values);
 
 }  // namespace terrafit::study
