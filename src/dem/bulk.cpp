@@ -146,6 +146,16 @@ std::string heap_problem(const SlopeFit& f, double dmean_m) {
   return m.str();
 }
 
+std::string runout_problem(const SlopeFit& f, double edge_s, double tolerance_m) {
+  const double z_edge = f.intercept + f.slope * edge_s;
+  if (f.n > 0 && z_edge <= tolerance_m) return "";
+  std::ostringstream m;
+  m << "the fitted surface ends " << z_edge * 1e3 << " mm above the floor at the edge, more than the toe band's "
+    << tolerance_m * 1e3 << " mm: the bed stood (a face held up), so " << f.angle_deg
+    << " deg is its crest's slope, not an angle of stability";
+  return m.str();
+}
+
 SlopeFit fit_surface_slope(const std::vector<ProfileBin>& profile, double s_lo, double s_hi, double min_top) {
   SlopeFit f;
   f.profile = profile;
@@ -323,6 +333,7 @@ BulkTestResult run_bulk_test(const Scenario& s0, const BulkTestOptions& o, uint6
         r.fit.profile = prof;
       }
       r.heap_problem = heap_problem(r.fit, z.dmean);
+      if (r.heap_problem.empty()) r.heap_problem = runout_problem(r.fit, lx, o.toe_margin_dmean * z.dmean);
     }
     r.steps += sys.steps();
     r.bodies_final = sys.n_bodies();
@@ -395,6 +406,7 @@ BulkTestResult run_bulk_test(const Scenario& s0, const BulkTestOptions& o, uint6
     r.fit = fit_surface_slope(prof, o.wall_margin_dmean * z.dmean, R - o.toe_margin_dmean * z.dmean,
                               o.min_top_dmean * z.dmean);
     r.heap_problem = heap_problem(r.fit, z.dmean);
+    if (r.heap_problem.empty()) r.heap_problem = runout_problem(r.fit, R, o.toe_margin_dmean * z.dmean);
     r.steps = sys.steps();
     r.bodies_final = sys.n_bodies();
     r.spheres_final = sys.n_spheres();

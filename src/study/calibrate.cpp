@@ -91,8 +91,9 @@ nlohmann::json run_inputs(const dem::Scenario& base, const dem::BulkTestOptions&
   sc.erase("run");
   sc.erase("version");
   if (sc.contains("numerics") && sc["numerics"].is_object()) sc["numerics"].erase("threads");  // not a result
+  // The angle estimator's revision: a run cached under an earlier estimator is run again (2: runout_problem).
   return {{"scenario", sc}, {"method", std::string(dem::to_string(test.method))}, {"test", test_json(test)},
-          {"seed", seed}};
+          {"seed", seed}, {"estimator", 2}};
 }
 
 nlohmann::json outcome_json(const BulkOutcome& o) {
