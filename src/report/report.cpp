@@ -126,6 +126,7 @@ Report build_comparison_report(const ReportInput& input, const ReportOptions& op
   J["table_6"] = sections::table_6_section(page, ctx);
   J["model_vs_test"] = sections::model_vs_test_section(page, ctx);
   if (!input.fits.empty()) J["supplied_fits"] = sections::supplied_fits_section(page, ctx);
+  if (!input.studies.empty()) J["studies"] = sections::study_sections(page, ctx);
   J["warnings"] = sections::warnings_section(page, ctx);
   return report;
 }

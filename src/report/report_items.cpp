@@ -17,8 +17,6 @@ namespace terrafit::report::sections {
 using calibration::FitResult;
 using nlohmann::json;
 
-namespace {
-
 int sand_number(const std::string& medium) {
   // "quartz-sand-2", "quartz sand 2", "sand2" -> 2 (only 1..3 map onto the paper's sands)
   std::string m;
@@ -36,6 +34,8 @@ int sand_number(const std::string& medium) {
   const int n = std::stoi(digits);
   return (n >= 1 && n <= 3) ? n : 0;
 }
+
+namespace {
 
 int foot_order(const Item& it) { return it.foot ? static_cast<int>(it.foot->shape) : 99; }
 
@@ -242,6 +242,26 @@ json param_json(const FitResult& f, const std::string& name) {
           {"ci95", {detail::num_json(p->ci95_low), detail::num_json(p->ci95_high)}},
           {"unit", p->unit},
           {"vary", p->vary}};
+}
+
+svg::Plot depth_plot(const std::string& title, svg::Axis y, bool y_from_zero) {
+  svg::Plot p;
+  p.title = title;
+  p.x = {"Depth Z", "mm"};
+  p.y = std::move(y);
+  p.x.include_zero = true;
+  p.y.include_zero = y_from_zero;
+  return p;
+}
+
+svg::Series sd_band(const std::string& name, const std::vector<double>& x, const std::vector<double>& y,
+                    const std::vector<double>& sd, const std::string& color, double opacity) {
+  std::vector<double> lo(y.size()), hi(y.size());
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    lo[i] = y[i] - sd[i];
+    hi[i] = y[i] + sd[i];
+  }
+  return svg::Series::band(name, x, lo, hi, color, opacity);
 }
 
 }  // namespace terrafit::report::sections

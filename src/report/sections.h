@@ -10,6 +10,7 @@
 //   sections_conclusions.cpp  the paper's conclusions checked on the data, and the summary section
 //   sections_figures.cpp      Figures 7, 8, 9, 14, the residual plots and the curves of the sidecar
 //   sections_tables.cpp       Tables 4, 5, 6, model against test, supplied fits, warnings
+//   sections_studies.cpp      the pages of the study results given (terrafit study, terrafit bulk-test)
 #pragma once
 
 #include <cstddef>
@@ -24,6 +25,7 @@
 #include "terrafit/geometry/foot.h"
 #include "terrafit/report/html.h"
 #include "terrafit/report/report.h"
+#include "terrafit/report/svg.h"
 
 namespace terrafit::report::sections {
 
@@ -87,6 +89,13 @@ std::vector<SuppliedMatch> match_supplied_fits(const ReportInput& input, const s
 // ---- Helpers the sections share (report_items.cpp)
 // ---------------------------------------------------------
 std::string medium_title(const std::string& medium);
+// "quartz-sand-2", "quartz sand 2", "sand2" -> 2: the paper's sand of a medium's name (1..3), else 0.
+int sand_number(const std::string& medium);
+// A panel against depth in mm (from 0), titled, with the given y axis (from 0 if y_from_zero).
+svg::Plot depth_plot(const std::string& title, svg::Axis y, bool y_from_zero);
+// The band y +/- sd (same length) as a series.
+svg::Series sd_band(const std::string& name, const std::vector<double>& x, const std::vector<double>& y,
+                    const std::vector<double>& sd, const std::string& color, double opacity = 0.22);
 // A fit result's context.foot.shape and context.medium ("" when absent).
 std::pair<std::string, std::string> fit_foot_and_medium(const calibration::FitResult& f);
 // "supplied <model> (<file name>)": a supplied fit's name in legends, tables and warnings.
@@ -129,5 +138,7 @@ nlohmann::json table_6_section(html::Page& page, const SectionContext& ctx);
 nlohmann::json model_vs_test_section(html::Page& page, const SectionContext& ctx);
 nlohmann::json supplied_fits_section(html::Page& page, const SectionContext& ctx);  // only with supplied fits
 std::vector<std::string> warnings_section(html::Page& page, const SectionContext& ctx);  // only if any
+// sections_studies.cpp: one page per study file (ReportInput::studies); returns sidecar "studies".
+nlohmann::json study_sections(html::Page& page, const SectionContext& ctx);
 
 }  // namespace terrafit::report::sections

@@ -234,19 +234,151 @@ Verdict hemispherical_worst_power_law(const SectionContext& ctx) {
       t.counts("media", "per_medium"));
 }
 
-// Conclusions force-depth curves cannot test.
-std::vector<Verdict> untestable_conclusions() {
-  return {{"finer-sand-denser", "Finer sand: higher bulk density, lower angle of stability (Tables 1-2).",
-           "not testable",
-           "force-depth curves carry no bulk density or angle of stability; the paper's Table 2 values "
-           "(1464 / 1395 / 1295 kg/m^3; 31.4 / 32.4 / 33.8 deg) are not data of this report.",
-           true, json::object()},
-          {"shape-and-compaction",
-           "Spheres resist less than irregular particles; compacted sand more than loose, by more at depth.",
-           "not testable",
-           "needs sphere-only DEM runs and compacted-bed tests, which the inputs do not contain "
-           "(compare such pairs with `terrafit compare`).",
-           true, json::object()}};
+// The verdict of several verdicts of one claim: "yes" if all are yes, "no" if all are no, else "partly".
+std::string combined(const std::vector<std::string>& verdicts) {
+  const auto all = [&](const char* v) {
+    return std::all_of(verdicts.begin(), verdicts.end(), [&](const std::string& x) { return x == v; });
+  };
+  return all("yes") ? "yes" : (all("no") ? "no" : "partly");
+}
+
+// One bulk-test quantity: its name, unit, and whether the claim has it rise (+1) or fall (-1) with grain
+// size.
+struct BulkQuantity {
+  const char *key, *name, *unit;
+  double sign;
+};
+const BulkQuantity kBulkQuantities[] = {{"bulk_density_kg_m3", "bulk density", "kg/m^3", -1.0},
+                                        {"angle_deg", "angle of stability", "deg", +1.0}};
+
+// One sand's mean and 95 % interval of a quantity, and its file.
+struct BulkPoint {
+  double mean = 0, lo = 0, hi = 0;
+  std::string file;
+};
+// The bulk tests measuring a quantity, grouped by like test ("<method>, <shape mix>, size scale X"), by sand
+// (the first file of a sand counts).
+using BulkGroups = std::map<std::string, std::map<int, BulkPoint>>;
+
+BulkGroups bulk_groups(const SectionContext& ctx, const BulkQuantity& q) {
+  BulkGroups groups;
+  const auto num = [](const json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
+  for (const StudyDocument& s : ctx.input.studies) {
+    if (!s.bulk_test() || s.doc[q.key]["n"].get<long>() == 0) continue;
+    const int sand = sand_number(s.doc["sand"].get<std::string>());
+    if (sand == 0) continue;
+    const json& st = s.doc[q.key];
+    const std::string g = s.doc["method"].get<std::string>() + ", " + s.doc["shape_mix"].get<std::string>() +
+                          ", size scale " + number::readable_trimmed(s.doc["size_scale"].get<double>(), 3);
+    groups[g].emplace(sand,
+                      BulkPoint{st["mean"].get<double>(), num(st["t95_lo"]), num(st["t95_hi"]), s.name});
+  }
+  return groups;
+}
+
+// One group of two or more sands as a case: the means in the claimed order along the sands (finest first)?
+void add_order_case(Tally& t, const BulkQuantity& q, const std::string& group,
+                    const std::map<int, BulkPoint>& by_sand) {
+  bool ordered = true;
+  std::string sands, values, overlaps;
+  json points = json::array();
+  const std::pair<const int, BulkPoint>* prev = nullptr;
+  for (const auto& e : by_sand) {
+    const auto& [sand, p] = e;
+    sands += (sands.empty() ? "sand " : " / ") + std::to_string(sand);
+    values += (values.empty() ? "" : " / ") + number::readable_interval(p.mean, p.lo, p.hi, 4);
+    if (prev) {
+      ordered &= q.sign * (p.mean - prev->second.mean) > 0;
+      if (!(p.lo > prev->second.hi || p.hi < prev->second.lo))
+        overlaps += (overlaps.empty() ? "" : ", ") + std::to_string(prev->first) + "-" + std::to_string(sand);
+    }
+    points.push_back({{"sand", sand},
+                      {"mean", p.mean},
+                      {"ci95", {detail::num_json(p.lo), detail::num_json(p.hi)}},
+                      {"file", p.file}});
+    prev = &e;
+  }
+  t.add(ordered,
+        std::string(q.name) + " (" + group + "): " + sands + " = " + values + " " + q.unit +
+            (ordered ? ", in the claimed order" : ", not in the claimed order") +
+            (overlaps.empty() ? "" : " (95 % intervals of sands " + overlaps + " overlap)"),
+        {{"quantity", q.key}, {"group", group}, {"points", points}, {"holds", ordered}});
+}
+
+const char* const kFinerSandId = "finer-sand-denser";
+const char* const kFinerSandStatement =
+    "Finer sand: higher bulk density, lower angle of stability (Tables 1-2).";
+
+// Conclusion 1 from bulk tests: in every group of like tests of two or more sands, the density falls and the
+// angle rises with grain size (sand 1 is the finest). An order check of the means; the evidence says where
+// adjacent 95 % intervals overlap.
+Verdict finer_sand_denser(const SectionContext& ctx) {
+  Tally t;
+  bool any = false;
+  for (const BulkQuantity& q : kBulkQuantities)
+    for (const auto& [group, by_sand] : bulk_groups(ctx, q)) {
+      any = true;
+      if (by_sand.size() >= 2) add_order_case(t, q, group, by_sand);
+    }
+  if (!any)
+    return {kFinerSandId,
+            kFinerSandStatement,
+            "not testable",
+            "force-depth curves carry no bulk density or angle of stability; the paper's Table 2 values "
+            "(1464 / 1395 / 1295 kg/m^3; 31.4 / 32.4 / 33.8 deg) are not data of this report.",
+            true,
+            json::object()};
+  return verdict_of(
+      kFinerSandId, kFinerSandStatement, t,
+      "needs bulk tests (`terrafit bulk-test`) of at least two sands by the same method, shape mix "
+      "and size scale; the bulk tests given do not pair up",
+      t.counts("groups", "per_group"));
+}
+
+// Conclusion 4 from studies: the shape half (spheres resist less) from shape studies, the compaction half
+// (compacted resists more, by more at depth) from compaction studies; each half's verdict combines its
+// studies' verdicts, the row's combines the halves tested. An untested half keeps its reason.
+Verdict shape_and_compaction(const SectionContext& ctx) {
+  struct Half {
+    const char *kind, *untested;
+  };
+  const Half halves[] = {
+      {"shape", "needs sphere-only DEM runs against irregular particles (`terrafit study shape`)"},
+      {"compaction", "needs compacted-bed runs against loose ones (`terrafit study compaction`)"}};
+  std::vector<std::string> tested;
+  std::string evidence;
+  json numbers = json::object();
+  for (const Half& h : halves) {
+    std::vector<std::string> verdicts;
+    std::string lines;
+    for (const StudyDocument& s : ctx.input.studies)
+      if (s.kind == h.kind) {
+        verdicts.push_back(s.doc["conclusion"]["verdict"].get<std::string>());
+        lines += (lines.empty() ? "" : "; ") + s.name + ": " + verdicts.back() + ", " +
+                 s.doc["conclusion"]["evidence"].get<std::string>();
+      }
+    const std::string v = verdicts.empty() ? "not testable" : combined(verdicts);
+    if (!verdicts.empty()) tested.push_back(v);
+    evidence += (evidence.empty() ? "" : "; ") + std::string(h.kind) +
+                (verdicts.empty() ? " not tested: " + std::string(h.untested) : " " + v + " (" + lines + ")");
+    numbers[h.kind] = {{"verdict", v}, {"studies", verdicts.size()}};
+  }
+  const char* statement =
+      "Spheres resist less than irregular particles; compacted sand more than loose, by more at depth.";
+  if (tested.empty())
+    return {"shape-and-compaction",
+            statement,
+            "not testable",
+            "needs sphere-only DEM runs and compacted-bed tests, which the inputs do not contain "
+            "(compare such pairs with `terrafit compare`).",
+            true,
+            json::object()};
+  return {"shape-and-compaction", statement, combined(tested), evidence + ".", true, numbers};
+}
+
+// The conclusions force-depth curves cannot test: from the study results given, else "not testable".
+std::vector<Verdict> study_conclusions(const SectionContext& ctx) {
+  return {finer_sand_denser(ctx), shape_and_compaction(ctx)};
 }
 
 // True if a curve's metadata call it reconstructed or synthetic.
@@ -272,7 +404,7 @@ std::vector<Verdict> check_conclusions(const SectionContext& ctx) {
   verdicts.push_back(sand2_highest(ctx));
   verdicts.push_back(revised_follows_curved_feet(ctx));
   verdicts.push_back(hemispherical_worst_power_law(ctx));
-  for (Verdict& v : untestable_conclusions()) verdicts.push_back(std::move(v));
+  for (Verdict& v : study_conclusions(ctx)) verdicts.push_back(std::move(v));
   return verdicts;
 }
 

@@ -39,31 +39,9 @@ std::vector<double> depth_grid(double z_max, int n) {
   return z;
 }
 
-// A panel against depth in mm (from 0), titled, with the given y axis (from 0 if y_from_zero).
-svg::Plot depth_plot(const std::string& title, svg::Axis y, bool y_from_zero) {
-  svg::Plot p;
-  p.title = title;
-  p.x = {"Depth Z", "mm"};
-  p.y = std::move(y);
-  p.x.include_zero = true;
-  p.y.include_zero = y_from_zero;
-  return p;
-}
-
 // Panels per row: one per panel, at least 1, at most max_columns.
 int columns(std::size_t panels, int max_columns) {
   return std::min<int>(max_columns, std::max<int>(1, static_cast<int>(panels)));
-}
-
-// The band y +/- sd (same length) as a series.
-svg::Series sd_band(const std::string& name, const std::vector<double>& x, const std::vector<double>& y,
-                    const std::vector<double>& sd, const std::string& color, double opacity = 0.22) {
-  std::vector<double> lo(y.size()), hi(y.size());
-  for (std::size_t i = 0; i < y.size(); ++i) {
-    lo[i] = y[i] - sd[i];
-    hi[i] = y[i] + sd[i];
-  }
-  return svg::Series::band(name, x, lo, hi, color, opacity);
 }
 
 // A curve's pressure and its SD [Pa]: the measured pressure column if the curve has one, else the force over

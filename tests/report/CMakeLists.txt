@@ -1,5 +1,5 @@
 terrafit_add_test(report_svg SOURCES svg_test.cpp LIBS terrafit::report)
-terrafit_add_test(report SOURCES metrics_test.cpp report_test.cpp LIBS terrafit::report)
+terrafit_add_test(report SOURCES metrics_test.cpp report_test.cpp study_test.cpp LIBS terrafit::report)
 # End-to-end through the CLI and headless Chromium (skips itself when either is missing). zlib (Debian
 # zlib1g-dev) decodes the screenshot PNG to count pixels; without it the test falls back to a weaker check.
 find_package(ZLIB)

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -259,4 +260,78 @@ TEST(ReportBrowser, HeadlessChromiumDrawsThePlots) {
   EXPECT_NE(d.find("Depth Z [mm]"), std::string::npos);
   EXPECT_NE(d.find("Force F [N]"), std::string::npos);
   EXPECT_EQ(d.find("<script"), std::string::npos);
+}
+
+TEST(ReportCli, StudyOptionAddsPagesTurnsTheStudyRowsAndABadStudyWritesNothing) {
+  if (!fs::exists(kCli)) GTEST_SKIP() << "terrafit CLI not built (" << kCli << ")";
+  TempDir t;
+  ASSERT_FALSE(t.path.empty());
+  const std::string data = std::string(TERRAFIT_SOURCE_DIR) + "/tests/report/data/";
+  const std::string curve =
+      std::string(TERRAFIT_SOURCE_DIR) + "/test_data/han2020/circular_quartz-sand-2.csv";
+  const fs::path html = t.path / "r.html", js = t.path / "r.json";
+  std::string studies;
+  for (const char* f : {"study_shape/study.json", "study_compaction/study.json", "bulk_sand1.json",
+                        "bulk_sand2.json", "bulk_sand3.json"})
+    studies += " --study " + data + f;
+  ASSERT_EQ(run(kCli + " report " + curve + studies + " --out " + html.string() + " --json " + js.string() +
+                " > " + (t.path / "out.txt").string() + " 2>&1"),
+            0)
+      << slurp(t.path / "out.txt");
+  const auto j = nlohmann::json::parse(slurp(js));
+  ASSERT_EQ(j["studies"].size(), 5u);
+  std::map<std::string, std::string> verdict;
+  for (const auto& c : j["conclusions"]) verdict[c["id"]] = c["verdict"];
+  EXPECT_EQ(verdict["shape-and-compaction"], "partly");  // shape yes, compaction partly
+  EXPECT_EQ(verdict["finer-sand-denser"],
+            "partly");  // the fixtures' angles rise, their densities do not fall
+  EXPECT_NE(slurp(t.path / "out.txt").find("[partly] Finer sand: higher bulk density"), std::string::npos);
+  EXPECT_EQ(count(slurp(html), "<h2>Study: "), 2u);
+  EXPECT_EQ(count(slurp(html), "<h2>Bulk test: "), 3u);
+
+  // A study file of an unknown kind: exit 2, one line naming the file and what was expected, nothing written.
+  const fs::path bad = t.path / "bad_study.json", err = t.path / "err.txt", html2 = t.path / "r2.html",
+                 js2 = t.path / "r2.json";
+  nlohmann::json d = nlohmann::json::parse(slurp(data + "study_shape/study.json"));
+  d["study"] = "temperature";
+  std::ofstream(bad) << d.dump();
+  EXPECT_EQ(run(kCli + " report " + curve + " --study " + bad.string() + " --out " + html2.string() +
+                " --json " + js2.string() + " 2> " + err.string()),
+            2);
+  EXPECT_FALSE(fs::exists(html2));
+  EXPECT_FALSE(fs::exists(js2));
+  const std::string e = slurp(err);
+  EXPECT_EQ(count(e, "\n"), 1u) << e;
+  EXPECT_NE(e.find(bad.string() +
+                   ": expected \"study\" to be speed, size, compaction or shape, found \"temperature\""),
+            std::string::npos)
+      << e;
+}
+
+TEST(ReportBrowser, HeadlessChromiumDrawsTheStudyCharts) {
+  if (!fs::exists(kCli)) GTEST_SKIP() << "terrafit CLI not built (" << kCli << ")";
+  const std::string chromium = find_chromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium is not installed (Debian package 'chromium')";
+  TempDir t;
+  ASSERT_FALSE(t.path.empty());
+  const std::string data = std::string(TERRAFIT_SOURCE_DIR) + "/tests/report/data/";
+  const std::string curve =
+      std::string(TERRAFIT_SOURCE_DIR) + "/test_data/han2020/circular_quartz-sand-2.csv";
+  const fs::path html = t.path / "r.html";
+  ASSERT_EQ(run(kCli + " report " + curve + " --study " + data + "study_speed/study.json --out " +
+                html.string() + " > /dev/null 2>&1"),
+            0);
+  const fs::path dom = t.path / "dom.html";
+  ASSERT_EQ(
+      run("timeout 120 " + chromium + kChromiumFlags + " --user-data-dir=" + (t.path / "profile").string() +
+          " --dump-dom file://" + html.string() + " > " + dom.string() + " 2> /dev/null"),
+      0);
+  const std::string d = slurp(dom);
+  const auto start = d.find("<h2>Study: intrusion speed");
+  ASSERT_NE(start, std::string::npos);
+  const std::string page = d.substr(start);
+  EXPECT_EQ(count(page, "<svg"), 1u);                   // one figure of two panels
+  EXPECT_EQ(count(page, "class=\"plot\""), 2u);         // curves and means
+  EXPECT_GE(count(page, "class=\"series band\""), 3u);  // each level's +/- SD band
+  EXPECT_NE(page.find("Intrusion speed [m/s]"), std::string::npos);
 }

@@ -1,6 +1,7 @@
 // `terrafit report [CURVES.csv... FITS.json...] --out REPORT.html [--json REPORT.json]`: the comparison
 // report (Han et al. 2020 Figures 7, 8, 14, residuals, Tables 4-6, model-vs-test metrics, the paper's
-// conclusions checked on the data) as one self-contained HTML file plus a JSON sidecar. With no input it
+// conclusions checked on the data; with --study, one page per study result) as one self-contained HTML file
+// plus a JSON sidecar. With no input it
 // reports on the bundled reconstructed curves (test_data/han2020, or --data DIR). See docs/report.md.
 #include <filesystem>
 #include <iostream>
@@ -25,6 +26,7 @@ struct ReportCliOptions {
   std::string data;
   std::string title;
   std::vector<std::string> diagnoses;
+  std::vector<std::string> studies;
   bool zt_auto = false;
   std::string weights = "none";
   double close_follow_nrmse = report::ReportOptions{}.close_follow_nrmse;
@@ -91,9 +93,11 @@ int run_report(const ReportCliOptions& o) {
     in.source = std::to_string(in.curves.size()) + " curve file(s), " + std::to_string(in.fits.size()) +
                 " fit result(s)";
   }
-  // Read the diagnosis documents before building anything, so a bad one fails fast and writes nothing.
+  // Read the diagnosis and study documents before building anything, so a bad one fails fast and writes
+  // nothing.
   std::vector<std::pair<std::string, nlohmann::json>> diags;
   for (const std::string& p : o.diagnoses) diags.emplace_back(p, io::read_json_file(p));
+  for (const std::string& p : o.studies) in.studies.push_back(report::read_study_document(p));
   report::Report r = report::build_comparison_report(in, opt);
   for (const auto& [p, j] : diags)
     r.add_section(report::diagnosis_section(j, std::filesystem::path(p).filename().string()), j);
@@ -121,6 +125,11 @@ const bool registered = register_command(
       sub.add_option("--title", o->title, "page title");
       sub.add_option("--diagnosis", o->diagnoses,
                      "diagnosis JSON (terrafit diagnose --json) to append as a section")
+          ->expected(1)
+          ->take_all();
+      sub.add_option("--study", o->studies,
+                     "study result to add as a page: DIR/study.json (terrafit study) or bulk_test.json "
+                     "(terrafit bulk-test); repeatable")
           ->expected(1)
           ->take_all();
       sub.add_flag("--zt-auto", o->zt_auto,

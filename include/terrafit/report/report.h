@@ -13,7 +13,7 @@
 // residual plots, Tables 4/5/6 with R^2 and 95 % confidence intervals beside the paper's values
 // (terrafit/models/han2020.h), a model-vs-test table (RMSE, maximum error, bias by depth band), and the
 // paper's conclusions, each checked on the data (yes / no / not testable, with the numbers behind the
-// answer).
+// answer), and one page per study result given (terrafit/report/study.h).
 #pragma once
 
 #include <limits>
@@ -25,6 +25,7 @@
 #include "terrafit/io/curve.h"
 #include "terrafit/report/html.h"
 #include "terrafit/report/metrics.h"
+#include "terrafit/report/study.h"
 
 namespace terrafit::report {
 
@@ -67,6 +68,10 @@ struct ReportInput {
   std::vector<calibration::FitResult> fits;
   std::vector<std::string> fit_paths;  // where each fit came from (same order; may be empty)
   std::string source;                  // one line on where the data came from (shown under the title)
+  // Study results (read_study_document): one page each, beside the paper's claim, and the evidence of the
+  // conclusions force-depth curves cannot test (finer-sand-denser from bulk tests of several sands,
+  // shape-and-compaction from a shape and a compaction study). Empty: the report is what it is without them.
+  std::vector<StudyDocument> studies;
 };
 
 // Builds the comparison report. Throws InputError for invalid options or if there is nothing to report on;
