@@ -146,12 +146,12 @@ std::string heap_problem(const SlopeFit& f, double dmean_m) {
   return m.str();
 }
 
-std::string runout_problem(const SlopeFit& f, double edge_s, double tolerance_m) {
+std::string runout_problem(const SlopeFit& f, double edge_s, double max_height_m) {
   const double z_edge = f.intercept + f.slope * edge_s;
-  if (f.n > 0 && z_edge <= tolerance_m) return "";
+  if (f.n > 0 && z_edge <= max_height_m) return "";
   std::ostringstream m;
-  m << "the fitted surface ends " << z_edge * 1e3 << " mm above the floor at the edge, more than the toe band's "
-    << tolerance_m * 1e3 << " mm: the bed stood (a face held up), so " << f.angle_deg
+  m << "the fitted surface ends " << z_edge * 1e3 << " mm above the floor at the edge, above half the bed's height ("
+    << max_height_m * 1e3 << " mm): the bed stood (its face held up), so " << f.angle_deg
     << " deg is its crest's slope, not an angle of stability";
   return m.str();
 }
@@ -333,7 +333,7 @@ BulkTestResult run_bulk_test(const Scenario& s0, const BulkTestOptions& o, uint6
         r.fit.profile = prof;
       }
       r.heap_problem = heap_problem(r.fit, z.dmean);
-      if (r.heap_problem.empty()) r.heap_problem = runout_problem(r.fit, lx, o.toe_margin_dmean * z.dmean);
+      if (r.heap_problem.empty()) r.heap_problem = runout_problem(r.fit, lx, 0.5 * bed.free_surface_z_m);
     }
     r.steps += sys.steps();
     r.bodies_final = sys.n_bodies();
@@ -406,7 +406,6 @@ BulkTestResult run_bulk_test(const Scenario& s0, const BulkTestOptions& o, uint6
     r.fit = fit_surface_slope(prof, o.wall_margin_dmean * z.dmean, R - o.toe_margin_dmean * z.dmean,
                               o.min_top_dmean * z.dmean);
     r.heap_problem = heap_problem(r.fit, z.dmean);
-    if (r.heap_problem.empty()) r.heap_problem = runout_problem(r.fit, R, o.toe_margin_dmean * z.dmean);
     r.steps = sys.steps();
     r.bodies_final = sys.n_bodies();
     r.spheres_final = sys.n_spheres();

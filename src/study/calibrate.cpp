@@ -91,9 +91,10 @@ nlohmann::json run_inputs(const dem::Scenario& base, const dem::BulkTestOptions&
   sc.erase("run");
   sc.erase("version");
   if (sc.contains("numerics") && sc["numerics"].is_object()) sc["numerics"].erase("threads");  // not a result
-  // The angle estimator's revision: a run cached under an earlier estimator is run again (2: runout_problem).
+  // The angle estimator's revision: a run cached under an earlier one is run again (3: runout_problem at half
+  // the bed's height).
   return {{"scenario", sc}, {"method", std::string(dem::to_string(test.method))}, {"test", test_json(test)},
-          {"seed", seed}, {"estimator", 2}};
+          {"seed", seed}, {"estimator", 3}};
 }
 
 nlohmann::json outcome_json(const BulkOutcome& o) {

@@ -215,10 +215,10 @@ TEST(BulkAngle, ALayerOfGrainsIsNotAHeapAndIsRefusedNotReportedAsAnAngle) {
   EXPECT_EQ(heap_problem(long_fit, 0.002), "");
 }
 
-TEST(BulkAngle, ABedThatStoodIsNotAnAngleTheSlopeMustRunOutAtTheEdge) {
-  // Grains 3.8 mm across (sand 3 coarse-grained), floor edge at 60 mm, toe band 2 diameters (7.6 mm). A 33-degree slope that meets the
-  // floor at the edge runs out; a 15-degree crest from 40 mm ends 40 - 60 tan 15 = 23.9 mm above the edge: the bed
-  // stood (the case a drawing plate gave at static 0.65, rolling 0.15 in docs/dem-calibration.md).
+TEST(BulkAngle, ABedThatStoodIsNotAnAngleTheFaceMustCollapseBelowHalfItsHeight) {
+  // A 40 mm bed, floor edge at 60 mm: half its height is 20 mm. A 33-degree slope that meets the floor at the edge
+  // collapsed; a 15-degree crest from 40 mm ends 40 - 60 tan 15 = 23.9 mm above the edge: the bed stood (the
+  // drawing plate at static 0.65, rolling 0.15 in docs/dem-calibration.md).
   auto line = [](double z0, double deg) {
     std::vector<ProfileBin> p;
     for (int i = 0; i < 12; ++i) {
@@ -230,10 +230,10 @@ TEST(BulkAngle, ABedThatStoodIsNotAnAngleTheSlopeMustRunOutAtTheEdge) {
   const double t33 = std::tan(33.0 * 3.14159265358979 / 180.0);
   const SlopeFit slope = fit_surface_slope(line(0.06 * t33, 33.0), 0.0, 0.051, -1.0);
   EXPECT_NEAR(slope.intercept + slope.slope * 0.06, 0.0, 1e-12);
-  EXPECT_EQ(runout_problem(slope, 0.06, 0.0076), "");
+  EXPECT_EQ(runout_problem(slope, 0.06, 0.02), "");
   const SlopeFit crest = fit_surface_slope(line(0.04, 15.0), 0.0, 0.051, -1.0);
   EXPECT_EQ(heap_problem(crest, 0.0038), "");  // it rises 11.8 mm: enough to pass the layer rule
-  const std::string why = runout_problem(crest, 0.06, 0.0076);
+  const std::string why = runout_problem(crest, 0.06, 0.02);
   EXPECT_NE(why.find("the bed stood"), std::string::npos) << why;
   EXPECT_NE(why.find("23.9"), std::string::npos) << why;
 }

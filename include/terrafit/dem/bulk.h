@@ -61,12 +61,12 @@ SlopeFit fit_surface_slope(const std::vector<ProfileBin>& profile, double s_lo, 
 inline constexpr double kMinHeapRiseDmean = 3.0;  // [-]
 // "" when the fit's rise reaches that, else why its angle is not an angle of stability (rise, range, angle).
 std::string heap_problem(const SlopeFit& fit, double dmean_m);
-// A slope of stability runs out where the grains left: at the floor's edge (drawing plate) or the base's rim
-// (funnel), at s = edge_s [m]. The fitted line extended there must come down to within `tolerance_m` of the
-// floor (the toe band the fit leaves out, toe_margin_dmean mean diameters, where grains roll off); a line that
-// stays higher describes a bed that stood (a face held by friction and rolling resistance, its crest rounded),
-// whose fitted "angle" is the crest's and not an angle of stability. "" when it runs out, else why not.
-std::string runout_problem(const SlopeFit& fit, double edge_s, double tolerance_m);
+// The drawing plate's angle needs the face at the plate to collapse: the fitted line extended to the floor's
+// edge (s = edge_s [m]) must end below `max_height_m`, half the bed's initial height (docs/dem-bulk-tests.md,
+// "No collapse, no angle"). A line that ends higher describes a bed that stood (a face held by friction and
+// rolling resistance, its crest rounded), whose fitted "angle" is the crest's, not an angle of stability.
+// "" when the face collapsed, else why not.
+std::string runout_problem(const SlopeFit& fit, double edge_s, double max_height_m);
 
 // Table 2 of the seed paper (measured on the real sands): bulk density and angle of stability by the drawing-plate
 // and funnel methods, mean +- SD [kg/m^3], [deg]. found = false for a sand that is not one of the three presets.
