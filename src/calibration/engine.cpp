@@ -134,7 +134,6 @@ class PointCost final : public ceres::CostFunction {
 };
 
 struct SolveOutcome {
-  bool converged = false;
   Termination termination = Termination::kFailure;
   int iterations = 0;
   std::string message;
@@ -179,10 +178,13 @@ SolveOutcome solve(std::vector<double>& p, const std::vector<Parameter>& params,
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   SolveOutcome out;
-  out.converged = summary.termination_type == ceres::CONVERGENCE || summary.termination_type == ceres::USER_SUCCESS;
-  out.termination = out.converged                                         ? Termination::kConverged
-                    : summary.termination_type == ceres::NO_CONVERGENCE ? Termination::kIterationLimit
-                                                                          : Termination::kFailure;
+  switch (summary.termination_type) {
+    case ceres::CONVERGENCE:
+    case ceres::USER_SUCCESS: out.termination = Termination::kConverged; break;
+    case ceres::NO_CONVERGENCE: out.termination = Termination::kIterationLimit; break;  // iterations or time
+    case ceres::FAILURE:
+    case ceres::USER_FAILURE: out.termination = Termination::kFailure; break;
+  }
   out.iterations = static_cast<int>(summary.iterations.size());
   out.message = summary.message;
   if (summary.termination_type == ceres::FAILURE) out.message = "solver failure: " + summary.message;
@@ -303,7 +305,7 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
   double loss_a = 0.0;
   if (n_vary > 0) {
     out = solve(p, parameters, data, value, gradient, vary, options, LossKind::kNone, 0.0);
-    if (out.converged && options.loss == LossKind::kNone)
+    if (out.termination == Termination::kConverged && options.loss == LossKind::kNone)
       out.iterations += polish(p, parameters, data, value, gradient, vary, n_vary);
     if (options.loss != LossKind::kNone) {
       loss_a = options.loss_scale;
@@ -326,7 +328,6 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
       out.iterations += it0;
     }
   } else {
-    out.converged = true;
     out.termination = Termination::kNothingToSolve;
     out.message = "no varying parameters: model evaluated at the given values";
   }
@@ -346,10 +347,7 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
   }
   FitStatistics& s = fit.statistics;
   s.n_varying = n_vary;
-  s.converged = out.converged;
-  s.termination = out.termination;
   s.iterations = out.iterations;
-  s.message = out.message;
   s.method = "Levenberg-Marquardt (Ceres " CERES_VERSION_STRING ")";
   if (options.loss != LossKind::kNone)
     s.method += ", " + std::string(to_string(options.loss)) + " loss (scale " +
@@ -384,14 +382,18 @@ FitResult fit_generic(const std::string& model_name, std::vector<Parameter> para
   s.covariance_scaled = !absolute;
   double scale = 1.0;
   if (!absolute) scale = options.loss != LossKind::kNone ? robust_ss / s.dof : s.reduced_chi2;
-  detail::finish_fit(fit, jw, scale);
+  detail::finish_fit(fit, out.termination, std::move(out.message), jw, scale);
   return fit;
 }
 
 namespace detail {
 
-void finish_fit(FitResult& fit, const Eigen::MatrixXd& jw, double scale) {
-  const FitStatistics& s = fit.statistics;
+void finish_fit(FitResult& fit, Termination termination, std::string message, const Eigen::MatrixXd& jw,
+                double scale) {
+  FitStatistics& s = fit.statistics;
+  s.termination = termination;
+  s.converged = is_converged(termination);
+  s.message = std::move(message);
   fill_covariance(fit, jw, scale);
   flag_bounds(fit);
   if (!s.converged) fit.warnings.push_back("the solver did not converge: " + s.message);

@@ -29,10 +29,12 @@ void fill_covariance(FitResult& fit, const Eigen::MatrixXd& jw, double scale);
 // (chi2, R^2, adjusted R^2, RMSE, AIC/AICc/BIC, Durbin-Watson, runs test). n_varying must be set.
 void fill_goodness(FitResult& fit);
 
-// The common end of every fit (general Ceres path and the power-law fast path alike): fill_covariance with
-// (jw, scale), flag_bounds, and the warnings for no convergence and strongly autocorrelated residuals.
-// fill_goodness must have run (the Durbin-Watson warning reads it).
-void finish_fit(FitResult& fit, const Eigen::MatrixXd& jw, double scale);
+// The common end of every fit (general Ceres path and the power-law fast path alike): records the solver's
+// status (statistics.termination, and converged = is_converged(termination)) and its message, then
+// fill_covariance with (jw, scale), flag_bounds, and the warnings for no convergence and strongly
+// autocorrelated residuals. fill_goodness must have run (the Durbin-Watson warning reads it).
+void finish_fit(FitResult& fit, Termination termination, std::string message, const Eigen::MatrixXd& jw,
+                double scale);
 
 // The power-law fast path with full statistics (power_fit.cpp): P = K Z^n, parameters {K, n} both varying
 // with K's bounds [min <= 0, +inf) and n unbounded, one group, no SD weights, no robust loss. Solves with

@@ -272,21 +272,22 @@ bool fit_power_law_full(const std::string& model_name, const std::vector<Paramet
   fit.residuals = std::move(resid);
   FitStatistics& s = fit.statistics;
   s.n_varying = 2;
-  s.converged = true;
-  s.termination = Termination::kConverged;
   s.iterations = iterations;
+  s.fast_path = true;
   s.method = "Levenberg-Marquardt (Ceres " CERES_VERSION_STRING
              " TinySolver, power-law fast path), analytic derivatives";
-  s.message = "fast path: TinySolver then " + std::to_string(gn_steps) +
-              " Gauss-Newton step(s); last relative step " + io::number::significant(last_step, 2) +
-              " <= 1e-10";
   fill_goodness(fit);
   // Degenerate data: a constant curve (SS_tot = 0, R^2 undefined) or a fit exact to rounding (residuals
   // below 1e-12 of the data's RMS, where the statistics are rounding noise): the general path decides.
   double ss_y = 0.0;
   for (double v : data.y) ss_y += v * v;
   if (!(s.chi2 > 1e-24 * ss_y) || !std::isfinite(s.r2)) return false;
-  finish_fit(fit, jw, s.reduced_chi2);
+  // Certified above: the fast path only ever returns a converged estimate (anything else falls back).
+  finish_fit(fit, Termination::kConverged,
+             "fast path: TinySolver then " + std::to_string(gn_steps) +
+                 " Gauss-Newton step(s); last relative step " + io::number::significant(last_step, 2) +
+                 " <= 1e-10",
+             jw, s.reduced_chi2);
   *out = std::move(fit);
   return true;
 }

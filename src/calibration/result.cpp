@@ -327,7 +327,7 @@ json FitResult::to_json() const {
                      {"adj_r2", num(s.adj_r2)}, {"rmse", num(s.rmse)}, {"aic", num(s.aic)},
                      {"aicc", num(s.aicc)}, {"bic", num(s.bic)}, {"durbin_watson", num(s.durbin_watson)},
                      {"runs_z", num(s.runs_z)}, {"runs_p", num(s.runs_p)}, {"converged", s.converged},
-                     {"termination", to_string(s.termination)},
+                     {"termination", to_string(s.termination)}, {"fast_path", s.fast_path},
                      {"iterations", s.iterations}, {"covariance_scaled", s.covariance_scaled},
                      {"covariance_ok", s.covariance_ok}, {"method", s.method}, {"message", s.message},
                      {"usable", usable()}, {"unusable_reasons", unusable_reasons()}};
@@ -400,8 +400,9 @@ FitResult FitResult::from_json(const json& j) {
     }
     const json& st = j.at("statistics");
     check_keys(st, {"n_points", "n_varying", "dof", "chi2", "reduced_chi2", "r2", "adj_r2", "rmse", "aic", "aicc",
-                    "bic", "durbin_watson", "runs_z", "runs_p", "converged", "termination", "iterations",
-                    "covariance_scaled", "covariance_ok", "method", "message", "usable", "unusable_reasons"},
+                    "bic", "durbin_watson", "runs_z", "runs_p", "converged", "termination", "fast_path",
+                    "iterations", "covariance_scaled", "covariance_ok", "method", "message", "usable",
+                    "unusable_reasons"},
                w + " statistics");
     FitStatistics& s = f.statistics;
     const std::string sw = w + " statistics";
@@ -431,6 +432,10 @@ FitResult FitResult::from_json(const json& j) {
         throw InputError(sw + ": " + e.what());
       }
     }
+    // Documents written before the field: false (their method text says it in words).
+    if (st.contains("fast_path") && !st.at("fast_path").is_boolean())
+      throw InputError(sw + ": 'fast_path' must be true or false");
+    s.fast_path = st.value("fast_path", false);
     s.iterations = get_count(st, "iterations", sw);
     s.covariance_scaled = st.value("covariance_scaled", true);
     s.covariance_ok = st.value("covariance_ok", false);

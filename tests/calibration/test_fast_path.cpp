@@ -39,7 +39,7 @@ tc::ModelOptions general_only() {
   return o;
 }
 
-bool is_fast(const tc::FitResult& f) { return f.statistics.method.find("fast path") != std::string::npos; }
+bool is_fast(const tc::FitResult& f) { return f.statistics.fast_path; }
 
 void expect_rel(double fast, double general, double tol, const std::string& what) {
   if (std::isnan(general)) {
@@ -50,8 +50,8 @@ void expect_rel(double fast, double general, double tol, const std::string& what
       << what << ": fast " << fast << " general " << general;
 }
 
-// Every field of the two results, numbers to `tol` relative; the method, message and iteration count say
-// which solver ran and are allowed to differ.
+// Every field of the two results, numbers to `tol` relative; the method, fast_path, message and iteration
+// count say which solver ran and are allowed to differ.
 void expect_same_result(const tc::FitResult& fast, const tc::FitResult& general, double tol) {
   ASSERT_EQ(fast.parameters.size(), general.parameters.size());
   EXPECT_EQ(fast.model, general.model);

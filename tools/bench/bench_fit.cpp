@@ -110,7 +110,7 @@ void full_statistics(benchmark::State& state, bool fast) {
   }
   state.counters["K"] = f.value("K");
   state.counters["n"] = f.value("n");
-  state.counters["fast_path"] = f.statistics.method.find("fast path") != std::string::npos ? 1 : 0;
+  state.counters["fast_path"] = f.statistics.fast_path ? 1 : 0;
   state.SetItemsProcessed(state.iterations());
 }
 void BM_FitFullStatistics(benchmark::State& state) { full_statistics(state, true); }
@@ -144,7 +144,7 @@ void BM_BatchFullStatistics(benchmark::State& state) {
     auto out = tc::fit_pressure_sinkage_batch(all, circular_foot(), {}, threads);
     benchmark::DoNotOptimize(out.data());
     fast = 0;
-    for (const auto& f : out) fast += f.statistics.method.find("fast path") != std::string::npos ? 1 : 0;
+    for (const auto& f : out) fast += f.statistics.fast_path ? 1 : 0;
   }
   state.SetItemsProcessed(state.iterations() * curves);
   state.counters["fits_per_s"] =

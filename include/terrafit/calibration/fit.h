@@ -71,12 +71,21 @@ struct FitOptions {
   bool IsValid(std::string* error) const;
 };
 
-// How the solver stopped: a tolerance was met (converged), the iteration or time limit stopped it, it failed
-// (non-finite residuals, a numerical failure), or there was nothing to solve (no varying parameter).
+// The typed solver status: how the solver stopped. A tolerance was met (converged), the iteration or time
+// limit stopped it, it failed (non-finite residuals or Jacobian, a numerical failure of the linear algebra),
+// or there was nothing to solve (no varying parameter). Callers decide on this, never on
+// FitStatistics::message (text for humans). Two outcomes are deliberately not values here: bad input (too few
+// points, a non-finite value, a curve without force or pressure) throws InputError before any solve, and a
+// parameter set the data cannot identify is FitStatistics::covariance_ok == false (the solver may well have
+// converged).
 enum class Termination { kConverged, kIterationLimit, kFailure, kNothingToSolve };
 // "converged", "iteration-limit", "failure", "nothing-to-solve"; the inverse throws InputError naming them.
 std::string_view to_string(Termination t);
 Termination termination_from_string(std::string_view name);
+// The estimate is the solver's answer: kConverged, or kNothingToSolve (the given values are the answer).
+constexpr bool is_converged(Termination t) {
+  return t == Termination::kConverged || t == Termination::kNothingToSolve;
+}
 
 struct FitStatistics {
   int n_points = 0;
@@ -93,8 +102,9 @@ struct FitStatistics {
   double durbin_watson = kNaN;    // sum (e_i - e_{i-1})^2 / sum e_i^2 ; ~2 for independent residuals
   double runs_z = kNaN;           // Wald-Wolfowitz runs test on residual signs: z score
   double runs_p = kNaN;           // two-sided p value
-  bool converged = false;         // termination is kConverged or kNothingToSolve
+  bool converged = false;         // is_converged(termination); both are set together by detail::finish_fit
   Termination termination = Termination::kFailure;
+  bool fast_path = false;         // solved by the power-law fast path (TinySolver + certificate)
   int iterations = 0;
   bool covariance_scaled = true;  // covariance multiplied by reduced chi^2 (false with absolute SDs)
   bool covariance_ok = false;     // J^T J invertible and well conditioned
