@@ -41,10 +41,11 @@ void finish_fit(FitResult& fit, Termination termination, std::string message, co
 // ceres::TinySolver (fit_power_law_fast), certifies the estimate by Gauss-Newton steps on the analytic Jacobian
 // (relative step <= 1e-10 in K and n, J^T J positive definite, K > 0 away from its bound, chi^2 > 0 and
 // SS_tot > 0), then fills the same FitResult as fit_generic through fill_goodness and finish_fit. Returns
-// false, leaving *out untouched, when a condition does not hold or the estimate is not certified: the caller
-// then runs fit_generic.
-bool fit_power_law_full(const std::string& model_name, const std::vector<Parameter>& parameters,
-                        const DataSet& data, const FitOptions& options, FitResult* out);
+// false, leaving *out and `data` untouched, when a condition does not hold or the estimate is not certified:
+// the caller then runs fit_generic on `data`. On success data.x and data.y have been moved into out->x and
+// out->observed (they are the result's; a copy of 2 x n doubles per fit saved).
+bool fit_power_law_full(const std::string& model_name, const std::vector<Parameter>& parameters, DataSet& data,
+                        const FitOptions& options, FitResult* out);
 
 // Flags at_bound on varying parameters (within 1e-8 relative of a finite bound) and adds warnings.
 void flag_bounds(FitResult& fit);

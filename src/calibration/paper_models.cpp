@@ -1,6 +1,7 @@
 // The seed paper's models (Han et al., Energies 2020, 13, 1867) and Bekker's, as fits on the generic engine.
 // Equations, units and decisions: docs/models.md. Every model function here has an analytic gradient.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <exception>
 #include <set>
@@ -123,7 +124,8 @@ ModelGradient feet_grad(std::vector<geometry::Foot> feet) {
   };
 }
 
-// Pressure points of one curve: P = pressure_Pa, or F / A(z) where A(z) > 0. Appends to `d` with group `g`.
+// Pressure points of one curve: P = pressure_Pa, or F / A(z) where A(z) > 0. Appends to `d` with group `g`
+// (g < 0: a single-curve fit, no group recorded).
 int append_pressure_points(const Curve& c, const geometry::Foot& foot, bool sd, int g, DataSet& d,
                            const std::string& what) {
   c.validate(what);
@@ -133,7 +135,7 @@ int append_pressure_points(const Curve& c, const geometry::Foot& foot, bool sd, 
   int skipped = 0;
   d.x.reserve(d.x.size() + c.size());
   d.y.reserve(d.y.size() + c.size());
-  d.group.reserve(d.group.size() + c.size());
+  if (g >= 0) d.group.reserve(d.group.size() + c.size());
   for (std::size_t i = 0; i < c.size(); ++i) {
     const double z = c.depth_m[i];
     double area = 1.0;
@@ -145,7 +147,7 @@ int append_pressure_points(const Curve& c, const geometry::Foot& foot, bool sd, 
     d.x.push_back(z);
     d.y.push_back(c.has_pressure() ? c.pressure_Pa[i] : c.force_N[i] / area);
     if (sd) d.sigma.push_back(c.has_pressure() ? c.sd_Pa[i] : c.sd_N[i] / area);
-    d.group.push_back(g);
+    if (g >= 0) d.group.push_back(g);
   }
   return skipped;
 }
@@ -207,8 +209,7 @@ std::pair<double, double> guess_power_law(const std::vector<double>& x, const st
 FitResult fit_pressure_sinkage(const Curve& curve, const geometry::Foot& foot, const ModelOptions& options) {
   foot.validate();
   DataSet d;
-  const int skipped = append_pressure_points(curve, foot, wants_sd(options), 0, d, "pressure-sinkage fit");
-  d.group.clear();
+  const int skipped = append_pressure_points(curve, foot, wants_sd(options), -1, d, "pressure-sinkage fit");
   require_points(d, 2, "pressure-sinkage fit");
   // The power-law fast path when its conditions hold and it certifies its estimate (docs/statistics.md,
   // "Fast path"; it makes its own start, so the start values below are only computed for the general path);
@@ -234,21 +235,37 @@ std::vector<FitResult> fit_pressure_sinkage_batch(const std::vector<Curve>& curv
   std::vector<FitResult> out(curves.size());
   const std::size_t t = std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, curves.size()));
   std::vector<std::exception_ptr> errors(t);
+  std::vector<std::size_t> failed_at(t, curves.size());  // index of the curve whose fit threw, per thread
+  // Blocks of kBlock consecutive curves handed out by one atomic counter: a thread the OS deschedules (the
+  // machine is shared) no longer holds a fixed half of the work hostage, and consecutive curves keep each
+  // thread's reads and writes sequential. 16 fits (~0.4 ms) per fetch_add make the counter's cost nil.
+  constexpr std::size_t kBlock = 16;
+  std::atomic<std::size_t> next{0};
+  // After a throw no new block is handed out; blocks before the failing curve's were handed out earlier and
+  // are finished, so the error rethrown below is always that of the first failing curve in input order.
   auto work = [&](std::size_t k) {
+    std::size_t i = 0;
     try {
-      const std::size_t chunk = (curves.size() + t - 1) / t;
-      const std::size_t end = std::min(curves.size(), (k + 1) * chunk);
-      for (std::size_t i = k * chunk; i < end; ++i) out[i] = fit_pressure_sinkage(curves[i], foot, options);
+      for (;;) {
+        const std::size_t begin = next.fetch_add(kBlock, std::memory_order_relaxed);
+        if (begin >= curves.size()) break;
+        const std::size_t end = std::min(curves.size(), begin + kBlock);
+        for (i = begin; i < end; ++i) out[i] = fit_pressure_sinkage(curves[i], foot, options);
+      }
     } catch (...) {
       errors[k] = std::current_exception();
+      failed_at[k] = i;
+      next.store(curves.size(), std::memory_order_relaxed);
     }
   };
   std::vector<std::thread> pool;
   for (std::size_t k = 1; k < t; ++k) pool.emplace_back(work, k);
   work(0);
   for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  std::size_t first = t;
+  for (std::size_t k = 0; k < t; ++k)
+    if (errors[k] && (first == t || failed_at[k] < failed_at[first])) first = k;
+  if (first < t) std::rethrow_exception(errors[first]);
   return out;
 }
 

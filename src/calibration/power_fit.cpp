@@ -169,8 +169,8 @@ PowerLawFit fit_power_law_reference(const std::vector<double>& z, const std::vec
 
 namespace detail {
 
-bool fit_power_law_full(const std::string& model_name, const std::vector<Parameter>& parameters,
-                        const DataSet& data, const FitOptions& options, FitResult* out) {
+bool fit_power_law_full(const std::string& model_name, const std::vector<Parameter>& parameters, DataSet& data,
+                        const FitOptions& options, FitResult* out) {
   // Conditions of use (anything else: the general Ceres path, which also reports bad input).
   if (!options.allow_fast_path || !options.IsValid(nullptr) || options.loss != LossKind::kNone || !data.sigma.empty()) return false;
   if (!data.group.empty() || parameters.size() != 2) return false;
@@ -195,8 +195,9 @@ bool fit_power_law_full(const std::string& model_name, const std::vector<Paramet
   // (residuals, Jacobian) is the one the statistics use, at exactly the accepted parameters.
   constexpr double kStepTol = 1e-10;
   double K = f.K, e = f.n;
-  Eigen::MatrixXd jw(n, 2);
-  std::vector<double> fitted(m), resid(m);
+  // Per-thread storage (a batch allocates it once per thread): finish_fit only reads it.
+  thread_local Eigen::MatrixXd jw;
+  jw.resize(n, 2);
   bool certified = false;
   int gn_steps = 0;
   double last_step = kNaN;
@@ -211,36 +212,45 @@ bool fit_power_law_full(const std::string& model_name, const std::vector<Paramet
   for (Eigen::Index i = 0; i < n; ++i) lz_max = std::max(lz_max, std::fabs(lz[i]));
   double dn_prev = 0.0;
   for (int pass = 0; pass < 5; ++pass) {
-    double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0;
-    double* j0 = jw.col(0).data();
-    double* j1 = jw.col(1).data();
     const bool taylor = pass > 0 && std::fabs(dn_prev) * lz_max <= 1e-5;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      // power_value / power_grad: K exp(n ln z), d/dK = Z^n, d/dn = K Z^n ln Z
-      double zn;
-      if (pass == 0) {
-        zn = ef[i] * inv_ec;
-      } else if (taylor) {
+    // power_value / power_grad: K exp(n ln z), d/dK = Z^n, d/dn = K Z^n ln Z. First Z^n, by the pass's rule;
+    // then the normal equations from it; fitted, residuals and Jacobian are written once, after the last pass.
+    if (pass == 0) {
+      for (Eigen::Index i = 0; i < n; ++i) zn_prev[i] = ef[i] * inv_ec;
+    } else if (taylor) {
+      for (Eigen::Index i = 0; i < n; ++i) {
         const double t = dn_prev * lz[i];
-        zn = zn_prev[i] * (1.0 + t * (1.0 + t * (0.5 + t * (1.0 / 6.0))));
-      } else {
-        zn = std::exp(e * lz[i]);
+        zn_prev[i] *= 1.0 + t * (1.0 + t * (0.5 + t * (1.0 / 6.0)));
       }
-      zn_prev[i] = zn;
-      const double fi = K * zn, g1 = K * zn * lz[i], ri = y[i] - fi;
-      fitted[static_cast<std::size_t>(i)] = fi;
-      resid[static_cast<std::size_t>(i)] = ri;
-      j0[i] = zn;
-      j1[i] = g1;
-      a00 += zn * zn;
-      a01 += zn * g1;
-      a11 += g1 * g1;
-      b0 += zn * ri;
-      b1 += g1 * ri;
+    } else {
+      for (Eigen::Index i = 0; i < n; ++i) zn_prev[i] = std::exp(e * lz[i]);
     }
-    const double det = a00 * a11 - a01 * a01;
-    if (!(a00 > 0) || !(a11 > 0) || !(det > 0) || !std::isfinite(det)) return false;
-    const double dK = (a11 * b0 - a01 * b1) / det, dn = (a00 * b1 - a01 * b0) / det;
+    // Sums over even and odd points kept apart: two independent chains of additions the compiler can run
+    // side by side (one SSE2 register each), instead of one chain of dependent additions per sum.
+    double a00[2] = {0, 0}, a01[2] = {0, 0}, a11[2] = {0, 0}, b0[2] = {0, 0}, b1[2] = {0, 0};
+    Eigen::Index i = 0;
+    for (; i + 1 < n; i += 2)
+      for (int l = 0; l < 2; ++l) {
+        const double zn = zn_prev[i + l], g1 = K * zn * lz[i + l], ri = y[i + l] - K * zn;
+        a00[l] += zn * zn;
+        a01[l] += zn * g1;
+        a11[l] += g1 * g1;
+        b0[l] += zn * ri;
+        b1[l] += g1 * ri;
+      }
+    for (; i < n; ++i) {
+      const double zn = zn_prev[i], g1 = K * zn * lz[i], ri = y[i] - K * zn;
+      a00[0] += zn * zn;
+      a01[0] += zn * g1;
+      a11[0] += g1 * g1;
+      b0[0] += zn * ri;
+      b1[0] += g1 * ri;
+    }
+    const double A00 = a00[0] + a00[1], A01 = a01[0] + a01[1], A11 = a11[0] + a11[1];
+    const double B0 = b0[0] + b0[1], B1 = b1[0] + b1[1];
+    const double det = A00 * A11 - A01 * A01;
+    if (!(A00 > 0) || !(A11 > 0) || !(det > 0) || !std::isfinite(det)) return false;
+    const double dK = (A11 * B0 - A01 * B1) / det, dn = (A00 * B1 - A01 * B0) / det;
     if (!std::isfinite(dK) || !std::isfinite(dn)) return false;
     last_step = std::max(std::fabs(dK) / K, std::fabs(e) > 0 ? std::fabs(dn) / std::fabs(e) : kInf);
     if (last_step <= kStepTol) {
@@ -259,17 +269,31 @@ bool fit_power_law_full(const std::string& model_name, const std::vector<Paramet
   if (!(K - pk.min > 1e-8 * std::max(1.0, std::fabs(pk.min)))) return false;
   const int iterations = f.iterations + gn_steps;
   if (iterations > options.max_iterations) return false;
+  // The statistics' evaluation: the certified pass's Z^n and K, the same expressions as its sums.
+  std::vector<double> fitted(m), resid(m);
+  {
+    double* j0 = jw.col(0).data();
+    double* j1 = jw.col(1).data();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double zn = zn_prev[i], fi = K * zn;
+      fitted[static_cast<std::size_t>(i)] = fi;
+      resid[static_cast<std::size_t>(i)] = y[i] - fi;
+      j0[i] = zn;
+      j1[i] = K * zn * lz[i];
+    }
+  }
 
   FitResult fit;
   fit.model = model_name;
   fit.parameters = parameters;
   fit.parameters[0].value = K;
   fit.parameters[1].value = e;
-  fit.x = data.x;
-  fit.group_names = data.group_names;
-  fit.observed = data.y;
   fit.fitted = std::move(fitted);
   fit.residuals = std::move(resid);
+  // The data become the result's x and observed (moved, not copied; given back if the path declines below).
+  fit.x = std::move(data.x);
+  fit.observed = std::move(data.y);
+  fit.group_names = data.group_names;
   FitStatistics& s = fit.statistics;
   s.n_varying = 2;
   s.iterations = iterations;
@@ -280,8 +304,12 @@ bool fit_power_law_full(const std::string& model_name, const std::vector<Paramet
   // Degenerate data: a constant curve (SS_tot = 0, R^2 undefined) or a fit exact to rounding (residuals
   // below 1e-12 of the data's RMS, where the statistics are rounding noise): the general path decides.
   double ss_y = 0.0;
-  for (double v : data.y) ss_y += v * v;
-  if (!(s.chi2 > 1e-24 * ss_y) || !std::isfinite(s.r2)) return false;
+  for (double v : fit.observed) ss_y += v * v;
+  if (!(s.chi2 > 1e-24 * ss_y) || !std::isfinite(s.r2)) {
+    data.x = std::move(fit.x);  // give the data back untouched for the general path
+    data.y = std::move(fit.observed);
+    return false;
+  }
   // Certified above: the fast path only ever returns a converged estimate (anything else falls back).
   finish_fit(fit, Termination::kConverged,
              "fast path: TinySolver then " + std::to_string(gn_steps) +

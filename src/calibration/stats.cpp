@@ -18,15 +18,19 @@ double t_quantile_975(int dof) {
 void runs_test(const std::vector<double>& r, double* z, double* p) {
   *z = kNaN;
   *p = kNaN;
-  long n_pos = 0, n_neg = 0, runs = 0;
-  int last = 0;
+  // Without data-dependent branches: residual signs are random, and a branch per sign mispredicted about every
+  // other point (6 % of a fast-path fit's time in perf before this form).
+  long n_pos = 0, n_signs = 0, runs = 0;
+  long last = -1;  // sign of the previous counted residual: 1 positive, 0 negative, -1 none yet
   for (double v : r) {
-    if (!(v != 0.0) || !std::isfinite(v)) continue;
-    const int s = v > 0 ? 1 : -1;
-    (s > 0 ? n_pos : n_neg)++;
-    if (s != last) ++runs;
+    if (!(v != 0.0) || !std::isfinite(v)) continue;  // exact zeros and non-finite values: rare, predictable
+    const long s = v > 0.0 ? 1 : 0;
+    n_pos += s;
+    ++n_signs;
+    runs += s != last ? 1 : 0;
     last = s;
   }
+  const long n_neg = n_signs - n_pos;
   if (n_pos < 2 || n_neg < 2) return;
   const double n1 = static_cast<double>(n_pos), n2 = static_cast<double>(n_neg), n = n1 + n2;
   const double mu = 2.0 * n1 * n2 / n + 1.0;
@@ -72,7 +76,10 @@ void fill_covariance(FitResult& fit, const Eigen::MatrixXd& jw, double scale) {
   if (why.empty()) {
     // js = Q R (Householder): js and the m x m factor R have the same singular values and right singular
     // vectors, so the SVD runs on R (a 500 x 2 SVD cost more than the rest of a fast-path fit's statistics).
-    Eigen::HouseholderQR<Eigen::MatrixXd> qr(jw * d.cwiseInverse().asDiagonal());
+    // The factorisation's n x m storage is kept per thread: a fit of the same size (a batch, a profile scan)
+    // then allocates nothing here; it holds one Jacobian's worth of memory per thread that fitted.
+    thread_local Eigen::HouseholderQR<Eigen::MatrixXd> qr;
+    qr.compute(jw * d.cwiseInverse().asDiagonal());
     const Eigen::MatrixXd r = qr.matrixQR().topRows(m).triangularView<Eigen::Upper>();
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(r, Eigen::ComputeFullV);
     const Eigen::VectorXd s = svd.singularValues();
@@ -113,14 +120,17 @@ void fill_goodness(FitResult& fit) {
   s.n_points = static_cast<int>(n);
   s.dof = s.n_points - s.n_varying;
   double chi2 = 0.0, ss_res = 0.0, mean = 0.0;
-  std::vector<double> wres(n);
+  // Weighted residuals r_i / sigma_i; unweighted they are the residuals themselves (r / 1 is exact), so no
+  // copy is made.
+  std::vector<double> weighted;
+  if (!fit.sigma.empty()) weighted.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const double sig = fit.sigma.empty() ? 1.0 : fit.sigma[i];
-    wres[i] = fit.residuals[i] / sig;
-    chi2 += wres[i] * wres[i];
+    const double w = fit.sigma.empty() ? fit.residuals[i] : (weighted[i] = fit.residuals[i] / fit.sigma[i]);
+    chi2 += w * w;
     ss_res += fit.residuals[i] * fit.residuals[i];
     mean += fit.observed[i];
   }
+  const std::vector<double>& wres = fit.sigma.empty() ? fit.residuals : weighted;
   mean /= static_cast<double>(n);
   double ss_tot = 0.0;
   for (double y : fit.observed) ss_tot += (y - mean) * (y - mean);

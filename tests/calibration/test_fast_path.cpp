@@ -9,6 +9,7 @@
 
 #include "calibration/internal.h"
 #include "terrafit/calibration/fit.h"
+#include "terrafit/error.h"
 #include "terrafit/geometry/foot.h"
 
 namespace {
@@ -270,6 +271,67 @@ TEST(FastFullStatistics, DegenerateCurvesKeepTheirUsableStatusAndMessage) {
     EXPECT_EQ(f.why_not_usable(), g.why_not_usable());
     EXPECT_EQ(f.warnings, g.warnings);
     if (is_fast(f)) expect_same_result(f, g, kRel);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(FastFullStatistics, BatchEqualsFitModelForEveryStatisticOnEveryThreadCount) {
+  // The batch runs fit_pressure_sinkage curve by curve on its threads; its results must be fit_model's to
+  // 1e-12 relative (issue 20; in fact bit for bit: the same code on the same doubles), whichever thread
+  // fitted a curve and whatever ran on that thread before (its per-thread work space).
+  const Foot foot = Foot::paper(FootShape::kCircular);
+  std::vector<Curve> curves = {
+      pressure_curve(2.4921e5, 1.09116, 500, 0.06, 0.02, 20.0, 1),
+      pressure_curve(8.0e4, 0.62, 240, 0.05, 0.08, 150.0, 7),
+      pressure_curve(3.0e6, 1.8, 12, 0.04, 0.03, 5.0, 3),
+      pressure_curve(1.0e4, 0.3, 80, 0.03, 0.2, 200.0, 11),
+  };
+  Curve tensile;  // the general path (K at its bound)
+  for (int i = 1; i <= 30; ++i) {
+    tensile.depth_m.push_back(1e-3 * i);
+    tensile.pressure_Pa.push_back(-50.0 - 100.0 * i);
+  }
+  curves.push_back(tensile);
+  for (int rep = 0; rep < 40; ++rep) curves.push_back(curves[static_cast<std::size_t>(rep % 5)]);
+  for (int threads : {1, 2, 3}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    const std::vector<tc::FitResult> batch = tc::fit_pressure_sinkage_batch(curves, foot, {}, threads);
+    ASSERT_EQ(batch.size(), curves.size());
+    for (std::size_t i = 0; i < curves.size(); ++i) {
+      SCOPED_TRACE("curve " + std::to_string(i));
+      const tc::FitResult one = tc::fit_model(terrafit::models::ModelKind::kPressureSinkage, curves[i], foot);
+      expect_same_result(batch[i], one, 1e-12);
+      EXPECT_EQ(batch[i].statistics.fast_path, one.statistics.fast_path);
+      EXPECT_EQ(batch[i].statistics.termination, one.statistics.termination);
+      EXPECT_EQ(batch[i].statistics.iterations, one.statistics.iterations);
+      EXPECT_EQ(batch[i].statistics.method, one.statistics.method);
+      EXPECT_EQ(batch[i].statistics.message, one.statistics.message);
+    }
+    EXPECT_TRUE(batch[0].statistics.fast_path);
+    EXPECT_FALSE(batch[4].statistics.fast_path);
+  }
+}
+
+TEST(FastFullStatistics, BatchRethrowsTheFirstFailingCurvesError) {
+  const Foot foot = Foot::paper(FootShape::kCircular);
+  std::vector<Curve> curves(64, pressure_curve(2.0e5, 1.1, 50, 0.05, 0.02, 10.0, 4));
+  Curve two_points;
+  two_points.depth_m = {0.01, 0.02};
+  two_points.pressure_Pa = {1.0, 2.0};
+  Curve descending = curves[0];
+  std::swap(descending.depth_m[3], descending.depth_m[4]);
+  curves[37] = descending;  // depth must increase
+  curves[50] = two_points;  // too few points
+  for (int threads : {1, 2, 4}) {
+    try {
+      tc::fit_pressure_sinkage_batch(curves, foot, {}, threads);
+      ADD_FAILURE() << "no error with " << threads << " threads";
+    } catch (const terrafit::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("depth must increase"), std::string::npos) << e.what();
+    }
   }
 }
 

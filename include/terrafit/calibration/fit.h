@@ -182,8 +182,9 @@ struct ModelOptions {
 // else force_N / foot.cross_section_m2). Parameters K [Pa m^-n], n [-].
 FitResult fit_pressure_sinkage(const Curve& curve, const geometry::Foot& foot, const ModelOptions& options = {});
 // fit_pressure_sinkage of every curve on the same foot, on `threads` std::threads (>= 1; at most one per
-// curve), each with the full statistics; out[i] belongs to curves[i]. The first InputError of any curve is
-// rethrown (after every thread has finished).
+// curve), each with the full statistics, identical to fit_pressure_sinkage's (the same code, curve by curve);
+// out[i] belongs to curves[i]. The InputError of the first failing curve (in input order) is rethrown after
+// every thread has finished; no further curves are started once one has failed.
 std::vector<FitResult> fit_pressure_sinkage_batch(const std::vector<Curve>& curves, const geometry::Foot& foot,
                                                   const ModelOptions& options, int threads);
 // A = a Z^b fitted to the foot's exact A(Z) on (0, Z_t] (n_points samples), Table 5's analogue.
