@@ -44,8 +44,8 @@ void finish_fit(FitResult& fit, Termination termination, std::string message, co
 // false, leaving *out and `data` untouched, when a condition does not hold or the estimate is not certified:
 // the caller then runs fit_generic on `data`. On success data.x and data.y have been moved into out->x and
 // out->observed (they are the result's; a copy of 2 x n doubles per fit saved).
-bool fit_power_law_full(const std::string& model_name, const std::vector<Parameter>& parameters, DataSet& data,
-                        const FitOptions& options, FitResult* out);
+bool fit_power_law_full(const std::string& model_name, const std::vector<Parameter>& parameters,
+                        DataSet& data, const FitOptions& options, FitResult* out);
 
 // Flags at_bound on varying parameters (within 1e-8 relative of a finite bound) and adds warnings.
 void flag_bounds(FitResult& fit);

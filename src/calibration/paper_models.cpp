@@ -92,6 +92,101 @@ void revised_grad(double z, int, const double* p, double* g) {
   }
 }
 
+// One node of the revised model's Z_t profile without the general engine: Z_t, a, b fixed, so
+// F_i = K c_i Z_i^n with c_i = a Z_i^b (Z_i <= Z_t) or a Z_t^b, a two-parameter least-squares problem in
+// (K, n) solved by Levenberg-Marquardt on its analytic 2 x 2 normal equations (d/dK = c Z^n,
+// d/dn = F ln Z), one pass of exp per trial point. Unweighted and without robust loss only (the caller
+// checks). Converged when the undamped Gauss-Newton step delta from the current point is <= 1e-10 relative
+// in K and in n (the fast path's certificate rule, power_fit.cpp), or when the decrease of chi^2 it
+// predicts, delta^T J^T r, is
+// <= cost_tolerance chi^2: chi^2 is then at its minimum to that relative precision, the rule by which the
+// general engine stops a node (its function_tolerance, 1e-12 for the nodes). The second rule is needed:
+// K and n of the revised model are strongly correlated, and near the optimum the rounding of J^T r alone
+// keeps the step above 1e-10 while no step lowers chi^2 any more. False (the caller then runs fit_generic
+// for the node) if K leaves (0, inf), a value is not finite, or `max_iterations` pass first.
+// lz[i] = ln x[i], zb[i] = x[i]^b.
+struct RevisedNode {
+  double K = kNaN, n = kNaN, chi2 = kNaN;
+  int iterations = 0;
+};
+bool revised_profile_node(const DataSet& d, const std::vector<double>& lz, const std::vector<double>& zb,
+                          double a, double b, double zt, double K0, double n0, int max_iterations,
+                          double cost_tolerance, RevisedNode* out) {
+  const std::size_t m = d.y.size();
+  thread_local std::vector<double> c, zn, zn_trial;
+  c.resize(m);
+  zn.resize(m);
+  zn_trial.resize(m);
+  const double ztb = std::exp(b * std::log(zt));
+  for (std::size_t i = 0; i < m; ++i) c[i] = d.x[i] <= zt ? a * zb[i] : a * ztb;
+  auto powers = [&](double e, std::vector<double>& v) {
+    for (std::size_t i = 0; i < m; ++i) v[i] = std::exp(e * lz[i]);
+  };
+  auto chi2_at = [&](double k, const std::vector<double>& v) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double r = d.y[i] - k * c[i] * v[i];
+      s += r * r;
+    }
+    return s;
+  };
+  double K = K0, n = n0;
+  if (!(K > 0) || !std::isfinite(n)) return false;
+  powers(n, zn);
+  double cost = chi2_at(K, zn);
+  // LM damping, relative to diag(J^T J) (Marquardt's scaling). Its start only sets how cautious the first
+  // step is: from a good start (the previous node) 1e-3 makes it a Gauss-Newton step to 0.1 %.
+  double mu = 1e-3;
+  for (int it = 0; it < max_iterations; ++it) {
+    if (!std::isfinite(cost)) return false;
+    double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double g0 = c[i] * zn[i], f = K * g0, g1 = f * lz[i], r = d.y[i] - f;
+      a00 += g0 * g0;
+      a01 += g0 * g1;
+      a11 += g1 * g1;
+      b0 += g0 * r;
+      b1 += g1 * r;
+    }
+    const double det = a00 * a11 - a01 * a01;
+    if (!(a00 > 0) || !(a11 > 0) || !(det > 0) || !std::isfinite(det)) return false;
+    const double gK = (a11 * b0 - a01 * b1) / det, gn = (a00 * b1 - a01 * b0) / det;
+    const bool small_step = std::fabs(gK) <= 1e-10 * K && std::fabs(gn) <= 1e-10 * std::fabs(n);
+    if (small_step || gK * b0 + gn * b1 <= cost_tolerance * cost) {
+      out->K = K;
+      out->n = n;
+      out->chi2 = cost;
+      out->iterations = it;
+      return true;
+    }
+    // Damped steps until one lowers chi^2 (then relax the damping, as LM does).
+    bool accepted = false;
+    while (!accepted) {
+      const double d00 = a00 * (1.0 + mu), d11 = a11 * (1.0 + mu), dd = d00 * d11 - a01 * a01;
+      const double dK = (d11 * b0 - a01 * b1) / dd, dn = (d00 * b1 - a01 * b0) / dd;
+      const double Kt = K + dK, nt = n + dn;
+      if (Kt > 0 && std::isfinite(nt)) {
+        powers(nt, zn_trial);
+        const double ct = chi2_at(Kt, zn_trial);
+        if (ct <= cost) {
+          K = Kt;
+          n = nt;
+          cost = ct;
+          zn.swap(zn_trial);
+          mu = std::max(mu / 3.0, 1e-15);
+          accepted = true;
+          break;
+        }
+      }
+      mu *= 4.0;
+      // Damping this large (steps ~1e-16 of Gauss-Newton's) means that no step lowers chi^2 although
+      // neither rule above holds: not certifiable here.
+      if (mu > 1e16) return false;
+    }
+  }
+  return false;
+}
+
 // Bekker p = (k_c / b_g + k_phi) z^n ; p = {k_c, k_phi, n}
 ModelValue bekker_value(std::vector<double> widths) {
   return [widths](double z, int g, const double* p) {
@@ -407,17 +502,44 @@ FitResult fit_revised(const Curve& curve, const geometry::Foot& foot, const Mode
     // with the caller's tolerances), and it saves about a third of the profile's time.
     FitOptions node_options = options.fit;
     node_options.function_tolerance = std::max(node_options.function_tolerance, 1e-12);
+    // Unweighted least squares: each node is a two-parameter problem solved in closed-form passes
+    // (revised_profile_node), warm-started from the previous node; a node it cannot certify, and every node
+    // of a weighted or robust fit, goes through the general engine as before.
+    const bool fast_nodes =
+        options.fit.allow_fast_path && d.sigma.empty() && options.fit.loss == LossKind::kNone;
+    std::vector<double> lz, zb;
+    if (fast_nodes) {
+      lz.resize(d.x.size());
+      zb.resize(d.x.size());
+      for (std::size_t i = 0; i < d.x.size(); ++i) {
+        lz[i] = std::log(d.x[i]);
+        zb[i] = std::exp(b * lz[i]);
+      }
+    }
+    double wK = K, wn = n;  // warm start: the previous node's estimate
     for (int i = 0; i < nodes; ++i) {
       const double zi = lo + (hi - lo) * i / (nodes - 1);
-      FitResult pf = fit_generic(name, params_at(K, n, zi, false, -kInf, kInf), d, revised_value, revised_grad,
-                                 node_options);
+      RevisedNode node;
+      if (fast_nodes && revised_profile_node(d, lz, zb, a, b, zi, wK, wn, node_options.max_iterations,
+                                             node_options.function_tolerance, &node)) {
+        wK = node.K;
+        wn = node.n;
+      } else {
+        FitResult pf = fit_generic(name, params_at(K, n, zi, false, -kInf, kInf), d, revised_value,
+                                   revised_grad, node_options);
+        node.chi2 = pf.statistics.chi2;
+        if (pf.statistics.converged) {  // else not a candidate (node.K stays NaN)
+          node.K = pf.value("K");
+          node.n = pf.value("n");
+        }
+      }
       prof_z.push_back(zi);
-      prof_c.push_back(pf.statistics.chi2);
-      if (pf.statistics.converged && pf.statistics.chi2 < best) {
-        best = pf.statistics.chi2;
+      prof_c.push_back(node.chi2);
+      if (std::isfinite(node.K) && node.chi2 < best) {
+        best = node.chi2;
         best_zt = zi;
-        bK = pf.value("K");
-        bn = pf.value("n");
+        bK = node.K;
+        bn = node.n;
       }
     }
     r = fit_generic(name, params_at(bK, bn, best_zt, true, lo, hi), d, revised_value, revised_grad, options.fit);

@@ -169,8 +169,8 @@ PowerLawFit fit_power_law_reference(const std::vector<double>& z, const std::vec
 
 namespace detail {
 
-bool fit_power_law_full(const std::string& model_name, const std::vector<Parameter>& parameters, DataSet& data,
-                        const FitOptions& options, FitResult* out) {
+bool fit_power_law_full(const std::string& model_name, const std::vector<Parameter>& parameters,
+                        DataSet& data, const FitOptions& options, FitResult* out) {
   // Conditions of use (anything else: the general Ceres path, which also reports bad input).
   if (!options.allow_fast_path || !options.IsValid(nullptr) || options.loss != LossKind::kNone || !data.sigma.empty()) return false;
   if (!data.group.empty() || parameters.size() != 2) return false;
@@ -213,8 +213,9 @@ bool fit_power_law_full(const std::string& model_name, const std::vector<Paramet
   double dn_prev = 0.0;
   for (int pass = 0; pass < 5; ++pass) {
     const bool taylor = pass > 0 && std::fabs(dn_prev) * lz_max <= 1e-5;
-    // power_value / power_grad: K exp(n ln z), d/dK = Z^n, d/dn = K Z^n ln Z. First Z^n, by the pass's rule;
-    // then the normal equations from it; fitted, residuals and Jacobian are written once, after the last pass.
+    // power_value / power_grad: K exp(n ln z), d/dK = Z^n, d/dn = K Z^n ln Z. First Z^n, by the pass's
+    // rule; then the normal equations from it. Fitted values, residuals and the Jacobian are written once,
+    // after the last pass.
     if (pass == 0) {
       for (Eigen::Index i = 0; i < n; ++i) zn_prev[i] = ef[i] * inv_ec;
     } else if (taylor) {

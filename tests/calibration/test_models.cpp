@@ -5,6 +5,9 @@
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "terrafit/calibration/fit.h"
 #include "terrafit/error.h"
@@ -241,4 +244,69 @@ TEST(CalibrationModels, PowerLawGuessIsTheLogLogLine) {
   const auto [c1, e1] = tc::guess_power_law({0.0}, {1.0});
   EXPECT_EQ(c1, 1.0);
   EXPECT_EQ(e1, 1.0);
+}
+
+namespace {
+
+void expect_rel(double a, double b, double tol, const std::string& what) {
+  if (std::isnan(b)) {
+    EXPECT_TRUE(std::isnan(a)) << what;
+    return;
+  }
+  EXPECT_LE(std::fabs(a - b), tol * std::max(std::fabs(a), std::fabs(b)) + 1e-300)
+      << what << ": " << a << " vs " << b;
+}
+
+}  // namespace
+
+TEST(CalibrationModels, RevisedAutoZtWithClosedFormProfileNodesEqualsTheGeneralEngineTo1e9) {
+  // The Z_t profile's nodes solved by revised_profile_node (issue 20 part 3) against every node through the
+  // general engine (allow_fast_path = false, the former code): the same profile, the same refined fit.
+  struct Case {
+    std::string what;
+    Curve curve;
+    geo::FootShape foot;
+  };
+  std::vector<Case> cases;
+  for (geo::FootShape s : {geo::FootShape::kHemispherical, geo::FootShape::kSemicylindrical})
+    for (int sand = 1; sand <= 3; ++sand)
+      cases.push_back({std::string(geo::to_string(s)) + " sand " + std::to_string(sand),
+                       terrafit::io::read_curve_csv(data_path(s, sand)).combined, s});
+  const auto law = [](double z) { return terrafit::models::revised_force(z, 1.4e5, 0.9, 0.0737, 0.733, 0.030); };
+  cases.push_back({"synthetic, breakpoint at 30 mm", force_curve(law, 0.06, 240, 0.01, 0.05, 5),
+                   geo::FootShape::kHemispherical});
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    const geo::Foot foot = geo::Foot::paper(c.foot);
+    tc::ModelOptions o;
+    o.zt_mode = tc::ZtMode::kAuto;
+    const tc::FitResult fast = tc::fit_revised(c.curve, foot, o);
+    o.fit.allow_fast_path = false;
+    const tc::FitResult general = tc::fit_revised(c.curve, foot, o);
+    ASSERT_EQ(fast.parameters.size(), general.parameters.size());
+    for (std::size_t j = 0; j < fast.parameters.size(); ++j) {
+      const tc::Parameter& a = fast.parameters[j];
+      const tc::Parameter& b = general.parameters[j];
+      expect_rel(a.value, b.value, 1e-9, a.name);
+      expect_rel(a.stderr_, b.stderr_, 1e-9, a.name + " stderr");
+      expect_rel(a.ci95_low, b.ci95_low, 1e-9, a.name + " ci95_low");
+      EXPECT_EQ(a.at_bound, b.at_bound) << a.name;
+    }
+    for (auto [x, y, what] : {std::tuple{fast.statistics.chi2, general.statistics.chi2, "chi2"},
+                              std::tuple{fast.statistics.r2, general.statistics.r2, "r2"},
+                              std::tuple{fast.statistics.aicc, general.statistics.aicc, "aicc"},
+                              std::tuple{fast.statistics.durbin_watson, general.statistics.durbin_watson, "dw"}})
+      expect_rel(x, y, 1e-9, what);
+    EXPECT_EQ(fast.statistics.termination, general.statistics.termination);
+    EXPECT_EQ(fast.usable(), general.usable());
+    EXPECT_EQ(fast.warnings, general.warnings);
+    const auto& pf = fast.context.at("zt_profile");
+    const auto& pg = general.context.at("zt_profile");
+    EXPECT_EQ(pf.at("zt_m"), pg.at("zt_m"));
+    EXPECT_EQ(pf.at("best_zt_m"), pg.at("best_zt_m"));
+    ASSERT_EQ(pf.at("chi2").size(), pg.at("chi2").size());
+    for (std::size_t i = 0; i < pf.at("chi2").size(); ++i)
+      expect_rel(pf.at("chi2")[i].get<double>(), pg.at("chi2")[i].get<double>(), 1e-9,
+                 "profile chi2 " + std::to_string(i));
+  }
 }

@@ -9,6 +9,8 @@
 //   BM_FitFullStatisticsUsableBand  fit_model + usable() (Spearman test) + the 95 % band at 50 depths
 //   BM_BatchFast/threads throughput of fit_power_law_batch (target >= 100,000 fits/s with 2 threads)
 //   BM_BatchFullStatistics/threads  fit_pressure_sinkage_batch (target >= 150,000 fits/s with 2 threads)
+//   BM_FitRevisedZtAuto  fit_revised with --zt auto, 240 points (target <= 1 ms); ...General: without the
+//                        closed-form profile nodes (every node through the general engine)
 // The ratio reference / fast is printed as a counter of BM_FitReferenceCeres.
 // `bench_fit --write-curve=PATH` writes make_curve(1) as a CSV (depth_m,pressure_Pa, %.17g) and prints, as
 // one JSON line, the start values and fit_model's estimates by both paths (tools/bench/fit_vs_scipy.py).
@@ -24,6 +26,7 @@
 #include "terrafit/calibration/fit.h"
 #include "terrafit/calibration/power_fit.h"
 #include "terrafit/geometry/foot.h"
+#include "terrafit/models/models.h"
 
 namespace tc = terrafit::calibration;
 
@@ -131,6 +134,39 @@ void BM_FitFullStatisticsUsableBand(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FitFullStatisticsUsableBand)->Unit(benchmark::kMicrosecond);
+
+// The revised model with --zt auto on the hemispherical foot: 240 points of Table 6's law with a breakpoint at
+// 30 mm, 1 % + 0.05 N noise (the curve of test RevisedAutoZtLocatesTheBreakpoint), the area law given.
+// `fast` = false forbids the closed-form profile nodes (every node through the general engine, as before).
+void revised_auto(benchmark::State& state, bool fast) {
+  const double K = 1.4e5, n = 0.9, a = 0.0737, b = 0.733, zt = 0.030;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  terrafit::Curve cv;
+  for (int i = 1; i <= 240; ++i) {
+    const double z = 0.06 * i / 240, f = terrafit::models::revised_force(z, K, n, a, b, zt);
+    cv.depth_m.push_back(z);
+    cv.force_N.push_back(f + (0.01 * f + 0.05) * nd(rng));
+  }
+  static const terrafit::geometry::Foot foot =
+      terrafit::geometry::Foot::paper(terrafit::geometry::FootShape::kHemispherical);
+  tc::ModelOptions mo;
+  mo.zt_mode = tc::ZtMode::kAuto;
+  mo.area_a = a;
+  mo.area_b = b;
+  mo.fit.allow_fast_path = fast;
+  tc::FitResult f;
+  for (auto _ : state) {
+    f = tc::fit_revised(cv, foot, mo);
+    benchmark::DoNotOptimize(f.statistics.chi2);
+  }
+  state.counters["Z_t_mm"] = 1e3 * f.value("Z_t");
+  state.counters["n"] = f.value("n");
+}
+void BM_FitRevisedZtAuto(benchmark::State& state) { revised_auto(state, true); }
+BENCHMARK(BM_FitRevisedZtAuto)->Unit(benchmark::kMillisecond);
+void BM_FitRevisedZtAutoGeneral(benchmark::State& state) { revised_auto(state, false); }
+BENCHMARK(BM_FitRevisedZtAutoGeneral)->Unit(benchmark::kMillisecond);
 
 void BM_BatchFullStatistics(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));

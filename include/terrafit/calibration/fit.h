@@ -104,7 +104,7 @@ struct FitStatistics {
   double runs_p = kNaN;           // two-sided p value
   bool converged = false;         // is_converged(termination); both are set together by detail::finish_fit
   Termination termination = Termination::kFailure;
-  bool fast_path = false;         // solved by the power-law fast path (TinySolver + certificate)
+  bool fast_path = false;  // solved by the power-law fast path (TinySolver + certificate)
   int iterations = 0;
   bool covariance_scaled = true;  // covariance multiplied by reduced chi^2 (false with absolute SDs)
   bool covariance_ok = false;     // J^T J invertible and well conditioned
