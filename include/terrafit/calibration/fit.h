@@ -65,7 +65,9 @@ struct FitOptions {
   // fit_pressure_sinkage (and so fit_model / `terrafit fit --model pressure-sinkage`) may use the power-law
   // fast path: TinySolver plus a Gauss-Newton certificate, then the same statistics (docs/statistics.md,
   // "Fast path"). It is used only unweighted, without robust loss, and when it certifies its estimate; false
-  // forces the general Ceres path (tests and benchmarks compare the two).
+  // forces the general Ceres path (tests and benchmarks compare the two). The same switch lets fit_revised
+  // with ZtMode::kAuto solve its Z_t profile's nodes on their 2 x 2 normal equations (docs/statistics.md,
+  // "Revised model, --zt auto"); false sends every node through the general engine.
   bool allow_fast_path = true;
   // Returns false and fills *error if an option is out of range.
   bool IsValid(std::string* error) const;
