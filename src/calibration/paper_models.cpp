@@ -1,6 +1,7 @@
 // The seed paper's models (Han et al., Energies 2020, 13, 1867) and Bekker's, as fits on the generic engine.
 // Equations, units and decisions: docs/models.md. Every model function here has an analytic gradient.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <exception>
 #include <set>
@@ -91,6 +92,101 @@ void revised_grad(double z, int, const double* p, double* g) {
   }
 }
 
+// One node of the revised model's Z_t profile without the general engine: Z_t, a, b fixed, so
+// F_i = K c_i Z_i^n with c_i = a Z_i^b (Z_i <= Z_t) or a Z_t^b, a two-parameter least-squares problem in
+// (K, n) solved by Levenberg-Marquardt on its analytic 2 x 2 normal equations (d/dK = c Z^n,
+// d/dn = F ln Z), one pass of exp per trial point. Unweighted and without robust loss only (the caller
+// checks). Converged when the undamped Gauss-Newton step delta from the current point is <= 1e-10 relative
+// in K and in n (the fast path's certificate rule, power_fit.cpp), or when the decrease of chi^2 it
+// predicts, delta^T J^T r, is
+// <= cost_tolerance chi^2: chi^2 is then at its minimum to that relative precision, the rule by which the
+// general engine stops a node (its function_tolerance, 1e-12 for the nodes). The second rule is needed:
+// K and n of the revised model are strongly correlated, and near the optimum the rounding of J^T r alone
+// keeps the step above 1e-10 while no step lowers chi^2 any more. False (the caller then runs fit_generic
+// for the node) if K leaves (0, inf), a value is not finite, or `max_iterations` pass first.
+// lz[i] = ln x[i], zb[i] = x[i]^b.
+struct RevisedNode {
+  double K = kNaN, n = kNaN, chi2 = kNaN;
+  int iterations = 0;
+};
+bool revised_profile_node(const DataSet& d, const std::vector<double>& lz, const std::vector<double>& zb,
+                          double a, double b, double zt, double K0, double n0, int max_iterations,
+                          double cost_tolerance, RevisedNode* out) {
+  const std::size_t m = d.y.size();
+  thread_local std::vector<double> c, zn, zn_trial;
+  c.resize(m);
+  zn.resize(m);
+  zn_trial.resize(m);
+  const double ztb = std::exp(b * std::log(zt));
+  for (std::size_t i = 0; i < m; ++i) c[i] = d.x[i] <= zt ? a * zb[i] : a * ztb;
+  auto powers = [&](double e, std::vector<double>& v) {
+    for (std::size_t i = 0; i < m; ++i) v[i] = std::exp(e * lz[i]);
+  };
+  auto chi2_at = [&](double k, const std::vector<double>& v) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double r = d.y[i] - k * c[i] * v[i];
+      s += r * r;
+    }
+    return s;
+  };
+  double K = K0, n = n0;
+  if (!(K > 0) || !std::isfinite(n)) return false;
+  powers(n, zn);
+  double cost = chi2_at(K, zn);
+  // LM damping, relative to diag(J^T J) (Marquardt's scaling). Its start only sets how cautious the first
+  // step is: from a good start (the previous node) 1e-3 makes it a Gauss-Newton step to 0.1 %.
+  double mu = 1e-3;
+  for (int it = 0; it < max_iterations; ++it) {
+    if (!std::isfinite(cost)) return false;
+    double a00 = 0, a01 = 0, a11 = 0, b0 = 0, b1 = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double g0 = c[i] * zn[i], f = K * g0, g1 = f * lz[i], r = d.y[i] - f;
+      a00 += g0 * g0;
+      a01 += g0 * g1;
+      a11 += g1 * g1;
+      b0 += g0 * r;
+      b1 += g1 * r;
+    }
+    const double det = a00 * a11 - a01 * a01;
+    if (!(a00 > 0) || !(a11 > 0) || !(det > 0) || !std::isfinite(det)) return false;
+    const double gK = (a11 * b0 - a01 * b1) / det, gn = (a00 * b1 - a01 * b0) / det;
+    const bool small_step = std::fabs(gK) <= 1e-10 * K && std::fabs(gn) <= 1e-10 * std::fabs(n);
+    if (small_step || gK * b0 + gn * b1 <= cost_tolerance * cost) {
+      out->K = K;
+      out->n = n;
+      out->chi2 = cost;
+      out->iterations = it;
+      return true;
+    }
+    // Damped steps until one lowers chi^2 (then relax the damping, as LM does).
+    bool accepted = false;
+    while (!accepted) {
+      const double d00 = a00 * (1.0 + mu), d11 = a11 * (1.0 + mu), dd = d00 * d11 - a01 * a01;
+      const double dK = (d11 * b0 - a01 * b1) / dd, dn = (d00 * b1 - a01 * b0) / dd;
+      const double Kt = K + dK, nt = n + dn;
+      if (Kt > 0 && std::isfinite(nt)) {
+        powers(nt, zn_trial);
+        const double ct = chi2_at(Kt, zn_trial);
+        if (ct <= cost) {
+          K = Kt;
+          n = nt;
+          cost = ct;
+          zn.swap(zn_trial);
+          mu = std::max(mu / 3.0, 1e-15);
+          accepted = true;
+          break;
+        }
+      }
+      mu *= 4.0;
+      // Damping this large (steps ~1e-16 of Gauss-Newton's) means that no step lowers chi^2 although
+      // neither rule above holds: not certifiable here.
+      if (mu > 1e16) return false;
+    }
+  }
+  return false;
+}
+
 // Bekker p = (k_c / b_g + k_phi) z^n ; p = {k_c, k_phi, n}
 ModelValue bekker_value(std::vector<double> widths) {
   return [widths](double z, int g, const double* p) {
@@ -123,7 +219,8 @@ ModelGradient feet_grad(std::vector<geometry::Foot> feet) {
   };
 }
 
-// Pressure points of one curve: P = pressure_Pa, or F / A(z) where A(z) > 0. Appends to `d` with group `g`.
+// Pressure points of one curve: P = pressure_Pa, or F / A(z) where A(z) > 0. Appends to `d` with group `g`
+// (g < 0: a single-curve fit, no group recorded).
 int append_pressure_points(const Curve& c, const geometry::Foot& foot, bool sd, int g, DataSet& d,
                            const std::string& what) {
   c.validate(what);
@@ -133,7 +230,7 @@ int append_pressure_points(const Curve& c, const geometry::Foot& foot, bool sd, 
   int skipped = 0;
   d.x.reserve(d.x.size() + c.size());
   d.y.reserve(d.y.size() + c.size());
-  d.group.reserve(d.group.size() + c.size());
+  if (g >= 0) d.group.reserve(d.group.size() + c.size());
   for (std::size_t i = 0; i < c.size(); ++i) {
     const double z = c.depth_m[i];
     double area = 1.0;
@@ -145,7 +242,7 @@ int append_pressure_points(const Curve& c, const geometry::Foot& foot, bool sd, 
     d.x.push_back(z);
     d.y.push_back(c.has_pressure() ? c.pressure_Pa[i] : c.force_N[i] / area);
     if (sd) d.sigma.push_back(c.has_pressure() ? c.sd_Pa[i] : c.sd_N[i] / area);
-    d.group.push_back(g);
+    if (g >= 0) d.group.push_back(g);
   }
   return skipped;
 }
@@ -207,8 +304,7 @@ std::pair<double, double> guess_power_law(const std::vector<double>& x, const st
 FitResult fit_pressure_sinkage(const Curve& curve, const geometry::Foot& foot, const ModelOptions& options) {
   foot.validate();
   DataSet d;
-  const int skipped = append_pressure_points(curve, foot, wants_sd(options), 0, d, "pressure-sinkage fit");
-  d.group.clear();
+  const int skipped = append_pressure_points(curve, foot, wants_sd(options), -1, d, "pressure-sinkage fit");
   require_points(d, 2, "pressure-sinkage fit");
   // The power-law fast path when its conditions hold and it certifies its estimate (docs/statistics.md,
   // "Fast path"; it makes its own start, so the start values below are only computed for the general path);
@@ -234,21 +330,37 @@ std::vector<FitResult> fit_pressure_sinkage_batch(const std::vector<Curve>& curv
   std::vector<FitResult> out(curves.size());
   const std::size_t t = std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, curves.size()));
   std::vector<std::exception_ptr> errors(t);
+  std::vector<std::size_t> failed_at(t, curves.size());  // index of the curve whose fit threw, per thread
+  // Blocks of kBlock consecutive curves handed out by one atomic counter: a thread the OS deschedules (the
+  // machine is shared) no longer holds a fixed half of the work hostage, and consecutive curves keep each
+  // thread's reads and writes sequential. 16 fits (~0.4 ms) per fetch_add make the counter's cost nil.
+  constexpr std::size_t kBlock = 16;
+  std::atomic<std::size_t> next{0};
+  // After a throw no new block is handed out; blocks before the failing curve's were handed out earlier and
+  // are finished, so the error rethrown below is always that of the first failing curve in input order.
   auto work = [&](std::size_t k) {
+    std::size_t i = 0;
     try {
-      const std::size_t chunk = (curves.size() + t - 1) / t;
-      const std::size_t end = std::min(curves.size(), (k + 1) * chunk);
-      for (std::size_t i = k * chunk; i < end; ++i) out[i] = fit_pressure_sinkage(curves[i], foot, options);
+      for (;;) {
+        const std::size_t begin = next.fetch_add(kBlock, std::memory_order_relaxed);
+        if (begin >= curves.size()) break;
+        const std::size_t end = std::min(curves.size(), begin + kBlock);
+        for (i = begin; i < end; ++i) out[i] = fit_pressure_sinkage(curves[i], foot, options);
+      }
     } catch (...) {
       errors[k] = std::current_exception();
+      failed_at[k] = i;
+      next.store(curves.size(), std::memory_order_relaxed);
     }
   };
   std::vector<std::thread> pool;
   for (std::size_t k = 1; k < t; ++k) pool.emplace_back(work, k);
   work(0);
   for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  std::size_t first = t;
+  for (std::size_t k = 0; k < t; ++k)
+    if (errors[k] && (first == t || failed_at[k] < failed_at[first])) first = k;
+  if (first < t) std::rethrow_exception(errors[first]);
   return out;
 }
 
@@ -390,17 +502,44 @@ FitResult fit_revised(const Curve& curve, const geometry::Foot& foot, const Mode
     // with the caller's tolerances), and it saves about a third of the profile's time.
     FitOptions node_options = options.fit;
     node_options.function_tolerance = std::max(node_options.function_tolerance, 1e-12);
+    // Unweighted least squares: each node is a two-parameter problem solved in closed-form passes
+    // (revised_profile_node), warm-started from the previous node; a node it cannot certify, and every node
+    // of a weighted or robust fit, goes through the general engine as before.
+    const bool fast_nodes =
+        options.fit.allow_fast_path && d.sigma.empty() && options.fit.loss == LossKind::kNone;
+    std::vector<double> lz, zb;
+    if (fast_nodes) {
+      lz.resize(d.x.size());
+      zb.resize(d.x.size());
+      for (std::size_t i = 0; i < d.x.size(); ++i) {
+        lz[i] = std::log(d.x[i]);
+        zb[i] = std::exp(b * lz[i]);
+      }
+    }
+    double wK = K, wn = n;  // warm start: the previous node's estimate
     for (int i = 0; i < nodes; ++i) {
       const double zi = lo + (hi - lo) * i / (nodes - 1);
-      FitResult pf = fit_generic(name, params_at(K, n, zi, false, -kInf, kInf), d, revised_value, revised_grad,
-                                 node_options);
+      RevisedNode node;
+      if (fast_nodes && revised_profile_node(d, lz, zb, a, b, zi, wK, wn, node_options.max_iterations,
+                                             node_options.function_tolerance, &node)) {
+        wK = node.K;
+        wn = node.n;
+      } else {
+        FitResult pf = fit_generic(name, params_at(K, n, zi, false, -kInf, kInf), d, revised_value,
+                                   revised_grad, node_options);
+        node.chi2 = pf.statistics.chi2;
+        if (pf.statistics.converged) {  // else not a candidate (node.K stays NaN)
+          node.K = pf.value("K");
+          node.n = pf.value("n");
+        }
+      }
       prof_z.push_back(zi);
-      prof_c.push_back(pf.statistics.chi2);
-      if (pf.statistics.converged && pf.statistics.chi2 < best) {
-        best = pf.statistics.chi2;
+      prof_c.push_back(node.chi2);
+      if (std::isfinite(node.K) && node.chi2 < best) {
+        best = node.chi2;
         best_zt = zi;
-        bK = pf.value("K");
-        bn = pf.value("n");
+        bK = node.K;
+        bn = node.n;
       }
     }
     r = fit_generic(name, params_at(bK, bn, best_zt, true, lo, hi), d, revised_value, revised_grad, options.fit);

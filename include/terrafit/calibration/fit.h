@@ -65,18 +65,29 @@ struct FitOptions {
   // fit_pressure_sinkage (and so fit_model / `terrafit fit --model pressure-sinkage`) may use the power-law
   // fast path: TinySolver plus a Gauss-Newton certificate, then the same statistics (docs/statistics.md,
   // "Fast path"). It is used only unweighted, without robust loss, and when it certifies its estimate; false
-  // forces the general Ceres path (tests and benchmarks compare the two).
+  // forces the general Ceres path (tests and benchmarks compare the two). The same switch lets fit_revised
+  // with ZtMode::kAuto solve its Z_t profile's nodes on their 2 x 2 normal equations (docs/statistics.md,
+  // "Revised model, --zt auto"); false sends every node through the general engine.
   bool allow_fast_path = true;
   // Returns false and fills *error if an option is out of range.
   bool IsValid(std::string* error) const;
 };
 
-// How the solver stopped: a tolerance was met (converged), the iteration or time limit stopped it, it failed
-// (non-finite residuals, a numerical failure), or there was nothing to solve (no varying parameter).
+// The typed solver status: how the solver stopped. A tolerance was met (converged), the iteration or time
+// limit stopped it, it failed (non-finite residuals or Jacobian, a numerical failure of the linear algebra),
+// or there was nothing to solve (no varying parameter). Callers decide on this, never on
+// FitStatistics::message (text for humans). Two outcomes are deliberately not values here: bad input (too few
+// points, a non-finite value, a curve without force or pressure) throws InputError before any solve, and a
+// parameter set the data cannot identify is FitStatistics::covariance_ok == false (the solver may well have
+// converged).
 enum class Termination { kConverged, kIterationLimit, kFailure, kNothingToSolve };
 // "converged", "iteration-limit", "failure", "nothing-to-solve"; the inverse throws InputError naming them.
 std::string_view to_string(Termination t);
 Termination termination_from_string(std::string_view name);
+// The estimate is the solver's answer: kConverged, or kNothingToSolve (the given values are the answer).
+constexpr bool is_converged(Termination t) {
+  return t == Termination::kConverged || t == Termination::kNothingToSolve;
+}
 
 struct FitStatistics {
   int n_points = 0;
@@ -93,8 +104,9 @@ struct FitStatistics {
   double durbin_watson = kNaN;    // sum (e_i - e_{i-1})^2 / sum e_i^2 ; ~2 for independent residuals
   double runs_z = kNaN;           // Wald-Wolfowitz runs test on residual signs: z score
   double runs_p = kNaN;           // two-sided p value
-  bool converged = false;         // termination is kConverged or kNothingToSolve
+  bool converged = false;         // is_converged(termination); both are set together by detail::finish_fit
   Termination termination = Termination::kFailure;
+  bool fast_path = false;  // solved by the power-law fast path (TinySolver + certificate)
   int iterations = 0;
   bool covariance_scaled = true;  // covariance multiplied by reduced chi^2 (false with absolute SDs)
   bool covariance_ok = false;     // J^T J invertible and well conditioned
@@ -172,8 +184,9 @@ struct ModelOptions {
 // else force_N / foot.cross_section_m2). Parameters K [Pa m^-n], n [-].
 FitResult fit_pressure_sinkage(const Curve& curve, const geometry::Foot& foot, const ModelOptions& options = {});
 // fit_pressure_sinkage of every curve on the same foot, on `threads` std::threads (>= 1; at most one per
-// curve), each with the full statistics; out[i] belongs to curves[i]. The first InputError of any curve is
-// rethrown (after every thread has finished).
+// curve), each with the full statistics, identical to fit_pressure_sinkage's (the same code, curve by curve);
+// out[i] belongs to curves[i]. The InputError of the first failing curve (in input order) is rethrown after
+// every thread has finished; no further curves are started once one has failed.
 std::vector<FitResult> fit_pressure_sinkage_batch(const std::vector<Curve>& curves, const geometry::Foot& foot,
                                                   const ModelOptions& options, int threads);
 // A = a Z^b fitted to the foot's exact A(Z) on (0, Z_t] (n_points samples), Table 5's analogue.
