@@ -55,6 +55,9 @@ bool DeckOptions::IsValid(std::string* error) const {
     return fail("sizes_per_class must be in [1, 20], got " + std::to_string(sizes_per_class));
   if (!(insertion_fraction > 0.01 && insertion_fraction < 0.4))
     return fail("insertion_fraction must be in (0.01, 0.4), got " + io::number::significant(insertion_fraction, 6));
+  if (!(insertion_height_beds >= 1.2 && insertion_height_beds <= 20.0))
+    return fail("insertion_height_beds must be in [1.2, 20] bed depths, got " +
+                io::number::significant(insertion_height_beds, 6));
   if (!(foot_prism_height_m > 0.0)) return fail("foot_prism_height_m must be positive");
   if (samples_per_window < 1) return fail("samples_per_window must be >= 1");
   return true;
@@ -145,12 +148,32 @@ Deck render_deck(const dem::Scenario& s, const DeckOptions& o) {
   const double dmax = d.max_diameter_m, dm = d.mean_diameter_m;
   const double margin_ins = 0.5 * dmax * 1.2;  // all_in: a body's bounding sphere inside the region
   const double a_ins = (lx - 2 * margin_ins) * (ly - 2 * margin_ins);
-  // Two waves fill the region's share; the region is at least 1.5 bed depths high (terrafit: about two).
-  d.insertion_height_m = std::max(1.5 * s.bed.bed_depth_m, v_solid / (2.0 * fraction * a_ins));
-  const long long waves_nominal = 2;
-  // A wave's bodies have fallen out of the region's top part when the next one comes: free fall over its height.
+  // The region [z_lo, h], h = insertion_height_beds bed depths (no body falls from higher). A wave tries to fill
+  // the region to the insertion fraction; as the bed grows, later waves find less room and insert fewer (LIGGGHTS
+  // warns and goes on), so the deck runs the waves the room needs and then adds more until all bodies are in.
+  const double z_lo = 0.5 * dmax * 1.2;
+  d.insertion_height_m = std::max(o.insertion_height_beds * s.bed.bed_depth_m, z_lo + 2.0 * dmax);
+  const double v_body = d.insert_mass_kg / rho / static_cast<double>(d.insert_bodies);  // mean solid volume [m^3]
+  d.insert_per_wave = std::clamp<long long>(
+      std::llround(fraction * a_ins * (d.insertion_height_m - z_lo) / v_body), 1, d.insert_bodies);
+  // Nominal waves: the empty part of the region shrinks as the bed (packing assumed_packing) rises in it.
+  {
+    double left = v_solid, top = 0.0;
+    d.insert_waves = 0;
+    while (left > 0.0 && d.insert_waves < 50) {
+      const double room = std::max(0.0, d.insertion_height_m - std::max(z_lo, top));
+      const double put = std::min(left, fraction * a_ins * room);
+      if (put <= 0.0) break;
+      left -= put;
+      top += put / (s.bed.assumed_packing * lx * ly);
+      ++d.insert_waves;
+    }
+    d.insert_waves = std::max<long long>(1, d.insert_waves);
+  }
+  const long long waves_nominal = d.insert_waves;
+  // A wave's bodies have fallen out of the region when the next one comes: free fall over its height.
   d.insert_every = static_cast<long long>(std::ceil(std::sqrt(2.0 * d.insertion_height_m / g) / dt));
-  const double particle_rate = static_cast<double>(d.insert_bodies) / waves_nominal / (d.insert_every * dt);
+  const double particle_rate = static_cast<double>(d.insert_per_wave) / (d.insert_every * dt);
 
   const geometry::Foot foot = s.intrusion.solid();
   FootMeshOptions fo;
@@ -276,9 +299,12 @@ Deck render_deck(const dem::Scenario& s, const DeckOptions& o) {
       << "\nthermo_modify   lost ignore norm no\n";
   };
   x << "# Insertion: " << d.insert_bodies << " bodies (" << num(d.insert_mass_kg) << " kg = assumed_packing x box x bed depth"
-    << " x density) in waves every " << d.insert_every << " steps into [0, " << num(d.insertion_height_m) << "] m.\n"
+    << " x density) in waves of up to " << d.insert_per_wave << " every " << d.insert_every << " steps (free fall over the"
+    << " region) into [" << num(z_lo) << ", " << num(d.insertion_height_m) << "] m (insertion_height_beds "
+    << num(o.insertion_height_beds) << ", insertion_fraction " << num(o.insertion_fraction) << "); " << waves_nominal
+    << " waves, then more until all are in.\n"
     << "region ins block " << num(margin_ins) << " " << num(lx - margin_ins) << " " << num(margin_ins) << " "
-    << num(ly - margin_ins) << " " << num(0.5 * dmax * 1.2) << " " << num(d.insertion_height_m) << " units box\n"
+    << num(ly - margin_ins) << " " << num(z_lo) << " " << num(d.insertion_height_m) << " units box\n"
     << "fix ins all insert/rate/region seed " << prime_seed(s.bed.seed, seed_k++) << " distributiontemplate pdd nparticles "
     << d.insert_bodies << " particlerate " << num(particle_rate) << " insert_every " << d.insert_every
     << " overlapcheck yes all_in yes maxattempt 200 vel constant 0.0 0.0 0.0"

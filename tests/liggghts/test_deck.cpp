@@ -195,3 +195,47 @@ TEST(LiggghtsDeck, InsertsTheScenariosBedMassAndCompactsOnlyWhenAsked) {
   EXPECT_NE(d.input.find("if \"${pplate} >= 3500\" then \"jump SELF press_done\""), std::string::npos);
   EXPECT_NE(d.input.find("label settle2_done"), std::string::npos);
 }
+
+// The insertion region reaches insertion_height_beds bed depths above the floor (no body falls from higher:
+// terrafit's random-sequential-addition column is about two bed depths high), a wave tries to fill the region's
+// room to the insertion fraction, and waves come every free-fall time over the region.
+TEST(LiggghtsDeck, InsertionRegionHeightAndWavesFollowTheOptions) {
+  const Scenario s = base();  // irregular clumps
+  const double g = s.numerics.gravity_m_s2;
+  for (const double beds : {2.0, 4.0}) {
+    for (const double fraction : {0.2, 0.3}) {
+      lg::DeckOptions o;
+      o.insertion_height_beds = beds;
+      o.insertion_fraction = fraction;
+      const lg::Deck d = lg::render_deck(s, o);
+      const double h = beds * s.bed.bed_depth_m;
+      EXPECT_DOUBLE_EQ(d.insertion_height_m, h);
+      EXPECT_EQ(d.insert_every, static_cast<long long>(std::ceil(std::sqrt(2.0 * h / g) / d.dt_s)));
+      const double z_lo = 0.6 * d.max_diameter_m;
+      EXPECT_NE(d.input.find("region ins block " + n17(z_lo) + " " + n17(s.bed.box_x_m - z_lo) + " " + n17(z_lo) + " " +
+                             n17(s.bed.box_y_m - z_lo) + " " + n17(z_lo) + " " + n17(h) + " units box\n"),
+                std::string::npos)
+          << beds << " " << fraction;
+      // The first wave's bodies fill the empty region to the fraction (of bounding-sphere volume, for clumps).
+      double bound = 0.0;
+      for (const lg::TemplateEntry& t : d.templates) {
+        const auto& ct = terrafit::dem::clump_template(static_cast<terrafit::dem::ParticleShape>(t.shape));
+        bound += t.mass_fraction * std::pow(2.0 * ct.bounding_radius, 3);  // bounding over solid volume
+      }
+      const double a = (s.bed.box_x_m - 2 * z_lo) * (s.bed.box_y_m - 2 * z_lo);
+      const double v_body = d.insert_mass_kg / s.sand.particle.density_kg_m3 / static_cast<double>(d.insert_bodies);
+      EXPECT_NEAR(static_cast<double>(d.insert_per_wave), fraction / bound * a * (h - z_lo) / v_body, 1.0);
+      EXPECT_GE(d.insert_waves * (d.insert_per_wave + 1), d.insert_bodies);
+      EXPECT_NE(d.input.find("run             " + std::to_string(d.insert_waves * d.insert_every) + "\n"),
+                std::string::npos);
+      EXPECT_NE(d.input.find(" insert_every " + std::to_string(d.insert_every) + " "), std::string::npos);
+    }
+  }
+  // Lower and more waves than the old two-wave rule (region top 0.19 m for these clumps).
+  const lg::Deck d = lg::render_deck(s);
+  EXPECT_DOUBLE_EQ(d.insertion_height_m, 2.0 * s.bed.bed_depth_m);
+  EXPECT_GT(d.insert_waves, 2);
+  lg::DeckOptions bad;
+  bad.insertion_height_beds = 1.0;
+  EXPECT_THROW((void)lg::render_deck(s, bad), terrafit::InputError);
+}

@@ -35,8 +35,14 @@ struct DeckOptions {
   // is discrete. The template diameter keeps the class's mean d^3 over its part, so mass and count agree.
   int sizes_per_class = 4;
   // Solid fraction each insertion wave fills in its region (spheres; clumps: times their volume over their
-  // bounding sphere's, as LIGGGHTS checks overlaps on bounding spheres) [-].
-  double insertion_fraction = 0.2;
+  // bounding sphere's, as LIGGGHTS checks overlaps on bounding spheres) [-]. Later waves find the region partly
+  // filled by the bed and insert fewer; the deck adds waves until every body is in.
+  double insertion_fraction = 0.3;
+  // Top of the insertion region above the floor, in bed depths [-]: no body falls from higher. terrafit's bed
+  // starts as a random-sequential-addition column about two bed depths high (dem::place_bodies), so 2. Until
+  // 2026-12-25 the deck put all the bodies in two waves (region top 0.19 m = 4.8 bed depths for the default
+  // clumps, impact about 2 m/s), which packed the clump bed denser than terrafit's (docs/liggghts.md).
+  double insertion_height_beds = 2.0;
   double foot_prism_height_m = 0.01;  // leg above the foot's thickness in the mesh [m]
   int samples_per_window = 50;        // force rows written per averaging window (the output stride) [-]
   bool IsValid(std::string* error) const;
@@ -65,7 +71,9 @@ struct Deck {
   double insert_mass_kg = 0.0;        // assumed_packing x box x bed depth x density [kg]
   long long insert_bodies = 0;        // bodies LIGGGHTS inserts (the mass over the distribution's mean mass)
   double insertion_height_m = 0.0;    // insertion region [0, h] above the floor [m]
-  long long insert_every = 0;         // steps between insertion waves
+  long long insert_every = 0;         // steps between insertion waves (free fall over h)
+  long long insert_per_wave = 0;      // bodies a wave tries to insert (insertion_fraction of the empty region)
+  long long insert_waves = 0;         // waves run before the deck checks whether all bodies are in
   long long output_every = 1;         // force row stride [steps]
   double domain_top_m = 0.0;          // simulation box top [m]
   std::vector<TemplateEntry> templates;
