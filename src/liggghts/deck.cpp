@@ -156,7 +156,7 @@ Deck render_deck(const dem::Scenario& s, const DeckOptions& o) {
   const double v_body = d.insert_mass_kg / rho / static_cast<double>(d.insert_bodies);  // mean solid volume [m^3]
   d.insert_per_wave = std::clamp<long long>(
       std::llround(fraction * a_ins * (d.insertion_height_m - z_lo) / v_body), 1, d.insert_bodies);
-  // Nominal waves: the empty part of the region shrinks as the bed (packing assumed_packing) rises in it.
+  // Expected waves (reported only; the deck checks after every wave): the empty part of the region shrinks as the bed (packing assumed_packing) rises in it.
   {
     double left = v_solid, top = 0.0;
     d.insert_waves = 0;
@@ -301,8 +301,8 @@ Deck render_deck(const dem::Scenario& s, const DeckOptions& o) {
   x << "# Insertion: " << d.insert_bodies << " bodies (" << num(d.insert_mass_kg) << " kg = assumed_packing x box x bed depth"
     << " x density) in waves of up to " << d.insert_per_wave << " every " << d.insert_every << " steps (free fall over the"
     << " region) into [" << num(z_lo) << ", " << num(d.insertion_height_m) << "] m (insertion_height_beds "
-    << num(o.insertion_height_beds) << ", insertion_fraction " << num(o.insertion_fraction) << "); " << waves_nominal
-    << " waves, then more until all are in.\n"
+    << num(o.insertion_height_beds) << ", insertion_fraction " << num(o.insertion_fraction) << "); about " << waves_nominal
+    << " waves: after each, the deck checks whether all are in.\n"
     << "region ins block " << num(margin_ins) << " " << num(lx - margin_ins) << " " << num(margin_ins) << " "
     << num(ly - margin_ins) << " " << num(z_lo) << " " << num(d.insertion_height_m) << " units box\n"
     << "fix ins all insert/rate/region seed " << prime_seed(s.bed.seed, seed_k++) << " distributiontemplate pdd nparticles "
@@ -321,7 +321,7 @@ Deck render_deck(const dem::Scenario& s, const DeckOptions& o) {
     << "variable nins equal f_ins[1]\nvariable mins equal f_ins[2]\nvariable stepnow equal step\n"
     << "variable topnow equal c_top\n";
   thermo("v_nins c_top", d.insert_every);
-  x << "run             " << waves_nominal * d.insert_every << "\n"
+  x << "run             " << d.insert_every << "\n"
     << "variable ins_i loop 50\nlabel ins_loop\n"
     << "if \"${nins} >= " << d.insert_bodies << "\" then \"jump SELF ins_done\"\n"
     << "run             " << d.insert_every << "\nnext ins_i\njump SELF ins_loop\n"

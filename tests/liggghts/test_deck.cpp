@@ -226,7 +226,7 @@ TEST(LiggghtsDeck, InsertionRegionHeightAndWavesFollowTheOptions) {
       const double v_body = d.insert_mass_kg / s.sand.particle.density_kg_m3 / static_cast<double>(d.insert_bodies);
       EXPECT_NEAR(static_cast<double>(d.insert_per_wave), fraction / bound * a * (h - z_lo) / v_body, 1.0);
       EXPECT_GE(d.insert_waves * (d.insert_per_wave + 1), d.insert_bodies);
-      EXPECT_NE(d.input.find("run             " + std::to_string(d.insert_waves * d.insert_every) + "\n"),
+      EXPECT_NE(d.input.find("run             " + std::to_string(d.insert_every) + "\nvariable ins_i loop 50\n"),
                 std::string::npos);
       EXPECT_NE(d.input.find(" insert_every " + std::to_string(d.insert_every) + " "), std::string::npos);
     }

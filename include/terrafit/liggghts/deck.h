@@ -73,7 +73,7 @@ struct Deck {
   double insertion_height_m = 0.0;    // insertion region [0, h] above the floor [m]
   long long insert_every = 0;         // steps between insertion waves (free fall over h)
   long long insert_per_wave = 0;      // bodies a wave tries to insert (insertion_fraction of the empty region)
-  long long insert_waves = 0;         // waves run before the deck checks whether all bodies are in
+  long long insert_waves = 0;         // waves expected (the deck checks after each whether all bodies are in)
   long long output_every = 1;         // force row stride [steps]
   double domain_top_m = 0.0;          // simulation box top [m]
   std::vector<TemplateEntry> templates;
