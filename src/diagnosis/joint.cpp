@@ -114,6 +114,14 @@ std::pair<std::string, std::string> share_key(SharedOver how, const JointEntry& 
   return {"entry:" + std::to_string(i), label};
 }
 
+// Whether effect e acts under entry i: it applies to the foot, the recordings allow it, and the stated condition
+// it is a difference in (EffectModel::condition) is not known to be the same on both sides -- REAL pressed at
+// SIM's speed has no rate effect to show, whatever the law (docs/diagnosis.md, "Joint diagnosis").
+bool acts_on(Effect e, const JointEntry& entry, const EntryState& s) {
+  return applies_to(e, entry.foot) && available(e, s.s->ctx) &&
+         !same_condition(effect_model(e).condition, s.s->conditions);
+}
+
 double phys(const ParameterSpec& s, double internal) { return s.offset + s.scale * internal; }
 double internal_of(const ParameterSpec& s, double physical) { return (physical - s.offset) / s.scale; }
 
@@ -130,7 +138,7 @@ JointForm make_form(Effect e, const std::vector<JointEntry>& entries, const std:
   f.held_value.resize(N);
   f.slot.resize(N);
   for (std::size_t i = 0; i < N; ++i) {
-    f.active.push_back(applies_to(e, entries[i].foot) && available(e, st[i].s->ctx));
+    f.active.push_back(acts_on(e, entries[i], st[i]));
     if (!f.active[i]) continue;
     f.specs[i] = parameters(e, st[i].s->ctx);
     for (std::size_t j = 0; j < f.specs[i].size(); ++j) {
@@ -768,7 +776,7 @@ JointDiagnosis run_joint(const std::vector<JointEntry>& entries, const DiagnoseO
   const std::vector<Effect> effects = options.effects.empty() ? catalogue() : options.effects;
   for (Effect e : effects) {
     bool any = false;  // acts under at least one condition
-    for (std::size_t i = 0; i < st.size(); ++i) any = any || (applies_to(e, entries[i].foot) && available(e, st[i].s->ctx));
+    for (std::size_t i = 0; i < st.size(); ++i) any = any || acts_on(e, entries[i], st[i]);
     if (!any) continue;
     std::vector<JointCandidate> forms;
     for (const JointForm& f : forms_of(e, entries, st)) forms.push_back(evaluate(f, st, levels, options));
@@ -872,7 +880,7 @@ JointDiagnosis run_joint(const std::vector<JointEntry>& entries, const DiagnoseO
                   " N" + (u ? " (expected difference " + text::fmt(p.expected_delta[u - 1], 2) + ")" : std::string());
       v.text += "; it separates " + join_ids(p.separates) + " from " + p.candidates.front();
       if (!p.inseparable.empty())
-        v.text += ", not " + join_ids(p.inseparable) + " (alike under every foot size proposed: " +
+        v.text += ", not " + join_ids(p.inseparable) + " (alike under every condition proposed: " +
                   separating_measurement(v.effect, effect_from_string(p.inseparable.front())) + ")";
       v.text += ".";
     }

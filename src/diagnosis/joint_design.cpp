@@ -9,6 +9,7 @@
 #include <limits>
 #include <string>
 
+#include "diagnosis/effects/sub_model.h"
 #include "diagnosis/text_format.h"
 #include "terrafit/error.h"
 #include "terrafit/io/curve.h"
@@ -147,6 +148,54 @@ JointEntry simulated_test(const JointEntry& ref, const Diagnosis& rd, const geom
   return e;
 }
 
+// REAL's and SIM's stated value of condition `which` as diagnosis `d` used them [SI; NaN = unknown].
+std::pair<double, double> stated(const Diagnosis& d, TestCondition which) {
+  switch (which) {
+    case TestCondition::kSpeed:
+      return {d.speed_m_per_s, d.sim_speed_m_per_s};
+    case TestCondition::kBedDepth:
+      return {d.bed_depth_m, d.sim_bed_depth_m};
+    case TestCondition::kContainerWidth:
+      return {d.container_width_m, d.sim_container_width_m};
+    case TestCondition::kBulkDensity:
+      return {d.bulk_density_kg_m3, d.sim_bulk_density_kg_m3};
+    case TestCondition::kNone:
+      break;
+  }
+  return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+}
+
+// Entry e's stated REAL value of condition `which` (JointEntry's field).
+double& stated_field(JointEntry& e, TestCondition which) {
+  switch (which) {
+    case TestCondition::kSpeed:
+      return e.speed_m_per_s;
+    case TestCondition::kBedDepth:
+      return e.bed_depth_m;
+    case TestCondition::kContainerWidth:
+      return e.container_width_m;
+    case TestCondition::kBulkDensity:
+    case TestCondition::kNone:
+      break;
+  }
+  return e.bulk_density_kg_m3;
+}
+
+// "0.1 m/s", "30 mm", "1295 kg/m^3".
+std::string with_unit(TestCondition which, double v) {
+  switch (which) {
+    case TestCondition::kSpeed:
+      return text::fmt(v) + " m/s";
+    case TestCondition::kBedDepth:
+    case TestCondition::kContainerWidth:
+      return text::fmt(v * 1e3) + " mm";
+    case TestCondition::kBulkDensity:
+    case TestCondition::kNone:
+      break;
+  }
+  return text::fmt(v, 4) + " kg/m^3";
+}
+
 }  // namespace
 
 ExperimentProposal propose_experiment(const JointDiagnosis& d, const std::vector<JointEntry>& entries,
@@ -175,28 +224,30 @@ ExperimentProposal propose_experiment(const JointDiagnosis& d, const std::vector
   const double needed = std::pow(std::sqrt(options.ambiguity_delta_aicc) + gsl_cdf_ugaussian_Pinv(kDesignPower), 2);
   std::size_t best_count = 0;
   double best_min = -1.0;
-  for (const auto& [ref, k] : {std::pair<std::size_t, double>{small, 0.5}, {large, 2.0}}) {
+  // One proposed condition on reference entry `ref`: SIM `s` under it [N on the reference's grid], the entry that
+  // condition makes given REAL's curve, and each hypothesis's REAL curve under it. Scores it and keeps the best.
+  using MakeEntry = std::function<JointEntry(const std::vector<double>& sim, const std::vector<double>& real,
+                                             const std::string& label)>;
+  using Predict = std::function<std::vector<double>(std::size_t a, const EffectContext& ctx, const BaseFn& sim)>;
+  auto consider = [&](ExperimentProposal prop, std::size_t ref, const geometry::Foot& foot, const std::vector<double>& s,
+                      const MakeEntry& make, const Predict& real_of) {
     const Diagnosis& rd = d.single[ref];
     const auto& z = rd.grid.z_m;
-    if (z.size() < 2 || rd.grid.sim_smooth_N.size() != z.size()) continue;
-    const geometry::Foot foot = scaled(entries[ref].foot, k);
-    const std::vector<double> s = sim_under(entries[ref], rd, foot);
     const BaseFn sim = [&z, &s](double zz) {
       if (zz <= 0) return 0.0;
       if (zz <= z.front()) return s.front() * zz / z.front();
       return interpolate_linear(z, s, zz);
     };
     const EffectContext ctx = make_context(foot, z, s);
-    const std::string& label = d.labels[ref];
     // delta[a][b]: criterion of b minus that of a when a is true.
     const std::size_t H = hyp.size();
     std::vector<std::vector<double>> delta(H, std::vector<double>(H, std::numeric_limits<double>::infinity()));
     std::vector<double> predicted(H);
     for (std::size_t a = 0; a < H; ++a) {
-      const std::vector<double> m = predict(*hyp[a], label, ctx, z, sim);
+      const std::vector<double> m = real_of(a, ctx, sim);
       predicted[a] = m.back();
       std::vector<JointEntry> more = entries;
-      more.push_back(simulated_test(entries[ref], rd, foot, s, m, "proposed test (" + hyp[a]->id + " true)"));
+      more.push_back(make(s, m, "proposed test (" + hyp[a]->id + " true)"));
       const JointDiagnosis out = rerun(more, inner);
       double ca = std::numeric_limits<double>::quiet_NaN();
       for (const auto& c : out.candidates)
@@ -205,11 +256,9 @@ ExperimentProposal propose_experiment(const JointDiagnosis& d, const std::vector
         for (const auto& c : out.candidates)
           if (b != a && c.effect == hyp[b]->effect && c.converged && std::isfinite(ca)) delta[a][b] = c.criterion - ca;
     }
-    ExperimentProposal prop;
     prop.foot = foot;
-    prop.reference = label;
+    prop.reference = d.labels[ref];
     prop.depth_m = z.back();
-    prop.condition = "a " + foot.name() + " foot " + text::fmt(k, 2) + " x that of '" + label + "'";
     prop.candidates.push_back(named->id);
     prop.predicted_N.push_back(predicted[0]);
     double min_sep = std::numeric_limits<double>::infinity();
@@ -232,6 +281,66 @@ ExperimentProposal propose_experiment(const JointDiagnosis& d, const std::vector
       best_min = min_sep;
       best = prop;
     }
+  };
+  // Another foot size: 0.5 x the smallest or 2 x the largest, SIM under it as sim_under() says.
+  for (const auto& [ref, k] : {std::pair<std::size_t, double>{small, 0.5}, {large, 2.0}}) {
+    const Diagnosis& rd = d.single[ref];
+    if (rd.grid.z_m.size() < 2 || rd.grid.sim_smooth_N.size() != rd.grid.z_m.size()) continue;
+    const geometry::Foot foot = scaled(entries[ref].foot, k);
+    const std::string& label = d.labels[ref];
+    ExperimentProposal prop;
+    prop.kind = "foot";
+    prop.condition = "a " + foot.name() + " foot " + text::fmt(k, 2) + " x that of '" + label + "'";
+    consider(
+        prop, ref, foot, sim_under(entries[ref], rd, foot),
+        [&, ref = ref](const std::vector<double>& s, const std::vector<double>& m, const std::string& l) {
+          return simulated_test(entries[ref], rd, foot, s, m, l);
+        },
+        [&](std::size_t a, const EffectContext& ctx, const BaseFn& sim) {
+          return predict(*hyp[a], label, ctx, rd.grid.z_m, sim);
+        });
+  }
+  // A stated condition matched: REAL pressed under SIM's value of a condition some hypothesis is a difference in
+  // (EffectModel::condition), on the largest entry where both values are known and differ. Under that hypothesis
+  // the mismatch vanishes there (the effect has nothing to act on, whatever its law); every other hypothesis keeps
+  // its fitted correction (their laws do not depend on that condition); SIM is the entry's own.
+  std::vector<TestCondition> knobs;
+  for (const JointCandidate* h : hyp) {
+    const TestCondition c = effect_model(h->effect).condition;
+    if (c != TestCondition::kNone && std::find(knobs.begin(), knobs.end(), c) == knobs.end()) knobs.push_back(c);
+  }
+  for (TestCondition which : knobs) {
+    std::size_t ref = entries.size();
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      const auto [real, simv] = stated(d.single[i], which);
+      if (std::isnan(real) || std::isnan(simv) || d.single[i].grid.z_m.size() < 2 ||
+          d.single[i].grid.sim_smooth_N.size() != d.single[i].grid.z_m.size())
+        continue;
+      Conditions one;
+      *one.of(which) = {real, simv};
+      if (same_condition(which, one)) continue;
+      if (ref == entries.size() || entries[i].foot.full_area_m2() > entries[ref].foot.full_area_m2()) ref = i;
+    }
+    if (ref == entries.size()) continue;
+    const Diagnosis& rd = d.single[ref];
+    const auto [real, simv] = stated(rd, which);
+    const std::string& label = d.labels[ref];
+    ExperimentProposal prop;
+    prop.kind = to_string(which);
+    prop.value = simv;
+    prop.condition = "'" + label + "' again with REAL at SIM's " + to_string(which) + " (" + with_unit(which, simv) +
+                     " instead of " + with_unit(which, real) + "; or SIM re-run at REAL's)";
+    consider(
+        prop, ref, entries[ref].foot, rd.grid.sim_smooth_N,
+        [&, ref, which, simv = simv](const std::vector<double>& s, const std::vector<double>& m, const std::string& l) {
+          JointEntry e = simulated_test(entries[ref], rd, entries[ref].foot, s, m, l);
+          stated_field(e, which) = simv;
+          return e;
+        },
+        [&, which](std::size_t a, const EffectContext& ctx, const BaseFn& sim) {
+          if (effect_model(hyp[a]->effect).condition == which) return rd.grid.sim_smooth_N;
+          return predict(*hyp[a], label, ctx, rd.grid.z_m, sim);
+        });
   }
   return best;
 }

@@ -59,6 +59,8 @@ nlohmann::json to_json(const JointDiagnosis& d) {
                   {"proposal", d.verdict.proposal.condition.empty()
                                    ? nlohmann::json()
                                    : nlohmann::json{{"condition", d.verdict.proposal.condition},
+                                                    {"kind", d.verdict.proposal.kind},
+                                                    {"value", d.verdict.proposal.value},
                                                     {"foot", geometry::foot_to_json(d.verdict.proposal.foot)},
                                                     {"reference", d.verdict.proposal.reference},
                                                     {"depth_m", d.verdict.proposal.depth_m},
@@ -169,7 +171,7 @@ std::string render_html(const JointDiagnosis& d, const std::string& title) {
     sn.paragraph("Press " + pr.condition + " as well: it is expected to separate " + sep + " from " +
                  pr.candidates.front() + " (criterion difference beyond 2 with 80 % power, each candidate in turn "
                  "taken as true, the test simulated with the reference's own scatter and diagnosed with the "
-                 "entries)" + (alike.empty() ? std::string(".") : "; " + alike + " stay alike under every foot size proposed."));
+                 "entries)" + (alike.empty() ? std::string(".") : "; " + alike + " stay alike under every condition proposed."));
     html::Table tp;
     tp.header = {"candidate", "force at " + num(pr.depth_m * 1e3, 3) + " mm [N]",
                  "expected criterion difference from the named one (the smaller way round)"};

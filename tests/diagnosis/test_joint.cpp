@@ -173,6 +173,80 @@ TEST(DiagnosisJoint, TheProposedNextPlateSeparatesTheLookAlikesItWasProposedFor)
     for (Effect e : d2.verdict.ambiguous_with) EXPECT_NE(to_string(e), id) << d2.verdict.text;
 }
 
+// REAL pressed faster than SIM (0.3 against 0.1 m/s) on `faster` of the three plates and at SIM's speed on the
+// others, both speeds stated; REAL's mean from `real_of(r, S, z, fast)`.
+std::vector<JointEntry> plates_at_speeds(
+    const std::function<double(double, const std::function<double(double)>&, double, bool)>& real_of,
+    const std::vector<bool>& faster, std::uint64_t seed) {
+  std::vector<JointEntry> out;
+  for (int k = 0; k < 3; ++k) {
+    const bool fast = faster[static_cast<std::size_t>(k)];
+    auto one = plates([&](double r, const std::function<double(double)>& S, double z) { return real_of(r, S, z, fast); },
+                      seed + 100 * k);
+    JointEntry e = one[static_cast<std::size_t>(k)];
+    e.sim.meta.speed_m_per_s = 0.1;
+    for (auto& c : e.replicates.sim) c.meta.speed_m_per_s = 0.1;
+    e.speed_m_per_s = fast ? 0.3 : 0.1;
+    out.push_back(e);
+  }
+  return out;
+}
+
+// A stress on the cross-section mobilised over 1 mm: cohesion's form, and inertia's at speed (q [Pa]).
+double stress_on_area(double r, double z, double q) { return z > 0 ? q * kPi * r * r * -std::expm1(-z / 0.001) : 0.0; }
+
+bool listed(const std::vector<Effect>& v, Effect e) { return std::find(v.begin(), v.end(), e) != v.end(); }
+
+TEST(DiagnosisJoint, APlatePressedAtSimsSpeedHoldsInertiaOffItAndSeparatesInertiaFromCohesion) {
+  // Cohesion: the same stress on every plate, whatever the speed; inertia: only where REAL was faster.
+  const auto cohesive = [](double r, const std::function<double(double)>& S, double z, bool) {
+    return S(z) + stress_on_area(r, z, 1500.0);
+  };
+  const auto rate = [](double r, const std::function<double(double)>& S, double z, bool fast) {
+    return S(z) + (fast ? stress_on_area(r, z, 1500.0) : 0.0);
+  };
+  const std::vector<bool> faster{true, true, false};
+  const auto dc = diagnose_joint(plates_at_speeds(cohesive, faster, 707));
+  EXPECT_EQ(dc.verdict.effect, Effect::kCohesion) << dc.verdict.text;
+  EXPECT_FALSE(listed(dc.verdict.ambiguous_with, Effect::kInertia)) << dc.verdict.text;
+  const auto di = diagnose_joint(plates_at_speeds(rate, faster, 708));
+  EXPECT_EQ(di.verdict.effect, Effect::kInertia) << di.verdict.text;
+  EXPECT_FALSE(listed(di.verdict.ambiguous_with, Effect::kCohesion)) << di.verdict.text;
+  // The plate at SIM's speed is held off inertia (no note of its own), not a reason to call inertia implausible.
+  const JointCandidate* in = di.chosen();
+  ASSERT_NE(in, nullptr);
+  EXPECT_TRUE(in->plausible);
+  for (const auto& n : in->notes) EXPECT_EQ(n.rfind(di.labels[2], 0), std::string::npos) << n;
+}
+
+TEST(DiagnosisJoint, ACohesionInertiaTieWithTheSpeedsStatedProposesPressingAtSimsSpeedAndThatTestResolvesIt) {
+  const auto cohesive = [](double r, const std::function<double(double)>& S, double z, bool) {
+    return S(z) + stress_on_area(r, z, 1500.0);
+  };
+  // One plate (80 mm), REAL faster than SIM: on a flat plate cohesion's stress and a rate-dependent stress are
+  // the same curve.
+  auto es = std::vector<JointEntry>{plates_at_speeds(cohesive, {true, true, true}, 709)[1]};
+  const auto d1 = diagnose_joint(es);
+  ASSERT_TRUE(d1.verdict.effect == Effect::kCohesion || d1.verdict.effect == Effect::kInertia) << d1.verdict.text;
+  const Effect other = d1.verdict.effect == Effect::kCohesion ? Effect::kInertia : Effect::kCohesion;
+  ASSERT_TRUE(listed(d1.verdict.ambiguous_with, other)) << d1.verdict.text;
+  const ExperimentProposal& p = d1.verdict.proposal;
+  ASSERT_EQ(p.kind, "speed") << d1.verdict.text;
+  EXPECT_DOUBLE_EQ(p.value, 0.1);
+  EXPECT_NE(std::find(p.separates.begin(), p.separates.end(), std::string(to_string(other))), p.separates.end())
+      << d1.verdict.text;
+  // Pressing it: the reference plate again, REAL at SIM's speed, the truth (cohesion) with new noise.
+  std::size_t ref = 0;
+  while (ref < es.size() && es[ref].label != p.reference) ++ref;
+  ASSERT_LT(ref, es.size());
+  auto again = plates_at_speeds(cohesive, {false, false, false}, 7090)[1];
+  again.label = "again at SIM's speed";
+  es.push_back(again);
+  const auto d2 = diagnose_joint(es);
+  EXPECT_EQ(d2.verdict.effect, Effect::kCohesion) << d2.verdict.text;
+  EXPECT_FALSE(listed(d2.verdict.ambiguous_with, Effect::kInertia)) << d2.verdict.text;
+}
+
 }  // namespace
 }  // namespace terrafit::diagnosis
 

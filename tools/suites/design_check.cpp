@@ -1,8 +1,11 @@
-// `terrafit_design_check [CASES] [SEED] [pressure]`: is the joint diagnosis's proposed next test right? (issue 17,
-// "Must show"). Each case: one circular plate (radius 30-50 mm) pressed into a Bekker sand (k_c / b size effect)
+// `terrafit_design_check [CASES] [SEED] [pressure|speeds]`: is the joint diagnosis's proposed next test right? (issue
+// 17, "Must show"). Each case: one circular plate (radius 30-50 mm) pressed into a Bekker sand (k_c / b size effect)
 // by SIM, and REAL with one effect drawn at random (overburden, cohesion, rig compliance, a grain-shape scale-up,
 // load-cell gain) at a random magnitude, 3 replicates a side with 2 % correlated noise. SIM's law is given to the
-// design (JointEntry::sim_at) unless `pressure` asks for the design's own pressure assumption. When the one-plate
+// design (JointEntry::sim_at) unless `pressure` asks for the design's own pressure assumption. `speeds`: every
+// case states REAL pressed at 0.3 m/s and SIM at 0.1 m/s, whatever its truth, and a rate-dependent stress (a stress
+// on the cross-section only where REAL is faster) joins the truths; a proposal to press REAL at SIM's speed is then
+// pressed at that speed. When the one-plate
 // verdict is ambiguous and a plate is proposed, that plate is "pressed" (its curves made from the same truth,
 // new noise) and the two plates diagnosed jointly. Prints each case and two shares with 95 % Wilson intervals:
 // as proposed (the truth named first, and no look-alike the proposal said it separates left in one group with
@@ -27,6 +30,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 using Law = std::function<double(double)>;
+// REAL's mean force [N] at depth z for a plate of radius r, SIM's law S, and whether REAL is pressed faster.
+using Truth = std::function<double(double r, const Law& S, double z, bool faster)>;
+constexpr double kSimSpeed = 0.1, kRealSpeed = 0.3;  // [m/s], `speeds` mode
 
 double bekker(double r, double z) { return z <= 0 ? 0.0 : (2.0e4 / r + 5.0e5) * z * kPi * r * r; }
 
@@ -52,13 +58,20 @@ std::vector<Curve> replicates(const Law& mean, std::uint64_t seed) {
 
 // Whether SIM's law is given to the design (JointEntry::sim_at); off: the design's own pressure assumption.
 bool g_sim_law = true;
+// Whether the speeds are stated (`speeds` mode).
+bool g_speeds = false;
 
-JointEntry entry(const std::string& label, double r, const std::function<double(double, const Law&, double)>& truth,
-                 std::uint64_t seed) {
+JointEntry entry(const std::string& label, double r, const Truth& truth, std::uint64_t seed, bool faster = true) {
   const Law S = [r](double z) { return bekker(r, z); };
   JointEntry e;
   e.label = label;
-  const auto sim = replicates(S, seed), real = replicates([&](double z) { return truth(r, S, z); }, seed + 1);
+  const bool fast = g_speeds && faster;
+  auto sim = replicates(S, seed);
+  const auto real = replicates([&](double z) { return truth(r, S, z, fast); }, seed + 1);
+  if (g_speeds) {
+    for (Curve& c : sim) c.meta.speed_m_per_s = kSimSpeed;
+    e.speed_m_per_s = fast ? kRealSpeed : kSimSpeed;
+  }
   e.sim = combine_replicates(sim);
   e.real = combine_replicates(real);
   e.replicates = ReplicateCurves{sim, real, {}, {}};
@@ -89,31 +102,43 @@ std::string look_alikes(const std::vector<Effect>& v) {
 int main(int argc, char** argv) {
   const int cases = argc > 1 ? std::atoi(argv[1]) : 40;
   const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 20261224;
-  g_sim_law = !(argc > 3 && std::string(argv[3]) == "pressure");
+  const std::string mode = argc > 3 ? argv[3] : "";
+  g_sim_law = mode != "pressure";
+  g_speeds = mode == "speeds";
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
-  const Effect effects[] = {Effect::kOverburden, Effect::kCohesion, Effect::kCompliance, Effect::kShape, Effect::kGain};
-  int ambiguous = 0, proposed = 0, resolved = 0, as_proposed = 0;
+  std::vector<Effect> effects{Effect::kOverburden, Effect::kCohesion, Effect::kCompliance, Effect::kShape, Effect::kGain};
+  if (g_speeds) effects.push_back(Effect::kInertia);
+  int ambiguous = 0, proposed = 0, resolved = 0, as_proposed = 0, by_speed = 0;
   for (int n = 0; n < cases; ++n) {
-    const Effect truth_effect = effects[n % 5];
+    const Effect truth_effect = effects[static_cast<std::size_t>(n) % effects.size()];
     const double r = 0.03 + 0.02 * u(rng), m = u(rng);  // plate radius [m]; magnitude in [0, 1)
-    std::function<double(double, const Law&, double)> truth;
+    Truth truth;
     switch (truth_effect) {
       case Effect::kOverburden: {
         const double g_v = 2e4 + 8e4 * m;  // [N/m^3]
-        truth = [g_v](double rr, const Law& S, double z) { return S(z) + (z > 0 ? g_v * kPi * rr * rr * z : 0.0); };
+        truth = [g_v](double rr, const Law& S, double z, bool) {
+          return S(z) + (z > 0 ? g_v * kPi * rr * rr * z : 0.0);
+        };
         break;
       }
-      case Effect::kCohesion: {
-        const double q = 300 + 1500 * m;  // [Pa], mobilised over 1 mm
-        truth = [q](double rr, const Law& S, double z) {
-          return S(z) + (z > 0 ? q * kPi * rr * rr * (1 - std::exp(-z / 0.001)) : 0.0);
+      case Effect::kCohesion:
+      case Effect::kInertia: {
+        // A stress q [Pa] on the cross-section mobilised over 1 mm. A rate-dependent stress acts only where REAL is
+        // pressed faster, with the first-contact transient of an impact (0.3 q A decaying over 1 mm; the inertia
+        // sub-model's form, docs/physics.md).
+        const double q = 300 + 1500 * m;
+        const bool rate = truth_effect == Effect::kInertia;
+        truth = [q, rate](double rr, const Law& S, double z, bool faster) {
+          if (z <= 0 || (rate && !faster)) return S(z);
+          const double qa = q * kPi * rr * rr;
+          return S(z) + qa * (1 - std::exp(-z / 0.001)) + (rate ? 0.3 * qa * std::exp(-z / 0.001) : 0.0);
         };
         break;
       }
       case Effect::kCompliance: {
         const double C = 3e-6 + 1.2e-5 * m;  // [m/N]
-        truth = [C](double, const Law& S, double z) {
+        truth = [C](double, const Law& S, double z, bool) {
           double lo = 0, hi = S(z);
           for (int it = 0; it < 100; ++it) {
             const double f = 0.5 * (lo + hi);
@@ -125,7 +150,7 @@ int main(int argc, char** argv) {
       }
       default: {  // shape and gain: the same uniform factor; which is true only names the case
         const double s = 1.04 + 0.12 * m;
-        truth = [s](double, const Law& S, double z) { return s * S(z); };
+        truth = [s](double, const Law& S, double z, bool) { return s * S(z); };
       }
     }
     std::vector<JointEntry> es{entry("plate 1", r, truth, seed + 100 * n)};
@@ -137,7 +162,9 @@ int main(int argc, char** argv) {
       const ExperimentProposal& p = d1.verdict.proposal;
       if (!p.condition.empty()) {
         ++proposed;
-        es.push_back(entry("proposed", p.foot.radius_m, truth, seed + 100 * n + 50));
+        const bool speed = p.kind == "speed";
+        by_speed += speed;
+        es.push_back(entry("proposed", p.foot.radius_m, truth, seed + 100 * n + 50, !speed));
         const JointDiagnosis d2 = diagnose_joint(es);
         bool left = false;
         for (Effect a : d1.verdict.ambiguous_with)
@@ -164,7 +191,9 @@ int main(int argc, char** argv) {
         const bool uniform = alike && (named || d2.verdict.effect == Effect::kCompaction);
         const bool ok_p = (named || uniform) && !kept;
         as_proposed += ok_p;
-        line += " (ambiguous; proposed r " + std::to_string(p.foot.radius_m * 1e3).substr(0, 4) + " mm) -> " +
+        line += " (ambiguous; proposed " +
+                (speed ? std::string("SIM's speed") : "r " + std::to_string(p.foot.radius_m * 1e3).substr(0, 4) + " mm") +
+                ") -> " +
                 std::string(to_string(d2.verdict.effect)) + look_alikes(d2.verdict.ambiguous_with) +
                 (ok ? " resolved" : ok_p ? " resolved as proposed" : " not resolved") + "; separates" +
                 std::string(p.separates.empty() ? " none" : "");
@@ -172,13 +201,15 @@ int main(int argc, char** argv) {
         if (!p.inseparable.empty()) line += "; alike";
         for (const std::string& id : p.inseparable) line += " " + id;
       } else {
-        line += " (ambiguous; no foot size separates the look-alikes)";
+        line += " (ambiguous; no proposed condition separates the look-alikes)";
       }
     }
     std::printf("%s\n", line.c_str());
   }
-  std::printf("SIM under the proposed plate: %s\n", g_sim_law ? "SIM's law (sim_at)" : "the reference's pressure");
-  std::printf("ambiguous after one plate: %d of %d; a plate proposed: %d\n", ambiguous, cases, proposed);
+  std::printf("SIM under the proposed plate: %s; speeds %s\n", g_sim_law ? "SIM's law (sim_at)" : "the reference's pressure",
+              g_speeds ? "stated (REAL 0.3 m/s, SIM 0.1 m/s, every case)" : "not stated");
+  std::printf("ambiguous after one plate: %d of %d; a test proposed: %d (REAL at SIM's speed: %d)\n", ambiguous, cases,
+              proposed, by_speed);
   std::printf("resolved by pressing it (truth first, no first look-alike left): %s of proposed, %s of ambiguous\n",
               suites::wilson(resolved, proposed).text().c_str(), suites::wilson(resolved, ambiguous).text().c_str());
   std::printf("as proposed (truth first, none of the look-alikes it was to separate left): %s of proposed, %s of "

@@ -34,6 +34,20 @@ enum class SharedOver {
   kFoot,         // a property of the foot's geometry (fixed by the foot, not by the sand)
 };
 
+// The stated test condition an effect is a difference in (its "knob"): REAL and SIM pressed at different
+// speeds (inertia), into beds of different depths (floor), in containers of different widths (wall), or into
+// beds prepared to different densities (compaction). Known on both sides and the same, the condition leaves the
+// effect nothing to act on: the joint diagnosis holds it off that entry, and the experiment design proposes
+// matching it (docs/diagnosis.md 8).
+enum class TestCondition {
+  kNone,  // not a difference in a stated condition (material, rig, shape, ...)
+  kSpeed,
+  kBedDepth,
+  kContainerWidth,
+  kBulkDensity,
+};
+const char* to_string(TestCondition c);  // "speed", "bed depth", "container width", "bulk density"
+
 struct ParameterScaling {
   const char* parameter = "";  // its name in parameters()
   SharedOver shared = SharedOver::kMaterial;
@@ -78,6 +92,8 @@ struct EffectModel {
   // How each parameter carries over between conditions, and the effect's scaling law in one sentence.
   std::vector<ParameterScaling> scaling;
   const char* scaling_law = "";
+  // The stated condition it is a difference in (kNone: none).
+  TestCondition condition = TestCondition::kNone;
 
   // Parameters of which at least one must be non-zero for the effect to be present ({}: none checked).
   std::vector<std::string> magnitudes;

@@ -82,7 +82,12 @@ struct JointCandidate {
 // separates the named candidate best from every look-alike, predicted with each candidate's fitted parameters.
 struct ExperimentProposal {
   std::string condition;        // "a circular foot of r 15 mm (0.5 x '60 mm plate')"
-  geometry::Foot foot;          // the proposed foot
+  // What the test changes: "foot" (another foot size), or a stated condition matched to SIM's (REAL pressed at
+  // SIM's value): "speed", "bed depth", "container width", "bulk density" (to_string(TestCondition)).
+  std::string kind;
+  // For a matched condition: the value REAL is to be tested at, SIM's [SI: m/s, m, m, kg/m^3]; else 0.
+  double value = 0.0;
+  geometry::Foot foot;          // the proposed foot (a matched condition: the reference entry's own)
   std::string reference;        // the entry it is derived from (its SIM and noise, scaled)
   double depth_m = 0.0;         // the depth the predictions are quoted at [m]
   std::vector<std::string> candidates;      // the named one first, then its look-alikes

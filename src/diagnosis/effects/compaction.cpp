@@ -124,6 +124,7 @@ const EffectModel& compaction_model() {
         {"delta", SharedOver::kPreparation, "n + delta: the prepared bed's exponent change"},
         {"q_p", SharedOver::kPreparation, "a stress of the dense bed: force q_p A(z), on the cross-section"},
         {"l_p", SharedOver::kFoot, "peak settlement, a share of the foot's width B (2-25 % of B)"}};
+    e.condition = TestCondition::kBulkDensity;
     e.scaling_law =
         "compaction: a factor and exponent change on S set by the bed's packing (its bulk density), "
         "plus a peak ∝ A(z) at l_p ∝ B; independent of speed, bed depth and container width";

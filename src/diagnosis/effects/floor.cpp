@@ -94,6 +94,7 @@ const EffectModel& floor_model() {
          "the bed depth: H = the given bed depth (to about lambda, and up to "
          "one foot width B above it)"},
         {"lambda", SharedOver::kFoot, "the pressure bulb's depth scale: proportional to the foot width B"}};
+    e.condition = TestCondition::kBedDepth;
     e.scaling_law =
         "floor: a factor on S set by the bed depth H - z in units of the foot width (lambda ∝ B); "
         "independent of speed and container width";

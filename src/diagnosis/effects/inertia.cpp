@@ -156,6 +156,7 @@ const EffectModel& inertia_model() {
         {"F_t", SharedOver::kCondition, "first-contact transient: grows with the speed and the foot's area"},
         {"l_t", SharedOver::kFoot, "decay depth of the transient"},
         {"l_m", SharedOver::kFoot, "mobilisation depth of the flow zone under the foot"}};
+    e.condition = TestCondition::kSpeed;
     e.scaling_law =
         "inertia ∝ A(z) (C_d rho Δ(v²) + rho c_v Δv): scales with the cross-section and the speed "
         "difference; independent of bed depth and container width";

@@ -69,4 +69,27 @@ const char* to_string(SharedOver s) {
   return "material";
 }
 
+const char* to_string(TestCondition c) {
+  switch (c) {
+    case TestCondition::kNone:
+      return "none";
+    case TestCondition::kSpeed:
+      return "speed";
+    case TestCondition::kBedDepth:
+      return "bed depth";
+    case TestCondition::kContainerWidth:
+      return "container width";
+    case TestCondition::kBulkDensity:
+      return "bulk density";
+  }
+  return "none";
+}
+
+bool same_condition(TestCondition which, const Conditions& c) {
+  const Conditions::Pair* p = c.of(which);
+  if (!p || !p->both()) return false;
+  const double tol = which == TestCondition::kBulkDensity ? kSameDensity : kSameCondition;
+  return std::fabs(p->real - p->sim) <= tol * std::max(std::fabs(p->real), std::fabs(p->sim));
+}
+
 }  // namespace terrafit::diagnosis

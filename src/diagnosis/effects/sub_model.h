@@ -27,6 +27,23 @@ struct Conditions {
   Pair bed_depth;  // free surface to floor [m]
   Pair width;      // container's smallest inner width [m]
   Pair density;    // the prepared bed's dry bulk density [kg/m^3]
+  // The pair of stated condition `which` (nullptr for kNone).
+  Pair* of(TestCondition which) {
+    switch (which) {
+      case TestCondition::kSpeed:
+        return &speed;
+      case TestCondition::kBedDepth:
+        return &bed_depth;
+      case TestCondition::kContainerWidth:
+        return &width;
+      case TestCondition::kBulkDensity:
+        return &density;
+      case TestCondition::kNone:
+        break;
+    }
+    return nullptr;
+  }
+  const Pair* of(TestCondition which) const { return const_cast<Conditions*>(this)->of(which); }
   // The recordings' own rows beyond the loading curve (measured, not stated; never null inside the pipeline).
   const RigEvidence* real_rig = nullptr;
   const RigEvidence* sim_rig = nullptr;
@@ -38,6 +55,11 @@ constexpr double kSameCondition = 0.05;
 // The same for bulk densities: mass over levelled volume is known to about 1 %, and a compaction that matters
 // changes it by a few per cent (plate at 2 kPa on the DEM's spheres: +1.3 %, docs/concealed-dem.md).
 constexpr double kSameDensity = 0.01;
+// Whether the stated condition `which` is known on both sides and the same (kSameCondition; bulk densities
+// kSameDensity): an effect that is a difference in it then has nothing to act on. False for kNone and when
+// either side is unknown. (registry.cpp)
+bool same_condition(TestCondition which, const Conditions& c);
+
 // Prefix of the note that says which documented difference makes a candidate `documented`.
 constexpr const char* kDocumentedNote = "documented: ";
 

@@ -130,6 +130,7 @@ const EffectModel& wall_model() {
          "the container width W: z_w = (W - B_max) / 2 / 4.8 - B/2 (the failure zone's reach 4.8 (B/2 + z))"},
         {"kappa", SharedOver::kMaterial, "relative stiffening per depth beyond the onset"},
         {"l_w", SharedOver::kFoot, "mobilisation settlement, a share of the foot's width B (<= 0.1 B)"}};
+    e.condition = TestCondition::kContainerWidth;
     e.scaling_law =
         "wall: a factor on S from the depth where the failure zone 4.8 (B/2 + z) meets the walls, set "
         "by the container width and the foot's size; independent of speed and bed depth";
