@@ -358,9 +358,13 @@ std::size_t settle(System& sys, const BedOptions& o, const ProgressFn& progress,
   return sys.steps() - start;
 }
 
-PreparedBed prepare_bed(const Scenario& s, const ProgressFn& progress) {
+PreparedBed prepare_bed(const Scenario& given, const ProgressFn& progress) {
   std::string err;
-  if (!s.IsValid(&err)) throw InputError("scenario: " + err);
+  if (!given.IsValid(&err)) throw InputError("scenario: " + err);
+  // The physics the bed is prepared with: the scenario's, with the preparation's own rolling friction if given.
+  Scenario s = given;
+  if (!std::isnan(s.bed.preparation_rolling_friction))
+    s.sand.particle_particle.rolling_friction = s.bed.preparation_rolling_friction;
   const double dt = choose_time_step(s);
   System sys(system_options(s, dt, resolve_threads(s.numerics.threads)));
   std::vector<BodyState> bodies = sample_bodies(s, s.bed.seed);

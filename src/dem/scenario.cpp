@@ -150,6 +150,8 @@ bool BedOptions::IsValid(std::string* error) const {
     return fail(error, "bed: need 0 <= min_settle_time_s <= max_settle_time_s");
   if (!finite_pos(compaction_pressure_Pa)) return fail(error, "bed.compaction_pressure_Pa must be positive");
   if (!finite_pos(compaction_speed_m_per_s)) return fail(error, "bed.compaction_speed_m_per_s must be positive");
+  if (!std::isnan(preparation_rolling_friction) && !finite_nonneg(preparation_rolling_friction))
+    return fail(error, "bed.preparation_rolling_friction must be >= 0");
   return true;
 }
 
@@ -543,6 +545,7 @@ Scenario scenario_from_json_text(const std::string& text, const std::string& sou
     r.num("compaction_pressure_Pa", s.bed.compaction_pressure_Pa);
     r.num("compaction_speed_m_per_s", s.bed.compaction_speed_m_per_s);
     r.u64("seed", s.bed.seed);
+    r.num("preparation_rolling_friction", s.bed.preparation_rolling_friction);
     r.finish();
   }
   if (root.has("intrusion")) {
@@ -631,6 +634,8 @@ std::string scenario_to_json_text(const Scenario& s) {
               {"compaction_pressure_Pa", s.bed.compaction_pressure_Pa},
               {"compaction_speed_m_per_s", s.bed.compaction_speed_m_per_s},
               {"seed", s.bed.seed}};
+  if (!std::isnan(s.bed.preparation_rolling_friction))
+    j["bed"]["preparation_rolling_friction"] = s.bed.preparation_rolling_friction;
   j["intrusion"] = {{"foot_scale", s.intrusion.foot_scale},
                     {"speed_m_per_s", s.intrusion.speed_m_per_s},
                     {"max_depth_m", s.intrusion.max_depth_m},

@@ -172,3 +172,27 @@ TEST(Vtk, SnapshotHasOnePointPerSphereWithVelocities) {
   EXPECT_NE(text.find("</VTKFile>"), std::string::npos);
   std::filesystem::remove(path);
 }
+
+// A bed prepared with another rolling friction than the intrusion's (terrafit conceal's shape pairs) says so in
+// bed.preparation_rolling_friction: prepare_bed makes it with that value, and the key round-trips.
+TEST(Scenario, ABedPreparedWithItsOwnRollingFrictionIsTheBedOfThatFrictionAndTheKeyRoundTrips) {
+  Scenario pressed = tiny(1);
+  pressed.sand.particle_particle.rolling_friction = 0.02;
+  pressed.bed.preparation_rolling_friction = 0.3;
+  Scenario same = tiny(1);
+  same.sand.particle_particle.rolling_friction = 0.3;
+  Scenario own = pressed;
+  own.bed.preparation_rolling_friction = std::nan("");
+  const PreparedBed a = prepare_bed(pressed), b = prepare_bed(same), c = prepare_bed(own);
+  ASSERT_EQ(a.bodies.size(), b.bodies.size());
+  for (std::size_t i = 0; i < a.bodies.size(); ++i) ASSERT_EQ(a.bodies[i].position, b.bodies[i].position) << i;
+  bool differs = a.bodies.size() != c.bodies.size();
+  for (std::size_t i = 0; !differs && i < a.bodies.size(); ++i) differs = a.bodies[i].position != c.bodies[i].position;
+  EXPECT_TRUE(differs) << "the preparation's rolling friction had no effect";
+  const std::string text = scenario_to_json_text(pressed);
+  EXPECT_NE(text.find("\"preparation_rolling_friction\""), std::string::npos);
+  EXPECT_DOUBLE_EQ(scenario_from_json_text(text, "roundtrip").bed.preparation_rolling_friction, 0.3);
+  EXPECT_EQ(scenario_to_json_text(own).find("preparation_rolling_friction"), std::string::npos);
+  EXPECT_NE(expect_input_error(R"({"bed": {"preparation_rolling_friction": -1}})").find("bed.preparation_rolling_friction"),
+            std::string::npos);
+}

@@ -530,8 +530,15 @@ int generate_dem_pairs(const DemSuiteOptions& o) {
     // folder an existing file is kept.
     const fs::path first_run = work / "runs" / (ps.sim_runs.front() + ".scenario.json");
     if (fs::exists(first_run) || !fs::exists(d / "sim.scenario.json")) {
-      dem::Scenario s = run_of.at(ps.sim_runs.front())->s;
+      const PlanRun& first = *run_of.at(ps.sim_runs.front());
+      dem::Scenario s = first.s;
       s.bed_file.clear();
+      // The beds' own preparation physics where it differs from the intrusion's (a shape pair's SIM presses beds
+      // prepared with the sand's rolling friction): what a re-simulation needs to make the same beds.
+      for (const PlanBed& b : p.beds)
+        if (b.key == first.bed &&
+            b.s.sand.particle_particle.rolling_friction != s.sand.particle_particle.rolling_friction)
+          s.bed.preparation_rolling_friction = b.s.sand.particle_particle.rolling_friction;
       nlohmann::json j = nlohmann::json::parse(dem::scenario_to_json_text(s));
       nlohmann::json seeds = nlohmann::json::array();
       for (const auto& k : ps.sim_runs) seeds.push_back(run_of.at(k)->s.bed.seed);

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -126,6 +127,11 @@ struct BedOptions {
   double compaction_pressure_Pa = 2000.0;  // [Pa]
   double compaction_speed_m_per_s = 0.05;  // plate speed [m/s]
   uint64_t seed = 1;               // random insertion (positions, sizes, shapes, orientations)
+  // Particle-particle rolling friction while the bed is prepared, when the bed was prepared with another than
+  // the sand's, which the intrusion uses [-]; NaN = the sand's. A bed prepared with the sand's Table 3 value
+  // and pressed with less (terrafit conceal --dem's shape pairs) must say so for a re-simulation to make the
+  // same beds (diagnose --confirm). JSON bed.preparation_rolling_friction, written only when set.
+  double preparation_rolling_friction = std::numeric_limits<double>::quiet_NaN();
   bool IsValid(std::string* error) const;
 };
 
