@@ -15,7 +15,7 @@ if(TARGET terrafit_cli)
   add_dependencies(test_report_browser terrafit_cli)
 endif()
 # `terrafit report` on the bundled data against tests/report/golden/ (regenerate: TERRAFIT_UPDATE_GOLDEN=1).
-terrafit_add_test(report_golden SOURCES golden_test.cpp)
+terrafit_add_test(report_golden SOURCES golden_test.cpp LIBS nlohmann_json::nlohmann_json)
 if(TARGET terrafit_cli)
   add_dependencies(test_report_golden terrafit_cli)
 endif()
