@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "terrafit/calibration/fit.h"
+#include "terrafit/models/registry.h"
 
 namespace terrafit::calibration::detail {
 
@@ -61,5 +62,13 @@ double spearman_p_increasing(double rho, std::size_t n);
 bool line_fit(const std::vector<double>& x, const std::vector<double>& y, double* c0, double* c1);
 // Log-log line through the points with x > 0 and y > 0: y = exp(c0) x^c1. Returns false if not possible.
 bool loglog_fit(const std::vector<double>& x, const std::vector<double>& y, double* c0, double* c1);
+
+// ---- The fast path's hand-written gradients (paper_models.cpp) ----------------------------------------
+// d value / d p of a registry model (models::ModelDefinition), in its parameter order, written out by hand
+// because they are cheaper than automatic differentiation; each is checked against the definition's Ceres
+// autodiff gradient (ModelDefinition::gradient) in tests/calibration/test_autodiff_gradients.cpp.
+using HandGradient = void (*)(double z, const double* p, const models::PointInputs& in, double* dvalue_dp);
+// The hand gradient of a definition, or nullptr when it has none (the fits then use its autodiff gradient).
+HandGradient hand_gradient(const models::ModelDefinition& model);
 
 }  // namespace terrafit::calibration::detail

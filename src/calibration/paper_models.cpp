@@ -2,6 +2,7 @@
 // Equations, units and decisions: docs/models.md. Every model function here has an analytic gradient.
 #include <algorithm>
 #include <atomic>
+#include <cassert>
 #include <cmath>
 #include <exception>
 #include <set>
@@ -17,8 +18,6 @@ namespace terrafit::calibration {
 using nlohmann::json;
 
 namespace {
-
-constexpr const char* kUnitK = "Pa m^-n";
 
 json curve_context(const Curve& c, const geometry::Foot& foot) {
   json j = {{"foot", geometry::foot_to_json(foot)}, {"medium", c.meta.medium}, {"source", c.meta.source},
@@ -42,11 +41,13 @@ Parameter make_param(const std::string& name, double value, const std::string& u
 
 bool wants_sd(const ModelOptions& o) { return o.fit.weights == WeightKind::kSd; }
 
-// --- Model functions (value and analytic gradient); parameter order as documented in fit.h -------------
+// --- Model functions: the registry's equations (include/terrafit/models/), with the hand gradients of the fast
+// path below (checked against the registry's autodiff gradients, tests/calibration/test_autodiff_gradients.cpp).
 
-// P = K z^n ; p = {K, n}
-double power_value(double z, int, const double* p) { return z > 0 ? p[0] * std::exp(p[1] * std::log(z)) : 0.0; }
-void power_grad(double z, int, const double* p, double* g) {
+const models::ModelDefinition& kPressureSinkageDef = models::definition(models::ModelKind::kPressureSinkage);
+
+// d/dp of P = K z^n ; p = {K, n} (also the area law's a z^b)
+void power_grad(double z, const double* p, const models::PointInputs&, double* g) {
   if (!(z > 0)) {
     g[0] = g[1] = 0;
     return;
@@ -56,23 +57,15 @@ void power_grad(double z, int, const double* p, double* g) {
   g[1] = p[0] * zn * lz;
 }
 
-// F = K A z^n for a constant area A ; p = {K, n}
-ModelValue flat_force_value(double area) {
-  return [area](double z, int g, const double* p) { return area * power_value(z, g, p); };
-}
-ModelGradient flat_force_grad(double area) {
-  return [area](double z, int g, const double* p, double* d) {
-    power_grad(z, g, p, d);
-    d[0] *= area;
-    d[1] *= area;
-  };
+// d/dp of F = A K z^n for an area A (a flat foot's constant one, or a joint feet fit's A_g(z)) ; p = {K, n}
+void area_force_grad(double z, const double* p, const models::PointInputs& in, double* g) {
+  power_grad(z, p, in, g);
+  g[0] *= in.area_m2;
+  g[1] *= in.area_m2;
 }
 
-// Revised model (curved feet) ; p = {K, n, a, b, Z_t}
-double revised_value(double z, int, const double* p) {
-  return models::revised_force(z, p[0], p[1], p[2], p[3], p[4]);
-}
-void revised_grad(double z, int, const double* p, double* g) {
+// d/dp of the revised model (curved feet) ; p = {K, n, a, b, Z_t}
+void revised_grad(double z, const double* p, const models::PointInputs&, double* g) {
   for (int k = 0; k < 5; ++k) g[k] = 0;
   if (!(z > 0)) return;
   const double K = p[0], n = p[1], a = p[2], b = p[3], zt = p[4], lz = std::log(z);
@@ -90,6 +83,68 @@ void revised_grad(double z, int, const double* p, double* g) {
     g[3] = f * std::log(zt);
     g[4] = f * b / zt;
   }
+}
+
+// d/dp of Bekker's p = (k_c / b + k_phi) z^n ; p = {k_c, k_phi, n}, b = in.width_m
+void bekker_grad(double z, const double* p, const models::PointInputs& in, double* d) {
+  d[0] = d[1] = d[2] = 0;
+  if (!(z > 0)) return;
+  const double b = in.width_m, lz = std::log(z), zn = std::exp(p[2] * lz);
+  d[0] = zn / b;
+  d[1] = zn;
+  d[2] = (p[0] / b + p[1]) * zn * lz;
+}
+
+// A registry model as the engine's value and gradient, with each point's inputs from inputs(z, group): the
+// equation once (ModelDefinition::value), the hand gradient where there is one, else the autodiff one.
+struct ModelFns {
+  ModelValue value;
+  ModelGradient gradient;
+};
+template <typename Inputs>
+ModelFns functions(const models::ModelDefinition& def, Inputs inputs) {
+  const auto value = def.value;
+  const detail::HandGradient hand = detail::hand_gradient(def);
+  const auto gradient = hand ? hand : def.gradient;
+  return {[value, inputs](double z, int g, const double* p) { return value(z, p, inputs(z, g)); },
+          [gradient, inputs](double z, int g, const double* p, double* d) { gradient(z, p, inputs(z, g), d); }};
+}
+// Models whose points need no inputs.
+ModelFns functions(const models::ModelDefinition& def) {
+  return functions(def, [](double, int) { return models::PointInputs{}; });
+}
+// A constant area A for every point (the revised model on a flat foot).
+ModelFns constant_area_functions(double area) {
+  const auto& def = *models::find_model(models::RevisedConstantArea::kName, models::RevisedConstantArea::kVariant);
+  return functions(def, [area](double, int) {
+    models::PointInputs in;
+    in.area_m2 = area;
+    return in;
+  });
+}
+// Bekker: the plate width of each point's group.
+ModelFns bekker_functions(std::vector<double> widths) {
+  return functions(models::definition(models::ModelKind::kBekker), [widths](double, int g) {
+    models::PointInputs in;
+    in.width_m = widths.at(static_cast<std::size_t>(g));
+    return in;
+  });
+}
+// Several feet: the exact A_g(z) of each point's foot.
+ModelFns feet_functions(std::vector<geometry::Foot> feet) {
+  return functions(*models::find_model(models::FeetJoint::kName), [feet](double z, int g) {
+    models::PointInputs in;
+    in.area_m2 = feet.at(static_cast<std::size_t>(g)).cross_section_m2(z);
+    return in;
+  });
+}
+
+// A parameter of a model at its start value: name, unit, bounds and whether it varies from the definition.
+Parameter param_of(const models::ModelDefinition& def, std::string_view name, double value) {
+  const int i = def.parameter_index(name);
+  assert(i >= 0 && "a parameter the model defines");
+  const models::ParameterSpec& s = def.parameters[static_cast<std::size_t>(i)];
+  return make_param(std::string(s.name), value, std::string(s.unit), s.min, s.max, s.vary);
 }
 
 // One node of the revised model's Z_t profile without the general engine: Z_t, a, b fixed, so
@@ -187,38 +242,6 @@ bool revised_profile_node(const DataSet& d, const std::vector<double>& lz, const
   return false;
 }
 
-// Bekker p = (k_c / b_g + k_phi) z^n ; p = {k_c, k_phi, n}
-ModelValue bekker_value(std::vector<double> widths) {
-  return [widths](double z, int g, const double* p) {
-    return models::bekker_pressure(z, p[0], p[1], p[2], widths.at(static_cast<std::size_t>(g)));
-  };
-}
-ModelGradient bekker_grad(std::vector<double> widths) {
-  return [widths](double z, int g, const double* p, double* d) {
-    d[0] = d[1] = d[2] = 0;
-    if (!(z > 0)) return;
-    const double b = widths.at(static_cast<std::size_t>(g)), lz = std::log(z), zn = std::exp(p[2] * lz);
-    d[0] = zn / b;
-    d[1] = zn;
-    d[2] = (p[0] / b + p[1]) * zn * lz;
-  };
-}
-
-// Several feet: F = K A_g(z) z^n ; p = {K, n}
-ModelValue feet_value(std::vector<geometry::Foot> feet) {
-  return [feet](double z, int g, const double* p) {
-    return feet.at(static_cast<std::size_t>(g)).cross_section_m2(z) * power_value(z, g, p);
-  };
-}
-ModelGradient feet_grad(std::vector<geometry::Foot> feet) {
-  return [feet](double z, int g, const double* p, double* d) {
-    const double a = feet.at(static_cast<std::size_t>(g)).cross_section_m2(z);
-    power_grad(z, g, p, d);
-    d[0] *= a;
-    d[1] *= a;
-  };
-}
-
 // Pressure points of one curve: P = pressure_Pa, or F / A(z) where A(z) > 0. Appends to `d` with group `g`
 // (g < 0: a single-curve fit, no group recorded).
 int append_pressure_points(const Curve& c, const geometry::Foot& foot, bool sd, int g, DataSet& d,
@@ -284,8 +307,10 @@ FitResult fit_area_points(DataSet d, const ModelOptions& options, const std::str
   require_points(d, 2, what);
   double a, b;
   power_guess(d, &a, &b);
-  std::vector<Parameter> ps = {make_param("a", a, "m^(2-b)", 0.0), make_param("b", b, "-")};
-  FitResult r = fit_generic("area", ps, d, power_value, power_grad, options.fit);
+  const models::ModelDefinition& def = models::definition(models::ModelKind::kArea);
+  std::vector<Parameter> ps = {param_of(def, "a", a), param_of(def, "b", b)};
+  const ModelFns f = functions(def);
+  FitResult r = fit_generic(std::string(def.name), ps, d, f.value, f.gradient, options.fit);
   r.target = "area_m2";
   return r;
 }
@@ -309,14 +334,16 @@ FitResult fit_pressure_sinkage(const Curve& curve, const geometry::Foot& foot, c
   // The power-law fast path when its conditions hold and it certifies its estimate (docs/statistics.md,
   // "Fast path"; it makes its own start, so the start values below are only computed for the general path);
   // otherwise, and always for weights, robust losses and bounds, the general Ceres path.
-  std::vector<Parameter> ps = {make_param("K", 1.0, kUnitK, 0.0), make_param("n", 1.0, "-")};
-  const std::string name(models::to_string(models::ModelKind::kPressureSinkage));
+  const models::ModelDefinition& def = kPressureSinkageDef;
+  std::vector<Parameter> ps = {param_of(def, "K", 1.0), param_of(def, "n", 1.0)};
+  const std::string name(def.name);
   FitResult r;
   if (!detail::fit_power_law_full(name, ps, d, options.fit, &r)) {
     power_guess(d, &ps[0].value, &ps[1].value);
-    r = fit_generic(name, ps, d, power_value, power_grad, options.fit);
+    const ModelFns f = functions(def);
+    r = fit_generic(name, ps, d, f.value, f.gradient, options.fit);
   }
-  r.target = "pressure_Pa";
+  r.target = std::string(def.target);
   r.context = curve_context(curve, foot);
   r.context["pressure_from"] = curve.has_pressure() ? "pressure column" : "force / exact A(Z) of the foot";
   depth_context(r, skipped);
@@ -449,8 +476,10 @@ FitResult fit_revised(const Curve& curve, const geometry::Foot& foot, const Mode
     // Constant cross-section: F = K A Z^n (Table 6, second row).
     require_points(d, 2, "revised-model fit");
     const double area = foot.full_area_m2();
-    std::vector<Parameter> ps = {make_param("K", K, kUnitK, 0.0), make_param("n", n, "-")};
-    FitResult r = fit_generic(name, ps, d, flat_force_value(area), flat_force_grad(area), options.fit);
+    const models::ModelDefinition& flat = *models::find_model(name, models::RevisedConstantArea::kVariant);
+    std::vector<Parameter> ps = {param_of(flat, "K", K), param_of(flat, "n", n)};
+    const ModelFns f = constant_area_functions(area);
+    FitResult r = fit_generic(name, ps, d, f.value, f.gradient, options.fit);
     r.target = "force_N";
     r.context = ctx;
     r.context["variant"] = "constant cross-section: F = K A Z^n";
@@ -474,15 +503,19 @@ FitResult fit_revised(const Curve& curve, const geometry::Foot& foot, const Mode
   double zt = std::isfinite(options.zt_m) ? options.zt_m : foot.transition_depth_m();
   if (!(zt > 0)) throw InputError("revised-model fit: Z_t must be positive");
   require_points(d, auto_zt ? 3 : 2, "revised-model fit");
+  const models::ModelDefinition& curved = models::definition(models::ModelKind::kRevised);
+  const ModelFns rf = functions(curved);
   auto params_at = [&](double K0, double n0, double zt0, bool vary_zt, double lo, double hi) {
-    return std::vector<Parameter>{make_param("K", K0, kUnitK, 0.0), make_param("n", n0, "-"),
-                                  make_param("a", a, "m^(2-b)", -kInf, kInf, false),
-                                  make_param("b", b, "-", -kInf, kInf, false),
-                                  make_param("Z_t", zt0, "m", lo, hi, vary_zt)};
+    std::vector<Parameter> ps{param_of(curved, "K", K0), param_of(curved, "n", n0), param_of(curved, "a", a),
+                              param_of(curved, "b", b), param_of(curved, "Z_t", zt0)};
+    ps[4].min = lo;
+    ps[4].max = hi;
+    ps[4].vary = vary_zt;
+    return ps;
   };
   FitResult r;
   if (!auto_zt) {
-    r = fit_generic(name, params_at(K, n, zt, false, -kInf, kInf), d, revised_value, revised_grad, options.fit);
+    r = fit_generic(name, params_at(K, n, zt, false, -kInf, kInf), d, rf.value, rf.gradient, options.fit);
   } else {
     // Profile of chi^2 over a Z_t grid (K, n refitted at each node), then a refinement with Z_t free.
     std::vector<double> zs = d.x;
@@ -525,8 +558,8 @@ FitResult fit_revised(const Curve& curve, const geometry::Foot& foot, const Mode
         wK = node.K;
         wn = node.n;
       } else {
-        FitResult pf = fit_generic(name, params_at(K, n, zi, false, -kInf, kInf), d, revised_value,
-                                   revised_grad, node_options);
+        FitResult pf =
+            fit_generic(name, params_at(K, n, zi, false, -kInf, kInf), d, rf.value, rf.gradient, node_options);
         node.chi2 = pf.statistics.chi2;
         if (pf.statistics.converged) {  // else not a candidate (node.K stays NaN)
           node.K = pf.value("K");
@@ -542,7 +575,7 @@ FitResult fit_revised(const Curve& curve, const geometry::Foot& foot, const Mode
         bn = node.n;
       }
     }
-    r = fit_generic(name, params_at(bK, bn, best_zt, true, lo, hi), d, revised_value, revised_grad, options.fit);
+    r = fit_generic(name, params_at(bK, bn, best_zt, true, lo, hi), d, rf.value, rf.gradient, options.fit);
     if (r.statistics.chi2 > best * (1 + 1e-9))
       r.warnings.push_back("refinement of Z_t did not improve on the profile minimum (chi2 " +
                            io::number::significant_unsigned_nan(r.statistics.chi2, 6) + " vs " +
@@ -604,10 +637,10 @@ FitResult fit_bekker(const std::vector<Curve>& curves, const std::vector<double>
   }
   Eigen::Vector2d k = m.fullPivLu().solve(rhs);
   if (!k.allFinite()) k = Eigen::Vector2d(0.0, K0);
-  std::vector<Parameter> ps = {make_param("k_c", k[0], "N m^-(n+1)"), make_param("k_phi", k[1], "N m^-(n+2)"),
-                               make_param("n", n0, "-")};
-  FitResult r = fit_generic(std::string(models::to_string(models::ModelKind::kBekker)), ps, d,
-                            bekker_value(widths_m), bekker_grad(widths_m), options.fit);
+  const models::ModelDefinition& def = models::definition(models::ModelKind::kBekker);
+  std::vector<Parameter> ps = {param_of(def, "k_c", k[0]), param_of(def, "k_phi", k[1]), param_of(def, "n", n0)};
+  const ModelFns f = bekker_functions(widths_m);
+  FitResult r = fit_generic(std::string(def.name), ps, d, f.value, f.gradient, options.fit);
   r.target = "pressure_Pa";
   r.context = {{"plate_widths_m", widths_m},
                {"width_convention", "b = smaller plate dimension; radius for a circular plate (Bekker)"},
@@ -636,9 +669,9 @@ FitResult fit_replicates_joint(const std::vector<Curve>& replicates, const geome
   require_points(d, 2, "joint replicate fit");
   double K, n;
   power_guess(d, &K, &n);
-  std::vector<Parameter> ps = {make_param("K", K, kUnitK, 0.0), make_param("n", n, "-")};
-  FitResult r = fit_generic(std::string(models::to_string(models::ModelKind::kPressureSinkage)), ps, d,
-                            power_value, power_grad, options.fit);
+  std::vector<Parameter> ps = {param_of(kPressureSinkageDef, "K", K), param_of(kPressureSinkageDef, "n", n)};
+  const ModelFns f = functions(kPressureSinkageDef);
+  FitResult r = fit_generic(std::string(kPressureSinkageDef.name), ps, d, f.value, f.gradient, options.fit);
   r.target = "pressure_Pa";
   r.context = curve_context(replicates[0], foot);
   r.context["joint"] = "replicates sharing K and n";
@@ -681,8 +714,10 @@ FitResult fit_feet_joint(const std::vector<Curve>& curves, const std::vector<geo
     pd.y[i] /= feet[static_cast<std::size_t>(pd.group[i])].cross_section_m2(pd.x[i]);
   double K, n;
   power_guess(pd, &K, &n);
-  std::vector<Parameter> ps = {make_param("K", K, kUnitK, 0.0), make_param("n", n, "-")};
-  FitResult r = fit_generic("feet-joint", ps, d, feet_value(feet), feet_grad(feet), options.fit);
+  const models::ModelDefinition& def = *models::find_model(models::FeetJoint::kName);
+  std::vector<Parameter> ps = {param_of(def, "K", K), param_of(def, "n", n)};
+  const ModelFns f = feet_functions(feet);
+  FitResult r = fit_generic(std::string(def.name), ps, d, f.value, f.gradient, options.fit);
   r.target = "force_N";
   r.context = {{"feet", feet_j}, {"medium", curves[0].meta.medium}, {"source", curves[0].meta.source},
                {"joint", "feet sharing the soil's K and n, each with its exact A(Z)"}};
@@ -722,38 +757,43 @@ FitResult fit_model(models::ModelKind kind, const Curve& curve, const geometry::
 // ---- Evaluation of a stored paper-model fit --------------------------------------------------------------
 namespace {
 
-struct ModelFns {
-  ModelValue value;
-  ModelGradient gradient;
-};
-
+// The functions of a stored fit: its model's registry definition (the revised model's form by its number of
+// parameters), each point's inputs from the fit's context.
 ModelFns functions_of(const FitResult& fit) {
   const json& ctx = fit.context;
-  if (fit.model == "pressure-sinkage" || fit.model == "area") return {power_value, power_grad};
-  if (fit.model == "revised") {
-    if (fit.parameters.size() == 5) return {revised_value, revised_grad};
+  const models::ModelDefinition* def =
+      fit.model == models::Revised::kName && fit.parameters.size() != models::Revised::kParameters.size()
+          ? models::find_model(fit.model, models::RevisedConstantArea::kVariant)
+          : models::find_model(fit.model);
+  if (!def) {
+    std::vector<std::string_view> names;
+    for (const models::ModelDefinition& m : models::all_models())
+      if (std::find(names.begin(), names.end(), m.name) == names.end()) names.push_back(m.name);
+    std::string list;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i]);
+    throw InputError("cannot evaluate model '" + fit.model + "': expected " + list);
+  }
+  if (def->variant == models::RevisedConstantArea::kVariant) {
     if (!ctx.contains("area_m2")) throw InputError("revised fit result: context.area_m2 is missing");
-    const double area = ctx.at("area_m2").get<double>();
-    return {flat_force_value(area), flat_force_grad(area)};
+    return constant_area_functions(ctx.at("area_m2").get<double>());
   }
-  if (fit.model == "bekker") {
+  if (def->kind == models::ModelKind::kBekker) {
     if (!ctx.contains("plate_widths_m")) throw InputError("bekker fit result: context.plate_widths_m is missing");
-    const auto w = ctx.at("plate_widths_m").get<std::vector<double>>();
-    return {bekker_value(w), bekker_grad(w)};
+    return bekker_functions(ctx.at("plate_widths_m").get<std::vector<double>>());
   }
-  if (fit.model == "feet-joint") {
+  if (def->name == models::FeetJoint::kName) {
     std::vector<geometry::Foot> feet;
     for (const auto& f : ctx.at("feet")) feet.push_back(geometry::foot_from_json(f, "fit result: context.feet[]"));
-    return {feet_value(feet), feet_grad(feet)};
+    return feet_functions(feet);
   }
-  throw InputError("cannot evaluate model '" + fit.model +
-                   "': expected pressure-sinkage, area, revised, bekker or feet-joint");
+  return functions(*def);
 }
 
 void check_group(const FitResult& fit, int group) {
   int n = 1;
-  if (fit.model == "bekker") n = static_cast<int>(fit.context.at("plate_widths_m").size());
-  if (fit.model == "feet-joint") n = static_cast<int>(fit.context.at("feet").size());
+  if (fit.model == models::Bekker::kName) n = static_cast<int>(fit.context.at("plate_widths_m").size());
+  if (fit.model == models::FeetJoint::kName) n = static_cast<int>(fit.context.at("feet").size());
   if (group < 0 || group >= n)
     throw InputError("fit result of model '" + fit.model + "' has " + std::to_string(n) + " group(s); group " +
                      std::to_string(group) + " requested");
@@ -784,5 +824,17 @@ Band confidence_band(const FitResult& fit, const std::vector<double>& z_m, int g
   }
 }
 Band confidence_band(const FitResult& fit, const std::vector<double>& z_m) { return confidence_band(fit, z_m, 0); }
+
+namespace detail {
+HandGradient hand_gradient(const models::ModelDefinition& model) {
+  if (model.kind == models::ModelKind::kPressureSinkage || model.kind == models::ModelKind::kArea)
+    return power_grad;
+  if (model.kind == models::ModelKind::kBekker) return bekker_grad;
+  if (model.name == models::FeetJoint::kName || model.variant == models::RevisedConstantArea::kVariant)
+    return area_force_grad;
+  if (model.kind == models::ModelKind::kRevised) return revised_grad;
+  return nullptr;
+}
+}  // namespace detail
 
 }  // namespace terrafit::calibration

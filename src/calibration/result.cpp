@@ -48,7 +48,7 @@ std::vector<std::string> FitResult::unusable_reasons() const {
     if (n && std::isfinite(n->value) && !(n->value > 0))
       why.push_back("n = " + io::number::significant_unsigned_nan(n->value, 4) +
                     " <= 0: the fitted load does not increase with depth");
-    else if (n && b && model == "revised" && std::isfinite(b->value) && !(n->value + b->value > 0))
+    else if (n && b && model == models::Revised::kName && std::isfinite(b->value) && !(n->value + b->value > 0))
       why.push_back("n + b = " + io::number::significant_unsigned_nan(n->value + b->value, 4) +
                     " <= 0: the fitted load of the partly immersed foot does not increase with depth");
     const Parameter* kc = find("k_c");
@@ -89,20 +89,14 @@ std::string FitResult::why_not_usable() const {
 
 namespace {
 
-// The seed paper's unit for a parameter, if it differs from SI: K in MPa m^-n (Han 2020, Table 4) and Bekker
-// moduli in kN (Bekker's customary kN m^-(n+1), kN m^-(n+2)).
+// The seed paper's unit for a parameter, if it differs from SI (models::ParameterSpec::paper_unit: K in
+// MPa m^-n, Han 2020 Table 4, and Bekker's customary kN m^-(n+1), kN m^-(n+2)).
 bool paper_unit(const Parameter& p, double* value, std::string* unit) {
-  if (p.unit == "Pa m^-n") {
-    *value = p.value * 1e-6;
-    *unit = "MPa m^-n";
-    return true;
-  }
-  if (p.unit == "N m^-(n+1)" || p.unit == "N m^-(n+2)") {
-    *value = p.value * 1e-3;
-    *unit = "k" + p.unit;
-    return true;
-  }
-  return false;
+  const models::ParameterSpec* spec = models::paper_unit_of(p.unit);
+  if (!spec) return false;
+  *value = p.value * spec->per_si;
+  *unit = std::string(spec->paper_unit);
+  return true;
 }
 
 std::string pad(std::string s, std::size_t w) {

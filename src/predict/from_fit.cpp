@@ -34,7 +34,7 @@ Predictor predictor_from_fit(const calibration::FitResult& fit, const geometry::
   ModelParameters p;
   // A joint fit over several feet sharing the sand's K and n (calibration::fit_feet_joint) is the
   // pressure-sinkage law F = K A(Z) Z^n; it predicts for whichever foot is given.
-  const bool feet_joint = fit.model == "feet-joint";
+  const bool feet_joint = fit.model == models::FeetJoint::kName;
   if (feet_joint && !foot_override)
     throw InputError(where + ": a feet-joint fit describes the sand, not one foot: give the foot to predict for");
   try {

@@ -14,9 +14,6 @@ namespace terrafit::predict {
 
 namespace {
 
-constexpr std::string_view kPressureSinkageNames[] = {"K", "n"};
-constexpr std::string_view kRevisedNames[] = {"K", "n", "a", "b", "Z_t"};
-constexpr std::string_view kBekkerNames[] = {"k_c", "k_phi", "n"};
 constexpr int kMaxParams = 5;
 using Vec = std::array<double, kMaxParams>;
 
@@ -87,12 +84,11 @@ IntervalKind interval_kind_from_string(std::string_view name) {
 }
 
 std::span<const std::string_view> parameter_names(models::ModelKind model) noexcept {
-  switch (model) {
-    case models::ModelKind::kPressureSinkage: return kPressureSinkageNames;
-    case models::ModelKind::kRevised: return kRevisedNames;
-    case models::ModelKind::kBekker: return kBekkerNames;
-    case models::ModelKind::kArea: break;
-  }
+  // The registry's parameter order (for the revised model, its curved-foot form, of which the flat-foot
+  // form's K, n are the first two). The area law predicts no load.
+  if (model == models::ModelKind::kArea) return {};
+  for (const models::ModelDefinition& d : models::all_models())
+    if (d.kind == model) return d.parameter_names;
   return {};
 }
 
@@ -494,23 +490,25 @@ bool Predictor::depth_m(std::span<const double> f, std::span<double> out) const 
 std::string Predictor::describe() const {
   const ModelParameters& p = params_;
   const std::string foot = p.foot.name() + " foot";
+  if (p.model == models::ModelKind::kArea) return "area law";
+  const models::ModelDefinition& def = p.model == models::ModelKind::kRevised && std::isnan(p.a)
+                                           ? *models::find_model(models::RevisedConstantArea::kName, models::RevisedConstantArea::kVariant)
+                                           : models::definition(p.model);
+  const std::string head = std::string(def.name) + " " + std::string(def.load_equation) + " on the " + foot;
   switch (p.model) {
     case models::ModelKind::kPressureSinkage:
-      return "pressure-sinkage F = K A(Z) Z^n on the " + foot + ": K = " + io::number::significant(p.K, 6) +
-             " Pa m^-n, n = " + io::number::significant(p.n, 6);
+      return head + ": K = " + io::number::significant(p.K, 6) + " Pa m^-n, n = " + io::number::significant(p.n, 6);
     case models::ModelKind::kRevised:
       if (std::isnan(p.a))
-        return "revised F = K A Z^n on the " + foot + " (A = " +
+        return head + " (A = " +
                io::number::significant(std::isnan(p.area_m2) ? p.foot.full_area_m2() : p.area_m2, 6) +
                " m^2): K = " + io::number::significant(p.K, 6) +
                " Pa m^-n, n = " + io::number::significant(p.n, 6);
-      return "revised F = a K Z^(n+b) (Z <= Zt), a Zt^b K Z^n (Z > Zt) on the " + foot +
-             ": K = " + io::number::significant(p.K, 6) + " Pa m^-n, n = " + io::number::significant(p.n, 6) +
+      return head + ": K = " + io::number::significant(p.K, 6) + " Pa m^-n, n = " + io::number::significant(p.n, 6) +
              ", a = " + io::number::significant(p.a, 6) + " m^(2-b), b = " + io::number::significant(p.b, 6) +
              ", Zt = " + io::number::significant(p.zt_m, 6) + " m";
     case models::ModelKind::kBekker:
-      return "bekker F = (k_c / w + k_phi) Z^n A(Z) on the " + foot +
-             " (w = " + io::number::significant(bekker_width_m(p.foot), 6) +
+      return head + " (w = " + io::number::significant(bekker_width_m(p.foot), 6) +
              " m): k_c = " + io::number::significant(p.k_c, 6) +
              " N m^-(n+1), k_phi = " + io::number::significant(p.k_phi, 6) +
              " N m^-(n+2), n = " + io::number::significant(p.n, 6);

@@ -194,7 +194,7 @@ const TerrainEntry& TerrainLibrary::find(std::string_view medium, std::string_vi
 }
 
 bool TerrainBuildOptions::IsValid(std::string* error) const {
-  if (model == "revised" || model == "pressure-sinkage") return true;
+  if (model == models::Revised::kName || model == models::PressureSinkage::kName) return true;
   if (error) *error = "terrain build model must be 'revised' or 'pressure-sinkage', got '" + model + "'";
   return false;
 }
@@ -247,7 +247,7 @@ std::string build_terrain_library(const std::string& dir, const TerrainBuildOpti
     }
     const geometry::Foot foot = geometry::Foot::paper(it.shape);
     const std::string medium = rec.combined.meta.medium.empty() ? it.medium : normalize_medium(rec.combined.meta.medium);
-    const calibration::FitResult fit = options.model == "revised"
+    const calibration::FitResult fit = options.model == models::Revised::kName
                                            ? calibration::fit_revised(rec.combined, foot)
                                            : calibration::fit_pressure_sinkage(rec.combined, foot);
     // Only a usable fit enters the library (the same rule predict applies when it loads one).

@@ -8,6 +8,7 @@
 #include "internal.h"
 #include "sections.h"
 #include "terrafit/io/number_format.h"
+#include "terrafit/models/pressure_sinkage.h"
 #include "terrafit/report/svg.h"
 
 namespace terrafit::report::sections {
@@ -280,8 +281,10 @@ json residuals_section(html::Page& page, const SectionContext& ctx) {
       "bold = running mean over 15 points. A bold line away from zero (runs of one sign, a trend) means the "
       "model form misses something the noise does not explain.");
   s.figure(svg::render(residual_figure(ctx, false)),
-           "Residuals of the pressure-sinkage fits P = K Z^n (Table 4) against depth, in kPa. Near Z = 0 the "
-           "pressure of a curved foot divides by a vanishing area, so large scatter there is expected.");
+           "Residuals of the " + std::string(models::PressureSinkage::kName) + " fits " +
+               std::string(models::PressureSinkage::kEquation) +
+               " (Table 4) against depth, in kPa. Near Z = 0 the pressure of a curved foot divides by a vanishing "
+               "area, so large scatter there is expected.");
   json rj = json::array();
   for (const Item& it : ctx.items) {
     json e = {{"foot", it.label()}, {"medium", it.medium}};

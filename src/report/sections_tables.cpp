@@ -7,6 +7,7 @@
 #include "sections.h"
 #include "terrafit/io/number_format.h"
 #include "terrafit/models/han2020.h"
+#include "terrafit/models/pressure_sinkage.h"
 
 namespace terrafit::report::sections {
 
@@ -92,7 +93,8 @@ struct ModelVsTest {
 
 json table_4_section(html::Page& page, const SectionContext& ctx) {
   html::Table t;
-  t.caption = "Table 4 analogue: P = K Z^n fitted to the mean pressure (K in MPa m^-n)";
+  t.caption = "Table 4 analogue: " + std::string(models::PressureSinkage::kEquation) + " fitted to the mean pressure (K in " +
+              std::string(models::PressureSinkage::kParameters[0].paper_unit) + ")";
   t.header = {"Foot",    "Medium",  "K fit [95 % CI]", "K paper", "n fit [95 % CI]",
               "n paper", "R^2 fit", "R^2 paper",       "points",  "usable"};
   json tj = json::array();

@@ -1,4 +1,5 @@
-terrafit_add_test(predict SOURCES test_predictor.cpp test_from_fit.cpp LIBS terrafit::predict TIMEOUT 120)
+terrafit_add_test(predict SOURCES test_predictor.cpp test_from_fit.cpp test_registry.cpp LIBS terrafit::predict GSL::gsl
+  TIMEOUT 120)
 
 # CLI tests run the built binary: exit codes 0 / 2, JSON output, no partial output.
 if(TARGET terrafit_cli)

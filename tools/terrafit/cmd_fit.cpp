@@ -243,7 +243,7 @@ int run_fit(const FitArgs& a) {
 }
 
 const bool registered = terrafit::cli::register_command(
-    "fit", "Fit a model (pressure-sinkage, area, revised, bekker) to a force-depth CSV", [](CLI::App& sub) {
+    "fit", "Fit a model (" + terrafit::models::model_kind_names() + ") to a force-depth CSV", [](CLI::App& sub) {
       auto a = std::make_shared<FitArgs>();
       sub.add_option("data", a->data,
                      "curve CSV (units in the header, e.g. depth_mm, force_N); several with --model bekker, one "
@@ -254,7 +254,7 @@ const bool registered = terrafit::cli::register_command(
                                      .scale_default = "default: the file's '# foot_scale:', else 1",
                                      .scale_alias = true,
                                      .shape_only = false});
-      sub.add_option("--model", a->model, "pressure-sinkage | area | revised | bekker")
+      sub.add_option("--model", a->model, terrafit::models::model_kind_names(" | "))
           ->capture_default_str();
       sub.add_option("--json", a->json, "also write the result as JSON (atomically; input of later commands)");
       sub.add_option("--weights", a->weights, "none | sd (1/sigma^2 from the SD column)")->capture_default_str();

@@ -207,10 +207,9 @@ FitResult fit_replicates_joint(const std::vector<Curve>& replicates, const geome
 // Several feet on one sand sharing the soil's K and n, each with its own exact A(Z): F_i = K A_i(Z) Z^n.
 FitResult fit_feet_joint(const std::vector<Curve>& curves, const std::vector<geometry::Foot>& feet,
                          const ModelOptions& options = {});
-// Parameter order of the results (names as in FitResult::parameters):
-//   pressure-sinkage: K [Pa m^-n], n [-]            area: a [m^(2-b)], b [-]
-//   revised (curved): K, n, a (fixed), b (fixed), Z_t [m]   revised (flat): K, n
-//   bekker: k_c, k_phi, n                           feet-joint (fit_feet_joint): K, n
+// Parameters of the results (names, order, units, bounds, start rules): each model's definition in the
+// registry, models::definition(kind).parameters (include/terrafit/models/<model>.h), e.g. pressure-sinkage
+// K [Pa m^-n], n [-]; revised (curved) K, n, a (fixed), b (fixed), Z_t [m]; bekker k_c, k_phi, n.
 // Dispatch on the model kind (what `terrafit fit --model` calls). kArea fits measured areas F/P when the
 // curve has both force and pressure, else the foot's exact A(Z). kBekker throws (needs several widths).
 FitResult fit_model(models::ModelKind kind, const Curve& curve, const geometry::Foot& foot,
