@@ -79,6 +79,8 @@ void bind_fit(py::module_& m) {
       .def_property_readonly("converged", [](const Statistics& s) { return s.s.converged; })
       .def_property_readonly("termination", [](const Statistics& s) { return std::string(tc::to_string(s.s.termination)); })
       .def_property_readonly("iterations", [](const Statistics& s) { return s.s.iterations; })
+      .def_property_readonly("fast_path", [](const Statistics& s) { return s.s.fast_path; },
+                             "solved by the power-law fast path (TinySolver, optimum certified), not the general engine")
       .def_property_readonly("covariance_scaled", [](const Statistics& s) { return s.s.covariance_scaled; })
       .def_property_readonly("covariance_ok", [](const Statistics& s) { return s.s.covariance_ok; })
       .def_property_readonly("method", [](const Statistics& s) { return s.s.method; })

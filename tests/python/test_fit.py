@@ -42,6 +42,8 @@ def test_bundled_curve_gives_the_clis_k_and_n(src, cli, tmp_path):
         assert p.unit == w["unit"]
     assert got.statistics.r2 == pytest.approx(want["statistics"]["r2"], rel=1e-12)
     assert got.statistics.usable is want["statistics"]["usable"] is True
+    # Which solver path gave it, as the CLI's JSON says (a plain power law takes the fast path).
+    assert got.statistics.fast_path is want["statistics"]["fast_path"] is True
     # The dict form carries the same document as the file (but for the context the CLI adds).
     d = got.to_json()
     assert d["parameter_order"] == want["parameter_order"]
