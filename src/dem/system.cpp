@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -48,6 +49,7 @@ System::System(SystemOptions options) : opt_(std::move(options)) {
   pc_pf_ = make_pair_constants(opt_.particle, opt_.foot_material, opt_.pf);
   pc_pw_ = make_pair_constants(opt_.particle, opt_.wall_material, opt_.pw);
   if (opt_.threads < 1) opt_.threads = 1;
+  active_threads_ = opt_.threads;
 }
 
 std::size_t System::add_body(const ClumpTemplate& t, double d, const Vec3& pos, const Quat& orient,
@@ -212,7 +214,7 @@ bool System::advance_positions() {
   const double h = 0.5 * opt_.dt, dt = opt_.dt;
   const double lim = 0.25 * opt_.skin * opt_.skin;
   const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(n_bodies());
-  const int nt = n_spheres() >= kParallelMin ? opt_.threads : 1;
+  const int nt = n_spheres() >= kParallelMin ? active_threads_ : 1;
   int moved = 0;
 #pragma omp parallel for schedule(static) num_threads(nt) reduction(| : moved) if (nt > 1)
   for (std::ptrdiff_t bb = 0; bb < nb; ++bb) {
@@ -310,7 +312,7 @@ void System::rebuild_neighbours() {
   };
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(ns);
   std::vector<uint32_t> count(ns, 0);
-#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (ns >= kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(active_threads_) if (ns >= kParallelMin && active_threads_ > 1)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     uint32_t c = 0;
     visit(static_cast<std::size_t>(i), [&](uint32_t) { ++c; });
@@ -319,7 +321,7 @@ void System::rebuild_neighbours() {
   for (std::size_t i = 0; i < ns; ++i) nl_start_[i + 1] = nl_start_[i] + count[i];
   nl_j_.resize(nl_start_[ns]);
   nl_hist_.assign(3 * static_cast<std::size_t>(nl_start_[ns]), 0.0);
-#pragma omp parallel for schedule(static) num_threads(opt_.threads) if (ns >= kParallelMin)
+#pragma omp parallel for schedule(static) num_threads(active_threads_) if (ns >= kParallelMin && active_threads_ > 1)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     uint32_t k = nl_start_[i];
     visit(static_cast<std::size_t>(i), [&](uint32_t j) { nl_j_[k++] = j; });
@@ -423,9 +425,13 @@ void System::compute_forces(bool kick) {
     split_list_ = rebuilds_;
   }
 
-#pragma omp parallel num_threads(nt)
+  // The work is cut into nt chunks fixed by the requested thread count (each with its own accumulator and
+  // foot partials, summed in chunk order), and the na threads running now take chunks t = r, r + na, ...:
+  // the sums, hence the trajectory, do not depend on how many threads run (see step()).
+  const int na = std::max(1, std::min(nt, active_threads_));
+#pragma omp parallel num_threads(na)
   {
-    const int t = omp_get_thread_num();
+   for (int t = omp_get_thread_num(); t < nt; t += na) {
     std::vector<double>& acc = thread_acc_[t];
     if (acc.size() != kAcc * nb) acc.assign(kAcc * nb, 0.0);  // zero here once; the reduction re-zeroes it
     double ffx = 0.0, ffy = 0.0, ffz = 0.0, fpz = 0.0, ftx = 0.0, fty = 0.0, ftz = 0.0;
@@ -583,6 +589,7 @@ void System::compute_forces(bool kick) {
     }
     double* parts = &foot_parts[kParts * t];
     parts[0] = ffx; parts[1] = ffy; parts[2] = ffz; parts[3] = fpz; parts[4] = ftx; parts[5] = fty; parts[6] = ftz;
+   }
 #pragma omp barrier  // the only synchronisation inside the region (plus its end)
     // Deterministic reduction: each body sums the thread accumulators in thread order.
     const double gx = opt_.gravity * std::sin(w.slope_deg * kPi / 180.0);
@@ -634,11 +641,49 @@ void System::step() {
     rebuild_neighbours();
   }
   if (!forces_valid_) compute_forces(false);
+  const bool adapt = adapt_ && opt_.threads > 1 && n_spheres() >= kParallelMin;
+  const auto t0 = adapt ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
   // Two parallel regions per step: (kick, drift, place, skin test) and (forces, reduction, kick).
-  if (advance_positions()) rebuild_neighbours();
+  const bool rebuilt = advance_positions();
+  if (rebuilt) rebuild_neighbours();
   compute_forces(true);
   time_ += opt_.dt;
   ++steps_;
+  if (adapt) adapt_threads(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), rebuilt);
+}
+
+// Thread count under contention: a step has about three synchronisations, and a thread that the kernel has
+// descheduled for another process stalls every one of them, so two threads sharing two cores with a busy
+// process ran at 0.55x one thread. Each period of kAdaptPeriod steps starts with two windows of kAdaptWindow
+// steps, one on the current count and one on the other (1 <-> options().threads), timed on the wall clock
+// without the steps that rebuilt the neighbour list; the faster count runs the rest of the period. The
+// probe costs ~1 % of the steps at the slower count; the trajectory does not depend on it (compute_forces).
+void System::adapt_threads(double seconds, bool rebuilt) {
+  constexpr std::size_t kAdaptPeriod = 3000, kAdaptWindow = 24;
+  const std::size_t phase = adapt_step_++ % kAdaptPeriod;
+  if (phase >= 2 * kAdaptWindow) return;
+  if (phase == 0) adapt_sum_[0] = adapt_sum_[1] = 0.0, adapt_n_[0] = adapt_n_[1] = 0;
+  const int w = phase < kAdaptWindow ? 0 : 1;
+  if (!rebuilt) {
+    adapt_sum_[w] += seconds;
+    ++adapt_n_[w];
+  }
+  const int other = active_threads_ > 1 ? 1 : opt_.threads;
+  if (phase == kAdaptWindow - 1) {
+    adapt_from_ = active_threads_;
+    active_threads_ = other;  // the second window runs on the other count
+  } else if (phase == 2 * kAdaptWindow - 1) {
+    // Keep the second window's count only if it was faster per step (the first keeps it on a tie or no data).
+    const bool faster = adapt_n_[0] > 0 && adapt_n_[1] > 0 &&
+                        adapt_sum_[1] / static_cast<double>(adapt_n_[1]) < adapt_sum_[0] / static_cast<double>(adapt_n_[0]);
+    if (!faster) active_threads_ = adapt_from_;
+    ++adapt_decisions_[active_threads_ > 1 ? 1 : 0];
+  }
+}
+
+void System::set_running_threads(int n) {
+  active_threads_ = std::clamp(n, 1, opt_.threads);
+  adapt_ = false;
 }
 
 double System::kinetic_energy() const {

@@ -230,6 +230,37 @@ TEST(Parallel, TwoThreadRunsAreBitIdentical) {
   EXPECT_LT(worst, 1e-3);
 }
 
+// The trajectory depends on the requested thread count only, not on how many threads run the steps (the
+// contention fallback of System::step switches between 1 and options().threads during a run): two threads
+// requested, run on one, on two, and switched every 7 steps, give bit-identical bodies.
+TEST(Parallel, RunningOnFewerThreadsThanRequestedGivesTheSameBits) {
+  auto run = [](int running, int switch_every) {
+    System sys(soft_spheres(2));
+    sys.walls().x_max = sys.walls().y_max = 0.05;
+    std::mt19937_64 rng(17);
+    std::uniform_real_distribution<double> j(-0.2e-3, 0.2e-3), rr(0.5e-3, 0.9e-3);
+    for (int i = 0; i < 5200; ++i)
+      sys.add_sphere(rr(rng), Vec3(0.0015 + 0.002 * (i % 24) + j(rng), 0.0015 + 0.002 * ((i / 24) % 24) + j(rng),
+                                   0.001 + 0.002 * (i / 576)));
+    sys.set_running_threads(running);
+    for (int k = 0; k < 150; ++k) {
+      if (switch_every > 0 && k % switch_every == 0) sys.set_running_threads(1 + (k / switch_every) % 2);
+      sys.step();
+    }
+    EXPECT_GT(sys.neighbour_rebuilds(), 1u);
+    return extract_bodies(sys);
+  };
+  const auto two = run(2, 0), one = run(1, 0), mixed = run(2, 7);
+  ASSERT_EQ(two.size(), one.size());
+  ASSERT_EQ(two.size(), mixed.size());
+  for (std::size_t k = 0; k < two.size(); ++k) {
+    EXPECT_EQ(two[k].position, one[k].position);
+    EXPECT_EQ(two[k].velocity, one[k].velocity);
+    EXPECT_EQ(two[k].position, mixed[k].position);
+    EXPECT_EQ(two[k].velocity, mixed[k].velocity);
+  }
+}
+
 // One step of a dense, overlapping packing (contacts everywhere, also across the two threads' sphere ranges):
 // the velocity change of every body with two threads equals the one-thread value to rounding. A force lost
 // or counted twice in the per-thread accumulation would show as a difference of the order of the change.

@@ -107,6 +107,9 @@ struct SystemOptions {
   double gravity = 9.81;       // [m/s^2]
   double dt = 0.0;             // [s]
   double skin = 0.0;           // neighbour skin [m]
+  // Threads for the steps. The trajectory depends on this number only: while a run goes on, the steps may
+  // run on one thread instead (when another process holds a core, System::step measures which is faster),
+  // and the results stay bit-identical.
   int threads = 1;
 };
 
@@ -148,6 +151,13 @@ class System {
   double time() const { return time_; }
   std::size_t steps() const { return steps_; }
   std::size_t neighbour_rebuilds() const { return rebuilds_; }
+  // Threads the steps run on now (1 or options().threads), and how many adaptation periods ended on one
+  // thread and on options().threads (System::step).
+  int running_threads() const { return active_threads_; }
+  std::pair<std::size_t, std::size_t> thread_decisions() const { return {adapt_decisions_[0], adapt_decisions_[1]}; }
+  // Runs the steps on n threads (clamped to 1 .. options().threads) from now on, without adapting; the
+  // results do not change.
+  void set_running_threads(int n);
 
   // Forces from the last step: on the foot, on the plate (+z = pushed up by the particles) [N].
   Vec3 foot_force() const { return foot_force_; }
@@ -191,6 +201,7 @@ class System {
   bool advance_positions();
   // Contact forces into bf/bt (gravity included); with `kick`, each body's second half kick follows its sum.
   void compute_forces(bool kick);
+  void adapt_threads(double step_seconds, bool rebuilt);
 
   SystemOptions opt_;
   Walls walls_;
@@ -230,6 +241,11 @@ class System {
   std::vector<std::size_t> split_, acc_lo_, acc_hi_;
   int split_nt_ = 0;
   std::size_t split_list_ = static_cast<std::size_t>(-1);
+  // Threads the steps run on now (1 or options().threads); the results do not depend on it (step()).
+  int active_threads_ = 1, adapt_from_ = 1;
+  bool adapt_ = true;
+  std::size_t adapt_step_ = 0, adapt_n_[2] = {0, 0}, adapt_decisions_[2] = {0, 0};
+  double adapt_sum_[2] = {0.0, 0.0};
   Vec3 foot_force_ = Vec3::Zero();
   Vec3 foot_torque_ = Vec3::Zero();
   double plate_force_z_ = 0.0;
