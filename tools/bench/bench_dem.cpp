@@ -4,7 +4,7 @@
 // so that only the intrusion is timed. Compare with LIGGGHTS: tools/bench/dem-vs-liggghts (docs/dem.md).
 //   bench_dem [--spheres=N] [benchmark flags]
 // --spheres=N adds BM_DemSize: the reference bed tiled kx x ky times side by side (kx ky ~ N / 10,000; the
-// tiles' spheres stand off their former walls, so the seams hold no overlap) with the foot at the centre,
+// tiles' spheres stand off their former walls, so the seams hold no overlap), the foot above its centre,
 // timing cost per particle-timestep against system size (docs/dem.md, "Throughput").
 // Thread counts: "threads" is the requested count; the running count is pinned to it (no contention
 // fallback) so that the numbers measure the parallel code, and "running" reports it.
@@ -101,9 +101,10 @@ void BM_DemSize(benchmark::State& state) {
   Walls& w = sys.walls();
   w.foot_on = true;
   w.foot = terrafit::geometry::Foot::paper(s.intrusion.foot, s.intrusion.foot_scale);
-  w.foot_origin = Vec3(0.5 * box_x, 0.5 * box_y, b.free_surface_z_m - 0.001);  // 1 mm deep (see above)
-  w.foot_vz = -s.intrusion.speed_m_per_s;
-  sys.run(100);  // the foot settles into its contacts
+  // The foot waits start_gap above the surface: the timed steps are those of the resting bed, whose cost per
+  // sphere is what changes with size (driving it 1 mm deep first would take ~1,000 steps, a minute at 2e5).
+  w.foot_origin = Vec3(0.5 * box_x, 0.5 * box_y, b.free_surface_z_m + s.intrusion.start_gap_m);
+  sys.run(100);
   const std::size_t steps_per_iter = 50;
   const std::size_t rebuilds0 = sys.neighbour_rebuilds();
   for (auto _ : state) sys.run(steps_per_iter);
