@@ -112,8 +112,8 @@ void bind_dem(py::module_& m) {
       R"(Run one DEM intrusion (what `terrafit simulate` does) and return a Simulation.
 
 scenario: a dict or JSON text in the scenario-file form (docs/dem.md; it names "foot" and "sand"), or None with
-  foot= (hemispherical, semicylindrical, rectangular, circular) and sand= (quartz-sand-1/2/3) naming the
-  preset. overrides: a dict merged onto it as a JSON merge patch, e.g.
+  foot= (hemispherical, semicylindrical, rectangular, circular) and sand= (quartz-sand-1/2/3, or a calibrated
+  preset quartz-sand-N-calibrated, docs/dem-calibration.md) naming the preset. overrides: a dict merged onto it as a JSON merge patch, e.g.
   {"intrusion": {"max_depth_m": 0.004}, "numerics": {"threads": 1}}. Lengths [m], speeds [m/s], times [s].
 progress: None or a function progress(fraction, phase) called when the whole run's percentage changes
   (phase 'settle', 'compact', 'intrude', 'done'); an exception it raises ends the run. Ctrl-C ends it too.

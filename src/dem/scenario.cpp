@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -319,9 +320,75 @@ bool within_run_limits(const Scenario& s, std::string* error) {
 }  // namespace
 
 // ---- presets ------------------------------------------------------------------------------------------------
-std::vector<std::string> sand_preset_names() { return {"quartz-sand-1", "quartz-sand-2", "quartz-sand-3"}; }
+namespace {
+// A confirmation value not measured (fewer than two beds gave it).
+[[maybe_unused]] constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+// The calibrated presets: `terrafit calibrate-dem` on the drawing plate (angle of stability and bulk density of
+// Table 2), shape mix, the base preset's size scale, 3 x 3 design x 2 bed seeds, 3 confirmation beds, default
+// static range 0.1-1.2, rolling range 0-0.1. The measured runs, their surfaces and what they mean:
+// docs/dem-calibration.md ("Measured", "Calibrated presets"). Values as calibrate-dem printed them (the chosen set
+// is a point of its 201 x 201 grid, the intervals percentiles of 400 drawn choices).
+const std::vector<CalibratedSandPreset>& calibrated_sand_presets() {
+  static const std::vector<CalibratedSandPreset> table = {
+      {.name = "quartz-sand-3-calibrated",
+       .base = "quartz-sand-3",
+       .usable = true,
+       .command = "terrafit calibrate-dem --sand quartz-sand-3 --replicates 2 --verify 3 --rolling-range 0,0.1 "
+                  "--seed 201",
+       .seed = 201,
+       .static_friction = 0.914, .static_lo95 = 0.595, .static_hi95 = 1.2,
+       .rolling_friction = 0.0365, .rolling_lo95 = 0.017, .rolling_hi95 = 0.1,
+       .confirm_beds = 3, .confirm_angles = 2,
+       .confirm_angle_deg = 30.40, .confirm_angle_lo95 = -38.98, .confirm_angle_hi95 = 99.78,
+       .confirm_density_kg_m3 = 1279.5, .confirm_density_lo95 = 1252.5, .confirm_density_hi95 = 1306.5,
+       .angle_resolved = false,
+       .note = "density confirmed (target 1294.6 inside); the angle not: beds gave 35.9 and 24.9 deg and the third "
+               "stood, 74 % of the box matches the angle at 95 %: the density places the set"},
+  };
+  return table;
+}
+
+const CalibratedSandPreset* calibrated_sand_preset(std::string_view name) {
+  for (const CalibratedSandPreset& p : calibrated_sand_presets())
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+std::vector<std::string> paper_sand_names() { return {"quartz-sand-1", "quartz-sand-2", "quartz-sand-3"}; }
+
+std::vector<std::string> sand_preset_names() {
+  std::vector<std::string> names = paper_sand_names();
+  for (const CalibratedSandPreset& p : calibrated_sand_presets())
+    if (p.usable) names.emplace_back(p.name);
+  return names;
+}
+
+std::string sand_preset_list() {
+  const std::vector<std::string> names = sand_preset_names();
+  std::string list;
+  for (std::size_t k = 0; k < names.size(); ++k)
+    list += (k == 0 ? "" : (k + 1 == names.size() ? " or " : ", ")) + names[k];
+  return list;
+}
+
+std::string_view base_sand_name(std::string_view name) {
+  const CalibratedSandPreset* p = calibrated_sand_preset(name);
+  return p ? p->base : name;
+}
 
 Sand sand_preset(std::string_view name) {
+  if (const CalibratedSandPreset* p = calibrated_sand_preset(name)) {
+    if (!p->usable)
+      throw InputError("sand '" + std::string(name) + "' is not a preset: its calibration (" + std::string(p->command) +
+                       ") was not usable: " + std::string(p->note) + " (expected " + sand_preset_list() + ")");
+    Sand s = sand_preset(p->base);
+    s.name = std::string(name);
+    s.particle_particle.friction = p->static_friction;
+    s.particle_particle.rolling_friction = p->rolling_friction;
+    return s;
+  }
   Sand s;
   s.name = std::string(name);
   // Particle-steel (Sec. 2.4) for the foot and the container walls.
@@ -348,7 +415,7 @@ Sand sand_preset(std::string_view name) {
     s.particle.shear_modulus_Pa = 5.28e6;
     s.particle_particle = {0.35, 1.16, 0.0, 0.0};
   } else {
-    throw InputError("unknown sand '" + std::string(name) + "' (expected quartz-sand-1, quartz-sand-2 or quartz-sand-3)");
+    throw InputError("unknown sand '" + std::string(name) + "' (expected " + sand_preset_list() + ")");
   }
   return s;
 }
@@ -474,7 +541,7 @@ Scenario scenario_from_json_text(const std::string& text, const std::string& sou
                                 j["intrusion"].is_object() && j["intrusion"].contains("foot")))
         root.err(key, std::string("missing: expected the ") +
                           (key[0] == 'f' ? "foot (hemispherical, semicylindrical, rectangular or circular)"
-                                         : "sand preset (quartz-sand-1, quartz-sand-2 or quartz-sand-3)") +
+                                         : "sand preset (" + sand_preset_list() + ")") +
                           "; it selects the preset that every key not given keeps");
   std::string foot = "circular", sand = "quartz-sand-3";
   root.str("foot", foot);

@@ -298,7 +298,7 @@ CalibrationResult run_calibration(const dem::Scenario& base, const CalibrationOp
   r.method = std::string(dem::to_string(o.method));
   r.shape = std::string(dem::to_string(base.shape));
   r.size_scale = base.sand.size_scale;
-  const dem::MeasuredBulk m = dem::measured_bulk(base.sand.name);
+  const dem::MeasuredBulk m = dem::measured_bulk(dem::base_sand_name(base.sand.name));  // a calibrated preset: its base sand
   const bool plate = o.method == dem::BulkMethod::kDrawingPlate;
   auto or_table = [&](double given, double table, const char* what) {
     if (!std::isnan(given)) return given;
@@ -424,6 +424,12 @@ CalibrationResult run_calibration(const dem::Scenario& base, const CalibrationOp
   return r;
 }
 
+bool CalibrationResult::angle_resolved() const {
+  return std::isfinite(verify_angle_lo) && std::isfinite(verify_angle_hi) && verify_angle_lo <= target_angle_deg &&
+         target_angle_deg <= verify_angle_hi && verify_angle_hi - verify_angle_mean <= kAngleResolvedHalfWidthDeg &&
+         verify_angle_mean - verify_angle_lo <= kAngleResolvedHalfWidthDeg;
+}
+
 nlohmann::json CalibrationResult::to_json() const {
   auto surface = [](const QuadraticSurface& s) {
     nlohmann::json cov = nlohmann::json::array();
@@ -479,6 +485,7 @@ nlohmann::json CalibrationResult::to_json() const {
         {"angle_error_deg", num(verify_angle_mean - target_angle_deg)},
         {"density_kg_m3", num(verify_density_mean)},
         {"density_95", {num(verify_density_lo), num(verify_density_hi)}},
+        {"angle_resolved", angle_resolved()},
         {"runs", runs(verification)}}},
       {"table3", {{"static_friction", table3_static}, {"rolling_friction", table3_rolling}, {"restitution", table3_restitution}}},
       {"design", runs(design)},

@@ -131,7 +131,7 @@ StudyPlan plan_study(const dem::Scenario& base, const StudyOptions& o) {
     }
     case StudyKind::kSize: {
       if (!o.levels.empty()) throw InputError("study size: takes no levels (it runs the three sands of Table 1)");
-      for (const std::string& name : dem::sand_preset_names()) {
+      for (const std::string& name : dem::paper_sand_names()) {
         dem::Scenario s = base;
         dem::Sand sand = dem::sand_preset(name);
         sand.size_scale = base.sand.size_scale;  // one coarse graining for all: the sands' size ratios are kept

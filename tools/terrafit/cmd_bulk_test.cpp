@@ -85,7 +85,7 @@ int run(const BulkCliOptions& o, CLI::App& sub) {
     results.push_back(std::move(r));
   }
   const Stats a = study::mean_t_interval(angles), d = study::mean_t_interval(densities);
-  const dem::MeasuredBulk m = dem::measured_bulk(s.sand.name);
+  const dem::MeasuredBulk m = dem::measured_bulk(dem::base_sand_name(s.sand.name));  // a calibrated preset: its base sand
   const double m_angle = method == dem::BulkMethod::kFunnel ? m.funnel_deg : m.plate_deg;
   const double m_angle_sd = method == dem::BulkMethod::kFunnel ? m.funnel_sd : m.plate_sd;
   std::cout << std::fixed;
@@ -194,7 +194,7 @@ const bool registered = register_command(
     "bulk-test", "Virtual bulk tests in the DEM: angle of stability (drawing plate, funnel) and bulk density",
     [](CLI::App& sub) {
       auto o = std::make_shared<BulkCliOptions>();
-      sub.add_option("--sand", o->sand, "quartz-sand-1 | quartz-sand-2 | quartz-sand-3")->capture_default_str();
+      sub.add_option("--sand", o->sand, "sand preset: " + dem::sand_preset_list())->capture_default_str();
       sub.add_option("--method", o->method, "drawing-plate | funnel | density")->required();
       sub.add_option("--replicates", o->replicates, "independent beds (seeds seed, seed+1, ...)")
           ->check(integer_in(1, 1000))

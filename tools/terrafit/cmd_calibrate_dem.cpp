@@ -30,6 +30,7 @@ struct CalibrateCliOptions {
   long long seed = 1;
   int threads = 1;
   bool no_density = false;
+  bool emit_preset = false;
 };
 
 std::string g(double v, int n = 4) { return io::number::significant(v, n); }
@@ -47,6 +48,54 @@ std::string runs_csv(const study::CalibrationResult& r) {
          << (std::isfinite(x.outcome.angle_deg) ? g(x.outcome.angle_deg, 9) : "") << ","
          << (std::isfinite(x.outcome.density_kg_m3) ? g(x.outcome.density_kg_m3, 9) : "") << "," << problem << "\n";
     }
+  return os.str();
+}
+
+// The command that reproduces this calibration (its non-default options; the output folder left out).
+std::string command_text(const CalibrateCliOptions& o, CLI::App& sub) {
+  std::ostringstream c;
+  c << "terrafit calibrate-dem --sand " << o.sand;
+  if (o.method != "drawing-plate") c << " --method " << o.method;
+  c << " --replicates " << o.cal.replicates << " --verify " << o.cal.verify_replicates;
+  if (sub.count("--static-range")) c << " --static-range " << g(o.cal.static_lo, 9) << "," << g(o.cal.static_hi, 9);
+  if (sub.count("--rolling-range")) c << " --rolling-range " << g(o.cal.rolling_lo, 9) << "," << g(o.cal.rolling_hi, 9);
+  for (const auto& [flag, v] : {std::pair{"--target-angle", o.cal.target_angle_deg},
+                                {"--target-angle-sd", o.cal.target_angle_sd_deg},
+                                {"--target-density", o.cal.target_density_kg_m3},
+                                {"--target-density-sd", o.cal.target_density_sd}})
+    if (sub.count(flag)) c << " " << flag << " " << g(v, 9);
+  if (o.no_density) c << " --no-density";
+  if (sub.count("--draws")) c << " --draws " << o.cal.draws;
+  if (!o.shape.empty()) c << " --shape " << o.shape;
+  if (sub.count("--size-scale")) c << " --size-scale " << g(o.size_scale, 9);
+  c << " --seed " << o.seed;
+  return c.str();
+}
+
+// `--emit-preset`: the calibration as a row of dem::calibrated_sand_presets() (src/dem/scenario.cpp), to be
+// pasted there by hand with its note -- a preset is a reviewed decision, not a side effect of a run.
+std::string preset_row(const study::CalibrationResult& r, const std::string& command, std::uint64_t seed) {
+  int angles = 0;
+  for (const auto& x : r.verification) angles += std::isfinite(x.outcome.angle_deg) ? 1 : 0;
+  auto num = [](double v) { return std::isfinite(v) ? g(v, 4) : std::string("kNoValue"); };
+  std::ostringstream os;
+  os << "      {.name = \"" << r.sand << "-calibrated\",\n"
+     << "       .base = \"" << r.sand << "\",\n"
+     << "       .usable = true,\n"
+     << "       .command = \"" << command << "\",\n"
+     << "       .seed = " << seed << ",\n"
+     << "       .static_friction = " << g(r.static_friction, 4) << ", .static_lo95 = " << g(r.static_lo95, 4)
+     << ", .static_hi95 = " << g(r.static_hi95, 4) << ",\n"
+     << "       .rolling_friction = " << g(r.rolling_friction, 4) << ", .rolling_lo95 = " << g(r.rolling_lo95, 4)
+     << ", .rolling_hi95 = " << g(r.rolling_hi95, 4) << ",\n"
+     << "       .confirm_beds = " << r.verification.size() << ", .confirm_angles = " << angles << ",\n"
+     << "       .confirm_angle_deg = " << num(r.verify_angle_mean) << ", .confirm_angle_lo95 = " << num(r.verify_angle_lo)
+     << ", .confirm_angle_hi95 = " << num(r.verify_angle_hi) << ",\n"
+     << "       .confirm_density_kg_m3 = " << num(r.verify_density_mean)
+     << ", .confirm_density_lo95 = " << num(r.verify_density_lo) << ", .confirm_density_hi95 = " << num(r.verify_density_hi)
+     << ",\n"
+     << "       .angle_resolved = " << (r.angle_resolved() ? "true" : "false") << ",\n"
+     << "       .note = \"\"},\n";
   return os.str();
 }
 
@@ -119,6 +168,9 @@ int run(CalibrateCliOptions o, CLI::App& sub) {
   std::cout << "  DEM runs: " << r.design.size() + r.verification.size() << " (" << r.runs_made << " made, "
             << std::setprecision(4) << r.cpu_seconds << " s CPU; " << r.runs_cached << " from the cache)\n"
             << "written: " << dir << "/calibration.json, " << dir << "/runs.csv, " << scenario_file << "\n";
+  if (o.emit_preset)
+    std::cout << "preset row for dem::calibrated_sand_presets() (src/dem/scenario.cpp; write its note):\n"
+              << preset_row(r, command_text(o, sub), o.cal.seed);
   return kExitOk;
 }
 
@@ -127,7 +179,7 @@ const bool registered = register_command(
     "calibrate a sand's particle friction and rolling friction to its angle of stability and bulk density (DEM)",
     [](CLI::App& sub) {
       auto o = std::make_shared<CalibrateCliOptions>();
-      sub.add_option("--sand", o->sand, "sand preset (quartz-sand-1, -2, -3)")->capture_default_str();
+      sub.add_option("--sand", o->sand, "sand preset: " + dem::sand_preset_list())->capture_default_str();
       sub.add_option("--method", o->method, "drawing-plate (angle and density) | funnel (angle)")->capture_default_str();
       sub.add_option("--target-angle", o->cal.target_angle_deg, "angle of stability to match [deg] (default: Table 2)");
       sub.add_option("--target-angle-sd", o->cal.target_angle_sd_deg, "its measured SD [deg] (default: Table 2)");
@@ -143,6 +195,8 @@ const bool registered = register_command(
       sub.add_option("--size-scale", o->size_scale, "coarse-graining factor of the grains (>= 1)")->check(kPositive);
       sub.add_option("--seed", o->seed, "bed seed of the first replicate")->capture_default_str();
       sub.add_option("--threads", o->threads, "OpenMP threads of each DEM run")->capture_default_str();
+      sub.add_flag("--emit-preset", o->emit_preset,
+                   "print the result as a row of the calibrated-preset table (src/dem/scenario.cpp)");
       sub.add_option("--out,-o", o->out, "folder (default calibrate-dem_<sand>_<method>; runs/ inside is the cache)");
       sub.footer(
           "Example:\n"

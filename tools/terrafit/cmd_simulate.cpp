@@ -247,7 +247,7 @@ const bool registered = register_command(
                                     .scale_default = "default 0.25",
                                     .scale_alias = false,
                                     .shape_only = false});
-      sub.add_option("--sand", o->sand, "quartz-sand-1 | quartz-sand-2 | quartz-sand-3")->capture_default_str();
+      sub.add_option("--sand", o->sand, "sand preset: " + dem::sand_preset_list())->capture_default_str();
       sub.add_option("--shape", o->shape, "particle shapes: irregular (sphere/strip/polygon mix) | spheres");
       sub.add_option("--rolling", o->rolling,
                      "rolling resistance: edem-cdt (EDEM's, the presets' default) | constant-torque (LIGGGHTS's cdt) | none");

@@ -90,7 +90,7 @@ const bool registered = register_command(
       auto o = std::make_shared<StudyCliOptions>();
       sub.add_option("kind", o->kind, "speed | size | compaction | shape")->required();
       sub.add_option("--foot", o->foot, "foot: hemispherical, semicylindrical, rectangular, circular");
-      sub.add_option("--sand", o->sand, "sand preset (quartz-sand-1, -2, -3)")->capture_default_str();
+      sub.add_option("--sand", o->sand, "sand preset: " + dem::sand_preset_list())->capture_default_str();
       sub.add_option("--scenario", o->scenario, "base scenario JSON instead of --foot/--sand (docs/dem.md)");
       sub.add_option("--replicates", o->replicates, "bed seeds per level (2-20)")->capture_default_str();
       sub.add_option("--seed", o->seed, "first bed seed; replicate r uses seed + r on every level")->capture_default_str();

@@ -104,9 +104,45 @@ struct Sand {
   bool IsValid(std::string* error) const;
 };
 
-// "quartz-sand-1", "quartz-sand-2", "quartz-sand-3" (Tables 1-3 of the seed paper). Throws InputError.
+// "quartz-sand-1", "quartz-sand-2", "quartz-sand-3" (Tables 1-3 of the seed paper), or a calibrated preset
+// "quartz-sand-N-calibrated" (below). Throws InputError naming every accepted name.
 Sand sand_preset(std::string_view name);
+// Every name sand_preset accepts: the paper's three, then the calibrated presets.
 std::vector<std::string> sand_preset_names();
+// The paper's three sands of Table 1 (the size study runs these).
+std::vector<std::string> paper_sand_names();
+// sand_preset_names() as text: "quartz-sand-1, quartz-sand-2, ... or quartz-sand-3-calibrated".
+std::string sand_preset_list();
+// The paper's sand a preset is built on: "quartz-sand-3-calibrated" -> "quartz-sand-3"; any other name as given.
+std::string_view base_sand_name(std::string_view name);
+
+// A calibrated sand preset: the base preset with the particle-particle static and rolling friction that
+// `terrafit calibrate-dem` found (docs/dem-calibration.md), and where they came from. Restitution, sizes,
+// moduli and the particle-steel pairs stay the base preset's. One table of these, in src/dem/scenario.cpp.
+struct CalibratedSandPreset {
+  std::string_view name;            // "quartz-sand-3-calibrated"
+  std::string_view base;            // "quartz-sand-3"
+  // false: the calibration was not usable (calibrate-dem exited 1 or refused); the name is then not a preset
+  // and sand_preset says why (`note`). The numbers below are then not set.
+  bool usable = false;
+  std::string_view command;         // the calibrate-dem command that produced it
+  std::uint64_t seed = 0;           // its --seed (chosen before the run)
+  double static_friction = 0.0, static_lo95 = 0.0, static_hi95 = 0.0;      // mu_s and its 95 % interval [-]
+  double rolling_friction = 0.0, rolling_lo95 = 0.0, rolling_hi95 = 0.0;   // mu_r and its 95 % interval [-]
+  // Confirmation at the set on new beds (`--verify`): how many beds, how many gave an angle, the angle's mean and
+  // 95 % Student-t interval [deg] and the bulk density's [kg/m^3] (NaN where fewer than two values).
+  int confirm_beds = 0, confirm_angles = 0;
+  double confirm_angle_deg = 0.0, confirm_angle_lo95 = 0.0, confirm_angle_hi95 = 0.0;
+  double confirm_density_kg_m3 = 0.0, confirm_density_lo95 = 0.0, confirm_density_hi95 = 0.0;
+  // The angle was resolved: the confirmation's 95 % interval contains Table 2's angle and is at most +-2 deg
+  // wide (the rule of study::CalibrationResult::angle_resolved; docs/dem-calibration.md, "Calibrated presets").
+  bool angle_resolved = false;
+  std::string_view note;            // what the confirmation showed, or why the calibration was not usable
+};
+// The table (usable and refused calibrations alike), in sand order.
+const std::vector<CalibratedSandPreset>& calibrated_sand_presets();
+// The entry named `name` ("quartz-sand-3-calibrated"), usable or not; nullptr when there is none.
+const CalibratedSandPreset* calibrated_sand_preset(std::string_view name);
 
 // Bed preparation in a box [0, box_x] x [0, box_y] x [0, inf) with its floor at z = 0.
 struct BedOptions {

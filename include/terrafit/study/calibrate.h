@@ -122,8 +122,15 @@ struct CalibrationResult {
   double table3_static = 0.0, table3_rolling = 0.0, table3_restitution = 0.0;  // the preset's (Table 3)
   int runs_made = 0, runs_cached = 0;
   double cpu_seconds = 0.0;  // of the runs made now [s]
+  // The confirmation resolved the angle: its 95 % interval contains the target angle and reaches at most
+  // kAngleResolvedHalfWidthDeg either side of its mean (docs/dem-calibration.md, "Calibrated presets").
+  bool angle_resolved() const;
   nlohmann::json to_json() const;  // docs/dem-calibration.md
 };
+
+// The half-width of a resolved angle [deg]: a chosen tolerance, a quarter of the ~8 deg span of the angles
+// measured over a design's box (sand 3, run 3), not derived from the paper (whose Table 2 SDs are 0.4-1.6 deg).
+inline constexpr double kAngleResolvedHalfWidthDeg = 2.0;
 
 using CalibrationProgressFn = std::function<void(int done, int total, const CalibrationRun& run)>;
 // Runs the design and the confirmation (each run cached in `dir`/runs as JSON with its inputs: an interrupted
