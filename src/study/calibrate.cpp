@@ -55,17 +55,34 @@ std::vector<double> roots_in_unit(double a, double b, double c) {
   return in;
 }
 
+// The contour s(u, v) = target along one coded variable with the other held: the roots in [-1, 1] of the
+// quadratic in u at v (b3 u^2 + (b1 + b5 v) u + b0 + b2 v + b4 v^2 - target), and likewise in v at u.
+std::vector<double> contour_u_at(const QuadraticSurface& s, double v, double target) {
+  const auto& b = s.b;
+  return roots_in_unit(b[3], b[1] + b[5] * v, b[0] + b[2] * v + b[4] * v * v - target);
+}
+std::vector<double> contour_v_at(const QuadraticSurface& s, double u, double target) {
+  const auto& b = s.b;
+  return roots_in_unit(b[4], b[2] + b[5] * u, b[0] + b[1] * u + b[3] * u * u - target);
+}
+
 // Points (u, v) of [-1, 1]^2 on the contour s(u, v) = target: for each of `samples` values of v the roots in u,
 // and for each u the roots in v (so that steep and flat stretches are both sampled).
 std::vector<std::array<double, 2>> contour_points(const QuadraticSurface& s, double target, int samples) {
-  const auto& b = s.b;
   std::vector<std::array<double, 2>> pts;
   for (int i = 0; i < samples; ++i) {
     const double w = -1.0 + 2.0 * i / (samples - 1);
-    for (double u : roots_in_unit(b[3], b[1] + b[5] * w, b[0] + b[2] * w + b[4] * w * w - target)) pts.push_back({u, w});
-    for (double v : roots_in_unit(b[4], b[2] + b[5] * w, b[0] + b[1] * w + b[3] * w * w - target)) pts.push_back({w, v});
+    for (double u : contour_u_at(s, w, target)) pts.push_back({u, w});
+    for (double v : contour_v_at(s, w, target)) pts.push_back({w, v});
   }
   return pts;
+}
+
+// One measured quantity's term of the choice's chi^2 at (u, v): (s(u, v) - target)^2 / (se(u, v)^2 + sd^2), the
+// surface's standard error of the fitted mean and the target's measured SD in quadrature.
+double chi2_term(const QuadraticSurface& s, double u, double v, double target, double sd) {
+  const double d = s.value(u, v) - target, se = s.se(u, v);
+  return d * d / std::max(se * se + sd * sd, 1e-300);
 }
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -240,10 +257,7 @@ SurfaceChoice choose_on_surfaces(const QuadraticSurface& angle, double angle_tar
                                  const QuadraticSurface* density, double density_target, double density_sd,
                                  std::array<double, 2> prior_uv, int grid) {
   grid = std::max(grid, 3);
-  auto chi_angle = [&](double u, double v) {
-    const double d = angle.value(u, v) - angle_target, s2 = angle.se(u, v) * angle.se(u, v) + angle_sd * angle_sd;
-    return d * d / std::max(s2, 1e-300);
-  };
+  auto chi_angle = [&](double u, double v) { return chi2_term(angle, u, v, angle_target, angle_sd); };
   SurfaceChoice best{0, 0, INFINITY};
   if (!density) {  // the contour angle = target nearest the prior; else the grid point nearest the target
     double dbest = INFINITY;
@@ -260,11 +274,7 @@ SurfaceChoice choose_on_surfaces(const QuadraticSurface& angle, double angle_tar
     for (int j = 0; j < grid; ++j) {
       const double u = -1.0 + 2.0 * i / (grid - 1), v = -1.0 + 2.0 * j / (grid - 1);
       double c = chi_angle(u, v);
-      if (density) {
-        const double d = density->value(u, v) - density_target;
-        const double s2 = density->se(u, v) * density->se(u, v) + density_sd * density_sd;
-        c += d * d / std::max(s2, 1e-300);
-      }
+      if (density) c += chi2_term(*density, u, v, density_target, density_sd);
       if (c < best.chi2) best = {u, v, c};
     }
   return best;
@@ -389,9 +399,7 @@ CalibrationResult run_calibration(const dem::Scenario& base, const CalibrationOp
   for (int i = 0; i < g; ++i)
     for (int j = 0; j < g; ++j) {
       const double cu = -1.0 + 2.0 * i / (g - 1), cv = -1.0 + 2.0 * j / (g - 1);
-      const double dlt = r.angle.value(cu, cv) - r.target_angle_deg;
-      const double s2 = std::pow(r.angle.se(cu, cv), 2) + std::pow(r.target_angle_sd_deg, 2);
-      if (dlt * dlt / s2 > kChi2OneDof95) continue;
+      if (chi2_term(r.angle, cu, cv, r.target_angle_deg, r.target_angle_sd_deg) > kChi2OneDof95) continue;
       ++matched;
       const double ms = decoded(cu, o.static_lo, o.static_hi), mr = decoded(cv, o.rolling_lo, o.rolling_hi);
       r.match_static_min = std::min(r.match_static_min, ms), r.match_static_max = std::max(r.match_static_max, ms);
@@ -401,8 +409,7 @@ CalibrationResult run_calibration(const dem::Scenario& base, const CalibrationOp
   if (matched == 0) r.match_static_min = r.match_static_max = r.match_rolling_min = r.match_rolling_max = kNaN;
   for (int i = 0; i < 21; ++i) {  // static for each of 21 rolling values
     const double cv = -1.0 + 2.0 * i / 20.0;
-    const auto& b = r.angle.b;
-    for (double cu : roots_in_unit(b[3], b[1] + b[5] * cv, b[0] + b[2] * cv + b[4] * cv * cv - r.target_angle_deg))
+    for (double cu : contour_u_at(r.angle, cv, r.target_angle_deg))
       r.contour.push_back({decoded(cu, o.static_lo, o.static_hi), decoded(cv, o.rolling_lo, o.rolling_hi)});
   }
 
