@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
 
 #include "terrafit/dem/bed.h"
@@ -430,95 +429,17 @@ Scenario Scenario::preset(std::string_view foot, std::string_view sand) {
 // ---- JSON ---------------------------------------------------------------------------------------------------
 namespace {
 
-class Reader {
- public:
-  Reader(const json& j, std::string path, std::string source) : j_(j), path_(std::move(path)), src_(std::move(source)) {
-    if (!j_.is_object()) err("", "expected a JSON object");
-  }
-  [[noreturn]] void err(const std::string& key, const std::string& msg) const {
-    const std::string k = key.empty() ? path_ : (path_.empty() ? key : path_ + "." + key);
-    throw InputError(src_ + ": key '" + (k.empty() ? std::string("<root>") : k) + "': " + msg);
-  }
-  std::string at(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  const json& doc() const { return j_; }
-  bool has(const std::string& key) {
-    seen_.insert(key);
-    return j_.contains(key);
-  }
-  void num(const std::string& key, double& v) {
-    if (!has(key)) return;
-    const json& x = j_.at(key);
-    if (!x.is_number()) err(key, "expected a number, found " + std::string(x.type_name()));
-    v = x.get<double>();
-    if (!std::isfinite(v)) err(key, "expected a finite number");
-  }
-  void integer(const std::string& key, int& v) {
-    if (!has(key)) return;
-    const json& x = j_.at(key);
-    if (!x.is_number_integer()) err(key, "expected an integer, found " + std::string(x.type_name()));
-    v = x.get<int>();
-  }
-  void u64(const std::string& key, uint64_t& v) {
-    if (!has(key)) return;
-    const json& x = j_.at(key);
-    if (!x.is_number_unsigned() && !(x.is_number_integer() && x.get<long long>() >= 0))
-      err(key, "expected a non-negative integer");
-    v = x.get<uint64_t>();
-  }
-  void boolean(const std::string& key, bool& v) {
-    if (!has(key)) return;
-    const json& x = j_.at(key);
-    if (!x.is_boolean()) err(key, "expected true or false, found " + std::string(x.type_name()));
-    v = x.get<bool>();
-  }
-  void str(const std::string& key, std::string& v) {
-    if (!has(key)) return;
-    const json& x = j_.at(key);
-    if (!x.is_string()) err(key, "expected a string, found " + std::string(x.type_name()));
-    v = x.get<std::string>();
-  }
-  template <typename E, typename F>
-  void enumeration(const std::string& key, E& v, F from) {
-    std::string s;
-    if (!has(key)) return;
-    str(key, s);
-    try {
-      v = from(s);
-    } catch (const InputError& e) {
-      err(key, e.what());
-    }
-  }
-  Reader sub(const std::string& key) {
-    seen_.insert(key);
-    return Reader(j_.at(key), at(key), src_);
-  }
-  const json& raw(const std::string& key) {
-    seen_.insert(key);
-    return j_.at(key);
-  }
-  void ignore(const std::string& key) { seen_.insert(key); }
-  void finish() const {
-    for (auto it = j_.begin(); it != j_.end(); ++it)
-      if (!seen_.count(it.key())) err(it.key(), "unknown key");
-  }
-
- private:
-  const json& j_;
-  std::string path_, src_;
-  std::set<std::string> seen_;
-};
-
-void read_material(Reader r, Material& m) {
-  r.num("density_kg_m3", m.density_kg_m3);
-  r.num("shear_modulus_Pa", m.shear_modulus_Pa);
-  r.num("poisson", m.poisson);
+void read_material(io::JsonFields r, Material& m) {
+  r.read("density_kg_m3", m.density_kg_m3);
+  r.read("shear_modulus_Pa", m.shear_modulus_Pa);
+  r.read("poisson", m.poisson);
   r.finish();
 }
-void read_pair(Reader r, PairParameters& p) {
-  r.num("restitution", p.restitution);
-  r.num("friction", p.friction);
-  r.num("rolling_friction", p.rolling_friction);
-  r.num("cohesion_energy_density_J_m3", p.cohesion_energy_density_J_m3);
+void read_pair(io::JsonFields r, PairParameters& p) {
+  r.read("restitution", p.restitution);
+  r.read("friction", p.friction);
+  r.read("rolling_friction", p.rolling_friction);
+  r.read("cohesion_energy_density_J_m3", p.cohesion_energy_density_J_m3);
   r.finish();
 }
 json material_json(const Material& m) {
@@ -534,57 +455,57 @@ json pair_json(const PairParameters& p) {
 Scenario scenario_from_json_text(const std::string& text, const std::string& source,
                                  const ScenarioReadOptions& options) {
   const json j = io::parse_json(text, source);
-  Reader root(j, "", source);
+  io::JsonFields root(j, source);
   if (options.require_foot_and_sand)
     for (const char* key : {"foot", "sand"})
       if (!j.contains(key) && !(key[0] == 'f' && j.is_object() && j.contains("intrusion") &&
                                 j["intrusion"].is_object() && j["intrusion"].contains("foot")))
-        root.err(key, std::string("missing: expected the ") +
+        root.fail(key, std::string("missing: expected the ") +
                           (key[0] == 'f' ? "foot (hemispherical, semicylindrical, rectangular or circular)"
                                          : "sand preset (" + sand_preset_list() + ")") +
                           "; it selects the preset that every key not given keeps");
   std::string foot = "circular", sand = "quartz-sand-3";
-  root.str("foot", foot);
-  root.str("sand", sand);
+  root.read("foot", foot);
+  root.read("sand", sand);
   Scenario s;
   try {
     s = Scenario::preset(foot, sand);
   } catch (const InputError& e) {
-    root.err(root.has("sand") ? "sand" : "foot", e.what());
+    root.fail(root.has("sand") ? "sand" : "foot", e.what());
   }
-  root.enumeration("shape", s.shape, shape_mix_from_string);
-  root.str("bed_file", s.bed_file);
+  root.read_enum("shape", s.shape, shape_mix_from_string);
+  root.read("bed_file", s.bed_file);
   root.ignore("run");      // facts written by a previous run (informative)
   root.ignore("version");
   if (root.has("physics")) {
-    Reader r = root.sub("physics");
-    r.enumeration("normal", s.physics.normal, normal_model_from_string);
-    r.enumeration("tangential", s.physics.tangential, tangential_model_from_string);
-    r.enumeration("damping", s.physics.damping, damping_model_from_string);
-    r.enumeration("rolling", s.physics.rolling, rolling_model_from_string);
-    r.enumeration("cohesion", s.physics.cohesion, cohesion_model_from_string);
+    io::JsonFields r = root.sub("physics");
+    r.read_enum("normal", s.physics.normal, normal_model_from_string);
+    r.read_enum("tangential", s.physics.tangential, tangential_model_from_string);
+    r.read_enum("damping", s.physics.damping, damping_model_from_string);
+    r.read_enum("rolling", s.physics.rolling, rolling_model_from_string);
+    r.read_enum("cohesion", s.physics.cohesion, cohesion_model_from_string);
     r.finish();
   }
   if (root.has("sand_parameters")) {
-    Reader r = root.sub("sand_parameters");
-    r.num("size_scale", s.sand.size_scale);
-    r.num("min_diameter_m", s.sand.min_diameter_m);
-    r.num("share_sphere", s.sand.share_sphere);
-    r.num("share_strip", s.sand.share_strip);
-    r.num("share_polygon", s.sand.share_polygon);
+    io::JsonFields r = root.sub("sand_parameters");
+    r.read("size_scale", s.sand.size_scale);
+    r.read("min_diameter_m", s.sand.min_diameter_m);
+    r.read("share_sphere", s.sand.share_sphere);
+    r.read("share_strip", s.sand.share_strip);
+    r.read("share_polygon", s.sand.share_polygon);
     if (r.has("size_distribution")) {
       const json& a = r.raw("size_distribution");
-      if (!a.is_array()) r.err("size_distribution", "expected an array of {d_min_m, d_max_m, mass_fraction}");
+      if (!a.is_array()) r.fail("size_distribution", "expected an array of {d_min_m, d_max_m, mass_fraction}");
       s.sand.size_distribution.clear();
       for (std::size_t k = 0; k < a.size(); ++k) {
-        Reader c(a[k], r.at("size_distribution[" + std::to_string(k) + "]"), source);
+        io::JsonFields c(a[k], source, r.at("size_distribution[" + std::to_string(k) + "]"));
         SizeClass sc;
-        c.num("d_min_m", sc.d_min_m);
-        c.num("d_max_m", sc.d_max_m);
-        c.num("mass_fraction", sc.mass_fraction);
+        c.read("d_min_m", sc.d_min_m);
+        c.read("d_max_m", sc.d_max_m);
+        c.read("mass_fraction", sc.mass_fraction);
         c.finish();
         if (sc.d_min_m < 0.0 || sc.d_max_m <= 0.0)
-          c.err("d_max_m", "sizes must not be negative (found d_min_m " + std::to_string(sc.d_min_m) +
+          c.fail("d_max_m", "sizes must not be negative (found d_min_m " + std::to_string(sc.d_min_m) +
                                ", d_max_m " + std::to_string(sc.d_max_m) + ")");
         s.sand.size_distribution.push_back(sc);
       }
@@ -598,57 +519,57 @@ Scenario scenario_from_json_text(const std::string& text, const std::string& sou
     r.finish();
   }
   if (root.has("bed")) {
-    Reader r = root.sub("bed");
-    r.num("box_x_m", s.bed.box_x_m);
-    r.num("box_y_m", s.bed.box_y_m);
-    r.num("bed_depth_m", s.bed.bed_depth_m);
-    r.num("assumed_packing", s.bed.assumed_packing);
-    r.num("settle_ke_fraction", s.bed.settle_ke_fraction);
-    r.num("min_settle_time_s", s.bed.min_settle_time_s);
-    r.num("max_settle_time_s", s.bed.max_settle_time_s);
-    r.boolean("compacted", s.bed.compacted);
-    r.num("compaction_pressure_Pa", s.bed.compaction_pressure_Pa);
-    r.num("compaction_speed_m_per_s", s.bed.compaction_speed_m_per_s);
-    r.u64("seed", s.bed.seed);
+    io::JsonFields r = root.sub("bed");
+    r.read("box_x_m", s.bed.box_x_m);
+    r.read("box_y_m", s.bed.box_y_m);
+    r.read("bed_depth_m", s.bed.bed_depth_m);
+    r.read("assumed_packing", s.bed.assumed_packing);
+    r.read("settle_ke_fraction", s.bed.settle_ke_fraction);
+    r.read("min_settle_time_s", s.bed.min_settle_time_s);
+    r.read("max_settle_time_s", s.bed.max_settle_time_s);
+    r.read("compacted", s.bed.compacted);
+    r.read("compaction_pressure_Pa", s.bed.compaction_pressure_Pa);
+    r.read("compaction_speed_m_per_s", s.bed.compaction_speed_m_per_s);
+    r.read("seed", s.bed.seed);
     r.finish();
   }
   if (root.has("intrusion")) {
-    Reader r = root.sub("intrusion");
+    io::JsonFields r = root.sub("intrusion");
     std::string f = s.intrusion.foot;
-    r.str("foot", f);
-    if (f != s.intrusion.foot && root.has("foot")) r.err("foot", "conflicts with the top-level 'foot'");
+    r.read("foot", f);
+    if (f != s.intrusion.foot && root.has("foot")) r.fail("foot", "conflicts with the top-level 'foot'");
     s.intrusion.foot = f;
-    r.num("foot_scale", s.intrusion.foot_scale);
+    r.read("foot_scale", s.intrusion.foot_scale);
     if (r.has("foot_geometry") && !r.doc().at("foot_geometry").is_null()) {
       s.intrusion.foot_geometry = geometry::foot_from_json(r.doc().at("foot_geometry"), source + ": intrusion.foot_geometry");
       if (!root.has("foot") && !r.has("foot")) s.intrusion.foot = s.intrusion.foot_geometry->name();
     }
-    r.num("speed_m_per_s", s.intrusion.speed_m_per_s);
-    r.num("max_depth_m", s.intrusion.max_depth_m);
-    r.num("depth_step_m", s.intrusion.depth_step_m);
-    r.num("average_window_m", s.intrusion.average_window_m);
-    r.num("start_gap_m", s.intrusion.start_gap_m);
-    r.num("inertial_number_limit", s.intrusion.inertial_number_limit);
+    r.read("speed_m_per_s", s.intrusion.speed_m_per_s);
+    r.read("max_depth_m", s.intrusion.max_depth_m);
+    r.read("depth_step_m", s.intrusion.depth_step_m);
+    r.read("average_window_m", s.intrusion.average_window_m);
+    r.read("start_gap_m", s.intrusion.start_gap_m);
+    r.read("inertial_number_limit", s.intrusion.inertial_number_limit);
     r.finish();
   }
   if (root.has("numerics")) {
-    Reader r = root.sub("numerics");
-    r.num("dt_safety", s.numerics.dt_safety);
-    r.num("dt_stable_limit", s.numerics.dt_stable_limit);
-    r.num("dt_s", s.numerics.dt_s);
-    r.num("skin_fraction", s.numerics.skin_fraction);
-    r.integer("threads", s.numerics.threads);
-    r.num("gravity_m_s2", s.numerics.gravity_m_s2);
-    r.num("max_run_hours", s.numerics.max_run_hours);
+    io::JsonFields r = root.sub("numerics");
+    r.read("dt_safety", s.numerics.dt_safety);
+    r.read("dt_stable_limit", s.numerics.dt_stable_limit);
+    r.read("dt_s", s.numerics.dt_s);
+    r.read("skin_fraction", s.numerics.skin_fraction);
+    r.read("threads", s.numerics.threads);
+    r.read("gravity_m_s2", s.numerics.gravity_m_s2);
+    r.read("max_run_hours", s.numerics.max_run_hours);
     r.finish();
   }
   if (root.has("output")) {
-    Reader r = root.sub("output");
-    r.str("vtk_dir", s.output.vtk_dir);
-    r.num("vtk_every_m", s.output.vtk_every_m);
-    r.boolean("progress", s.output.progress);
-    r.str("save_bed", s.output.save_bed);
-    r.enumeration("save_bed_format", s.output.save_bed_format,
+    io::JsonFields r = root.sub("output");
+    r.read("vtk_dir", s.output.vtk_dir);
+    r.read("vtk_every_m", s.output.vtk_every_m);
+    r.read("progress", s.output.progress);
+    r.read("save_bed", s.output.save_bed);
+    r.read_enum("save_bed_format", s.output.save_bed_format,
                   [](std::string_view v) { return enum_from(v, kBedFormat, "bed file format"); });
     r.finish();
   }

@@ -7,7 +7,6 @@
 #include "terrafit/error.h"
 #include "terrafit/io/csv.h"
 #include "terrafit/io/json_input.h"
-#include "terrafit/io/number_format.h"
 #include "terrafit/report/study.h"
 
 namespace terrafit::report {
@@ -16,150 +15,64 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-enum class Want { kString, kNumber, kNumberOrNull, kCount, kArray, kObject };
+using Want = io::JsonFields::Want;
 
-const char* want_text(Want w) {
-  switch (w) {
-    case Want::kString:
-      return "a string";
-    case Want::kNumber:
-      return "a number";
-    case Want::kNumberOrNull:
-      return "a number or null";
-    case Want::kCount:
-      return "a whole number >= 0";
-    case Want::kArray:
-      return "a non-empty array";
-    case Want::kObject:
-      return "an object";
+void check_study(const io::JsonFields& d) {
+  d.one_of("study", {"speed", "size", "compaction", "shape"});
+  d.need("response", Want::kString);
+  const std::size_t levels = d.need("levels", Want::kNonEmptyArray).size();
+  for (std::size_t k = 0; k < levels; ++k) {
+    const io::JsonFields l = d.element("levels", k);
+    l.need("label", Want::kString);
+    l.need("value", Want::kNumber);
+    l.need("unit", Want::kString);
+    l.numbers("response_N", 0);
+    l.need("mean_N", Want::kNumber);
+    l.need("sd_N", Want::kNumber);
+    l.numbers("ci95_N", 2);
   }
-  return "";
-}
-
-bool is(const json& j, Want w) {
-  switch (w) {
-    case Want::kString:
-      return j.is_string();
-    case Want::kNumber:
-      return j.is_number();
-    case Want::kNumberOrNull:
-      return j.is_number() || j.is_null();
-    case Want::kCount:
-      return j.is_number_unsigned() || (j.is_number_integer() && j.get<long long>() >= 0);
-    case Want::kArray:
-      return j.is_array() && !j.empty();
-    case Want::kObject:
-      return j.is_object();
+  const std::size_t tests = d.need("tests", Want::kNonEmptyArray).size();
+  for (std::size_t k = 0; k < tests; ++k) {
+    const io::JsonFields t = d.element("tests", k);
+    t.need("name", Want::kString);
+    t.need("statistic", Want::kNumberOrNull);
+    t.numbers("dof", 2);
+    t.need("p_value", Want::kNumber);
+    t.need("effect", Want::kNumber);
+    t.need("effect_name", Want::kString);
+    t.numbers("effect_ci95", 2);
   }
-  return false;
-}
-
-// What a value is, for "found ...".
-std::string found_text(const json& j) {
-  if (j.is_string()) return "\"" + j.get<std::string>() + "\"";
-  if (j.is_number()) return io::number::significant(j.get<double>(), 6);
-  if (j.is_null()) return "null";
-  if (j.is_boolean()) return j.get<bool>() ? "true" : "false";
-  if (j.is_array()) return j.empty() ? "an empty array" : "an array";
-  return "an object";
-}
-
-// Checks one document; every failure is one line "<file>: expected ..., found ...".
-struct Checker {
-  const std::string& file;
-
-  [[noreturn]] void fail(const std::string& expected, const std::string& found) const {
-    throw InputError(file + ": expected " + expected + ", found " + found);
-  }
-  const json& need(const json& parent, const std::string& where, const std::string& key, Want w) const {
-    const std::string path = where.empty() ? key : where + "." + key;
-    if (!parent.contains(key)) fail("a field \"" + path + "\" (" + want_text(w) + ")", "none");
-    const json& v = parent[key];
-    if (!is(v, w)) fail("\"" + path + "\" to be " + want_text(w), found_text(v));
-    return v;
-  }
-  void one_of(const json& v, const std::string& path, const std::vector<std::string>& allowed) const {
-    for (const std::string& a : allowed)
-      if (v == a) return;
-    std::string list;
-    for (std::size_t k = 0; k < allowed.size(); ++k)
-      list += (k == 0 ? "" : (k + 1 == allowed.size() ? " or " : ", ")) + allowed[k];
-    fail("\"" + path + "\" to be " + list, found_text(v));
-  }
-  void numbers(const json& parent, const std::string& where, const std::string& key, std::size_t size) const {
-    const json& a = need(parent, where, key, Want::kArray);
-    const std::string path = (where.empty() ? "" : where + ".") + key;
-    if (size && a.size() != size)
-      fail("\"" + path + "\" to hold " + std::to_string(size) + " numbers",
-           found_text(a) + " of " + std::to_string(a.size()));
-    for (const json& x : a)
-      if (!x.is_number()) fail("\"" + path + "\" to hold numbers only", found_text(x));
-  }
-};
-
-std::string at(const std::string& array, std::size_t k) { return array + "[" + std::to_string(k) + "]"; }
-
-void check_study(const Checker& c, const json& d) {
-  c.one_of(c.need(d, "", "study", Want::kString), "study", {"speed", "size", "compaction", "shape"});
-  c.need(d, "", "response", Want::kString);
-  const json& levels = c.need(d, "", "levels", Want::kArray);
-  for (std::size_t k = 0; k < levels.size(); ++k) {
-    const std::string w = at("levels", k);
-    if (!levels[k].is_object()) c.fail("\"" + w + "\" to be an object", found_text(levels[k]));
-    c.need(levels[k], w, "label", Want::kString);
-    c.need(levels[k], w, "value", Want::kNumber);
-    c.need(levels[k], w, "unit", Want::kString);
-    c.numbers(levels[k], w, "response_N", 0);
-    c.need(levels[k], w, "mean_N", Want::kNumber);
-    c.need(levels[k], w, "sd_N", Want::kNumber);
-    c.numbers(levels[k], w, "ci95_N", 2);
-  }
-  const json& tests = c.need(d, "", "tests", Want::kArray);
-  for (std::size_t k = 0; k < tests.size(); ++k) {
-    const std::string w = at("tests", k);
-    if (!tests[k].is_object()) c.fail("\"" + w + "\" to be an object", found_text(tests[k]));
-    c.need(tests[k], w, "name", Want::kString);
-    c.need(tests[k], w, "statistic", Want::kNumberOrNull);
-    c.numbers(tests[k], w, "dof", 2);
-    c.need(tests[k], w, "p_value", Want::kNumber);
-    c.need(tests[k], w, "effect", Want::kNumber);
-    c.need(tests[k], w, "effect_name", Want::kString);
-    c.numbers(tests[k], w, "effect_ci95", 2);
-  }
-  const json& concl = c.need(d, "", "conclusion", Want::kObject);
-  for (const char* k : {"id", "statement", "evidence"}) c.need(concl, "conclusion", k, Want::kString);
-  c.one_of(c.need(concl, "conclusion", "verdict", Want::kString), "conclusion.verdict",
-           {"yes", "no", "partly"});
-  const json& runs = c.need(d, "", "runs", Want::kObject);
-  c.need(runs, "runs", "made", Want::kCount);
-  c.need(runs, "runs", "cached", Want::kCount);
-  c.need(runs, "runs", "cpu_seconds", Want::kNumber);
+  const io::JsonFields concl = d.object("conclusion");
+  for (const char* k : {"id", "statement", "evidence"}) concl.need(k, Want::kString);
+  concl.one_of("verdict", {"yes", "no", "partly"});
+  const io::JsonFields runs = d.object("runs");
+  runs.need("made", Want::kCount);
+  runs.need("cached", Want::kCount);
+  runs.need("cpu_seconds", Want::kNumber);
 }
 
 // A bulk test's summary of one quantity ("angle_deg", "bulk_density_kg_m3"): n, and mean, SD, interval (null
 // when not measured). `measured`: the method measures it, so it needs n >= 1.
-void check_bulk_stats(const Checker& c, const json& d, const std::string& key, bool measured) {
-  const json& s = c.need(d, "", key, Want::kObject);
-  const json& n = c.need(s, key, "n", Want::kCount);
-  for (const char* k : {"sd", "t95_lo", "t95_hi"}) c.need(s, key, k, Want::kNumberOrNull);
-  c.need(s, key, "mean", n.get<long long>() > 0 ? Want::kNumber : Want::kNumberOrNull);
-  if (measured && n.get<long long>() == 0) c.fail("\"" + key + ".n\" >= 1 (the method measures it)", "0");
+void check_bulk_stats(const io::JsonFields& d, const std::string& key, bool measured) {
+  const io::JsonFields s = d.object(key);
+  const json& n = s.need("n", Want::kCount);
+  for (const char* k : {"sd", "t95_lo", "t95_hi"}) s.need(k, Want::kNumberOrNull);
+  s.need("mean", n.get<long long>() > 0 ? Want::kNumber : Want::kNumberOrNull);
+  if (measured && n.get<long long>() == 0) s.fail("n", ">= 1 (the method measures it)", n);
 }
 
-void check_bulk(const Checker& c, const json& d) {
-  const json& v = c.need(d, "", "version", Want::kCount);
-  if (v != 1) c.fail("\"version\" 1 (the bulk-test format this report reads)", found_text(v));
-  const json& method = c.need(d, "", "method", Want::kString);
-  c.one_of(method, "method", {"drawing-plate", "funnel", "density"});
-  c.need(d, "", "sand", Want::kString);
-  c.need(d, "", "shape_mix", Want::kString);
-  c.need(d, "", "size_scale", Want::kNumber);
-  check_bulk_stats(c, d, "angle_deg", method != "density");
-  check_bulk_stats(c, d, "bulk_density_kg_m3", method != "funnel");
-  if (d.contains("table2")) {
-    const json& t = c.need(d, "", "table2", Want::kObject);
-    for (const char* k : {"angle_deg", "angle_sd", "bulk_density_kg_m3", "bulk_density_sd"})
-      c.need(t, "table2", k, Want::kNumber);
+void check_bulk(const io::JsonFields& d) {
+  const json& v = d.need("version", Want::kCount);
+  if (v != 1) d.fail("version", "1 (the bulk-test format this report reads)", v);
+  const std::string method = d.one_of("method", {"drawing-plate", "funnel", "density"}).get<std::string>();
+  d.need("sand", Want::kString);
+  d.need("shape_mix", Want::kString);
+  d.need("size_scale", Want::kNumber);
+  check_bulk_stats(d, "angle_deg", method != "density");
+  check_bulk_stats(d, "bulk_density_kg_m3", method != "funnel");
+  if (d.doc().contains("table2")) {
+    const io::JsonFields t = d.object("table2");
+    for (const char* k : {"angle_deg", "angle_sd", "bulk_density_kg_m3", "bulk_density_sd"}) t.need(k, Want::kNumber);
   }
 }
 
@@ -205,23 +118,21 @@ std::vector<StudyCurve> read_study_curves(const std::string& path) {
 }  // namespace
 
 StudyDocument study_document(json doc, const std::string& name) {
-  const Checker c{name};
-  if (!doc.is_object()) c.fail("a JSON object", found_text(doc));
+  const io::JsonFields d(doc, name);  // not an object: "expected a JSON object, found ..."
   StudyDocument s;
   s.name = name;
   if (doc.contains("study")) {
-    check_study(c, doc);
+    check_study(d);
     s.kind = doc["study"].get<std::string>();
   } else if (doc.contains("format")) {
-    const json& f = c.need(doc, "", "format", Want::kString);
-    if (f != "terrafit-bulk-test") c.fail("\"format\" to be \"terrafit-bulk-test\"", found_text(f));
-    check_bulk(c, doc);
+    const json& f = d.need("format", Want::kString);
+    if (f != "terrafit-bulk-test") d.fail("format", "\"terrafit-bulk-test\"", f);
+    check_bulk(d);
     s.kind = "bulk-test";
   } else {
-    c.fail(
-        "a study.json of `terrafit study` (a \"study\" field) or a bulk_test.json of `terrafit bulk-test` "
-        "(\"format\": \"terrafit-bulk-test\")",
-        "neither");
+    d.fail("",
+           "expected a study.json of `terrafit study` (a \"study\" field) or a bulk_test.json of `terrafit "
+           "bulk-test` (\"format\": \"terrafit-bulk-test\"), found neither");
   }
   s.doc = std::move(doc);
   return s;

@@ -1,4 +1,4 @@
-terrafit_add_test(io SOURCES test_csv.cpp test_reading.cpp test_number_format.cpp LIBS terrafit::io)
+terrafit_add_test(io SOURCES test_csv.cpp test_reading.cpp test_number_format.cpp test_json_fields.cpp LIBS terrafit::io)
 # The reading flags on the CLI: runs the built binary.
 if(TARGET terrafit_cli)
   terrafit_add_test(io_cli SOURCES test_read_flags_cli.cpp LIBS terrafit::io)

@@ -303,7 +303,7 @@ TEST(ReportCli, StudyOptionAddsPagesTurnsTheStudyRowsAndABadStudyWritesNothing) 
   const std::string e = slurp(err);
   EXPECT_EQ(count(e, "\n"), 1u) << e;
   EXPECT_NE(e.find(bad.string() +
-                   ": expected \"study\" to be speed, size, compaction or shape, found \"temperature\""),
+                   ": key 'study': expected speed, size, compaction or shape, found \"temperature\""),
             std::string::npos)
       << e;
 }

@@ -193,25 +193,25 @@ TEST(ReportStudies, BadStudyFilesAreRefusedWithOneLineNamingWhatWasExpected) {
   json unknown = fixture("study_speed/study.json");
   unknown["study"] = "velocity";
   EXPECT_EQ(refusal(unknown),
-            "bad.json: expected \"study\" to be speed, size, compaction or shape, found \"velocity\"");
+            "bad.json: key 'study': expected speed, size, compaction or shape, found \"velocity\"");
   json missing = fixture("study_speed/study.json");
   missing["levels"][1].erase("mean_N");
-  EXPECT_EQ(refusal(missing), "bad.json: expected a field \"levels[1].mean_N\" (a number), found none");
+  EXPECT_EQ(refusal(missing), "bad.json: key 'levels[1].mean_N': expected a number, found none");
   json verdict = fixture("study_compaction/study.json");
   verdict["conclusion"]["verdict"] = "maybe";
   EXPECT_EQ(refusal(verdict),
-            "bad.json: expected \"conclusion.verdict\" to be yes, no or partly, found \"maybe\"");
+            "bad.json: key 'conclusion.verdict': expected yes, no or partly, found \"maybe\"");
   json typed = fixture("study_shape/study.json");
   typed["tests"][0]["p_value"] = "0.01";
-  EXPECT_EQ(refusal(typed), "bad.json: expected \"tests[0].p_value\" to be a number, found \"0.01\"");
+  EXPECT_EQ(refusal(typed), "bad.json: key 'tests[0].p_value': expected a number, found \"0.01\"");
   json method = fixture("bulk_sand1.json");
   method["method"] = "cone";
   EXPECT_EQ(refusal(method),
-            "bad.json: expected \"method\" to be drawing-plate, funnel or density, found \"cone\"");
+            "bad.json: key 'method': expected drawing-plate, funnel or density, found \"cone\"");
   json unmeasured = fixture("bulk_sand1.json");
   unmeasured["angle_deg"]["n"] = 0;
   unmeasured["angle_deg"]["mean"] = nullptr;
-  EXPECT_EQ(refusal(unmeasured), "bad.json: expected \"angle_deg.n\" >= 1 (the method measures it), found 0");
+  EXPECT_EQ(refusal(unmeasured), "bad.json: key 'angle_deg.n': expected >= 1 (the method measures it), found 0");
   EXPECT_EQ(refusal(json{{"fits", json::array()}}),
             "bad.json: expected a study.json of `terrafit study` (a \"study\" field) or a bulk_test.json of "
             "`terrafit bulk-test` (\"format\": \"terrafit-bulk-test\"), found neither");
