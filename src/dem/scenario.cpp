@@ -341,7 +341,7 @@ const std::vector<CalibratedSandPreset>& calibrated_sand_presets() {
        .rolling_friction = 0.0365, .rolling_lo95 = 0.017, .rolling_hi95 = 0.1,
        .confirm_beds = 3, .confirm_angles = 2,
        .confirm_angle_deg = 30.40, .confirm_angle_lo95 = -38.98, .confirm_angle_hi95 = 99.78,
-       .confirm_density_kg_m3 = 1279.5, .confirm_density_lo95 = 1252.5, .confirm_density_hi95 = 1306.5,
+       .confirm_density_kg_m3 = 1279, .confirm_density_lo95 = 1252, .confirm_density_hi95 = 1307,
        .angle_resolved = false,
        .note = "density confirmed (target 1294.6 inside); the angle not: beds gave 35.9 and 24.9 deg and the third "
                "stood, 74 % of the box matches the angle at 95 %: the density places the set"},
