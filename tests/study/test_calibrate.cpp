@@ -170,3 +170,19 @@ TEST(CalibrateDem, InvalidOptionsAreRefusedBeforeAnyRun) {
   EXPECT_EQ(sand.calls, 0);
   EXPECT_FALSE(fs::exists(fresh("bad1")));
 }
+
+TEST(CalibrateDem, AngleIsResolvedOnlyWhenTheConfirmationIntervalHoldsTheTargetWithinTwoDegrees) {
+  CalibrationResult r;
+  r.target_angle_deg = 33.27;
+  r.verify_angle_mean = 33.0, r.verify_angle_lo = 31.5, r.verify_angle_hi = 34.5;
+  EXPECT_TRUE(r.angle_resolved());
+  r.verify_angle_lo = 30.9;  // 2.1 deg below the mean: too wide
+  EXPECT_FALSE(r.angle_resolved());
+  r.verify_angle_mean = 35.0, r.verify_angle_lo = 34.0, r.verify_angle_hi = 36.0;  // narrow, misses the target
+  EXPECT_FALSE(r.angle_resolved());
+  // Sand 3, run 3: two angles, interval [-39.0, 99.8] deg.
+  r.verify_angle_mean = 30.40, r.verify_angle_lo = -38.98, r.verify_angle_hi = 99.78;
+  EXPECT_FALSE(r.angle_resolved());
+  r.verify_angle_mean = 33.0, r.verify_angle_lo = r.verify_angle_hi = std::nan("");  // one angle: no interval
+  EXPECT_FALSE(r.angle_resolved());
+}
