@@ -331,6 +331,21 @@ namespace {
 // is a point of its 201 x 201 grid, the intervals percentiles of 400 drawn choices).
 const std::vector<CalibratedSandPreset>& calibrated_sand_presets() {
   static const std::vector<CalibratedSandPreset> table = {
+      {.name = "quartz-sand-1-calibrated",
+       .base = "quartz-sand-1",
+       .usable = false,
+       .command = "terrafit calibrate-dem --sand quartz-sand-1 --replicates 2 --verify 3 --rolling-range 0,0.1 "
+                  "--seed 301",
+       .seed = 301,
+       .note = "unfinished: 3 of its 21 DEM runs were made by 2026-12-25 10:05 UTC (about 100 s CPU each, "
+               "at a low priority on a shared machine); rerunning the command with the same --out continues from them"},
+      {.name = "quartz-sand-2-calibrated",
+       .base = "quartz-sand-2",
+       .usable = false,
+       .command = "terrafit calibrate-dem --sand quartz-sand-2 --replicates 2 --verify 3 --rolling-range 0,0.1 "
+                  "--seed 401",
+       .seed = 401,
+       .note = "not run yet: it waits for sand 1's calibration (one calibration at a time on a shared machine)"},
       {.name = "quartz-sand-3-calibrated",
        .base = "quartz-sand-3",
        .usable = true,
@@ -381,7 +396,7 @@ Sand sand_preset(std::string_view name) {
   if (const CalibratedSandPreset* p = calibrated_sand_preset(name)) {
     if (!p->usable)
       throw InputError("sand '" + std::string(name) + "' is not a preset: its calibration (" + std::string(p->command) +
-                       ") was not usable: " + std::string(p->note) + " (expected " + sand_preset_list() + ")");
+                       ") gave no usable set: " + std::string(p->note) + " (expected " + sand_preset_list() + ")");
     Sand s = sand_preset(p->base);
     s.name = std::string(name);
     s.particle_particle.friction = p->static_friction;

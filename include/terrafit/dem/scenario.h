@@ -122,8 +122,8 @@ std::string_view base_sand_name(std::string_view name);
 struct CalibratedSandPreset {
   std::string_view name;            // "quartz-sand-3-calibrated"
   std::string_view base;            // "quartz-sand-3"
-  // false: the calibration was not usable (calibrate-dem exited 1 or refused); the name is then not a preset
-  // and sand_preset says why (`note`). The numbers below are then not set.
+  // false: the calibration gave no usable set (calibrate-dem exited 1 or refused, or it is unfinished); the name
+  // is then not a preset and sand_preset says why (`note`). The numbers below are then not set.
   bool usable = false;
   std::string_view command;         // the calibrate-dem command that produced it
   std::uint64_t seed = 0;           // its --seed (chosen before the run)
