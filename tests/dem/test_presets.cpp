@@ -139,3 +139,20 @@ TEST(CalibratedPreset, Sand3CarriesRun3OfItsCalibration) {
   EXPECT_EQ(s.particle_particle.rolling_friction, 0.0365);
   EXPECT_EQ(s.particle_particle.restitution, 0.35);  // Table 3's, not searched
 }
+
+TEST(CalibratedPreset, Sand1CarriesItsCalibrationAndSand2IsNotAPresetYet) {
+  // docs/dem-calibration.md, "Measured: sand 1" (seed 301); sand 2's calibration was unfinished.
+  const Sand s = sand_preset("quartz-sand-1-calibrated");
+  EXPECT_EQ(s.particle_particle.friction, 0.1935);
+  EXPECT_EQ(s.particle_particle.rolling_friction, 0.076);
+  EXPECT_EQ(s.particle_particle.restitution, 0.55);
+  const CalibratedSandPreset* p = calibrated_sand_preset("quartz-sand-1-calibrated");
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->seed, 301u);
+  EXPECT_EQ(p->confirm_angles, 3);
+  EXPECT_FALSE(p->angle_resolved);
+  const CalibratedSandPreset* two = calibrated_sand_preset("quartz-sand-2-calibrated");
+  ASSERT_NE(two, nullptr);
+  EXPECT_FALSE(two->usable);
+  EXPECT_THROW((void)sand_preset("quartz-sand-2-calibrated"), terrafit::InputError);
+}
