@@ -172,11 +172,11 @@ TEST(AutodiffGradients, RevisedModelIsContinuousAtTheTransitionInValueAndInTheSh
 TEST(AutodiffGradients, AutodiffGradientIsTheDerivativeOfTheRegistryValue) {
   // The registry's Jet plumbing against central differences of its double value (Richardson, 1e-7 relative).
   for (const mdl::ModelDefinition& def : mdl::all_models()) {
-    const auto pts = def.kind == mdl::ModelKind::kRevised && def.variant != "constant cross-section"
-                         ? revised_points()
-                         : points_of(def);
+    // The piecewise revised model (Z_t is its parameter 4); the constant cross-section variant has no kink.
+    const bool piecewise = def.kind == mdl::ModelKind::kRevised && def.variant != "constant cross-section";
+    const auto pts = piecewise ? revised_points() : points_of(def);
     for (const Point& q : pts) {
-      if (def.kind == mdl::ModelKind::kRevised && std::fabs(q.z - q.p[4]) < 1e-6 * q.p[4]) continue;  // kink
+      if (piecewise && std::fabs(q.z - q.p[4]) < 1e-6 * q.p[4]) continue;  // kink
       const auto ad = autodiff_gradient(def, q);
       double scale = 0.0;
       for (double v : ad) scale = std::max(scale, std::fabs(v));
