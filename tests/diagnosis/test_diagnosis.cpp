@@ -200,15 +200,22 @@ TEST(DiagnosisEffects, CorrectionsFollowTheirEquations) {
   const double pk = 0.2;
   const double C = 0.2 * (ctx.z_hi - ctx.z_lo) / ctx.force_max_N;
   EXPECT_NEAR(apply(Effect::kCompliance, ctx, &pk, zq, base), 1e3 * zq / (1.0 + 1e3 * C), 1e-9);
-  // inertia: + q_i A(z) (1 - e^{-z/l_m}) + F_t e^{-z/l_t}; q_i = p0 F_ref/A_full, F_t = p1 F_ref, l_t = p2 range,
-  // l_m = p3 range (four parameters)
+  // inertia: + q_i [A(z) (1 - e^{-z/l_m}) + tau_t A_full e^{-z/l_t}]; q_i = p0 F_ref/A_full, tau_t = p1 (>= 0),
+  // l_t = p2 range, l_m = p3 range (four parameters). The transient takes q_i's sign: a negative q_i (REAL slower)
+  // makes both terms negative.
   const double range = ctx.z_hi - ctx.z_lo;
-  const double pi[4] = {0.3, 0.2, 0.05, 0.1};
-  const double qi = 0.3 * ctx.force_ref_N / ctx.area_full_m2;
-  EXPECT_NEAR(apply(Effect::kInertia, ctx, pi, zq, base),
-              20.0 + qi * foot.cross_section_m2(zq) * (1.0 - std::exp(-zq / (0.1 * range))) +
-                  0.2 * ctx.force_ref_N * std::exp(-zq / (0.05 * range)),
-              1e-9);
+  const auto ip = parameters(Effect::kInertia, ctx);
+  ASSERT_EQ(ip.size(), 4u);
+  EXPECT_EQ(ip[1].name, "tau_t");
+  EXPECT_EQ(ip[1].lo, 0.0);
+  for (double sign : {1.0, -1.0}) {
+    const double pi[4] = {0.3 * sign, 0.2, 0.05, 0.1};
+    const double qi = 0.3 * sign * ctx.force_ref_N / ctx.area_full_m2;
+    EXPECT_NEAR(apply(Effect::kInertia, ctx, pi, zq, base),
+                20.0 + qi * foot.cross_section_m2(zq) * (1.0 - std::exp(-zq / (0.1 * range))) +
+                    0.2 * qi * ctx.area_full_m2 * std::exp(-zq / (0.05 * range)),
+                1e-9);
+  }
   // wall: S (1 + kappa w softplus((z - z_w)/w) (1 - e^{-z/l_w})); z_w may lie above the surface down to -B/2
   // (walls within the failure zone's reach at first contact), where the factor at the surface already exceeds 1
   // in the sub-form (l_w at its lower bound, 0.2 grid steps) and is mobilised over l_w in the full form.

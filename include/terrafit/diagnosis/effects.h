@@ -12,8 +12,8 @@
 //   wall          M = S (1 + kappa w ln(1 + exp((z - z_w)/w)))  z_w [m] onset (>= -B/2), kappa [1/m] >= 0, w = 3 % range
 //   shape         M = S (1 + (s - 1)(1 - exp(-z / l_s)))        s [-], l_s [m] mobilisation settlement <= 0.1 B
 //   compaction    M = alpha S (z / z_ref)^delta                 alpha [-], delta [-] (K x alpha z_ref^-delta, n + delta)
-//   inertia       M = S + q_i A(z) (1 - exp(-z / l_m))          q_i = C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim) [Pa],
-//                       + F_t exp(-z / l_t)                     l_m [m] mobilisation depth, F_t [N], l_t [m]
+//   inertia       M = S + q_i [A(z) (1 - exp(-z / l_m))         q_i = C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim) [Pa],
+//                       + tau_t A_full exp(-z / l_t)]           l_m [m] mobilisation depth, tau_t [-] >= 0, l_t [m]
 //   variable-area M = S (A(z) / A_full)^m                       m [-] (1 = the paper's revision)
 //   datum         M(z) = S(z - delta_z)                         delta_z [m]
 //   compliance    M(z) = F with F = S(z - C F)                  C = 1 / k_rig [m/N] >= 0

@@ -1,4 +1,5 @@
-// inertia: rate dependence at speed, M = S + q_i A(z) (1 - exp(-z / l_m)) + F_t exp(-z / l_t).
+// inertia: rate dependence at speed, M = S + q_i [A(z) (1 - exp(-z / l_m)) + tau_t A_full exp(-z / l_t)], the
+// first-contact transient F_t = tau_t q_i A_full (tau_t >= 0) of the sign of q_i.
 // Physics and references: docs/physics.md, inertia.
 #include "diagnosis/effects/sub_model.h"
 
@@ -26,16 +27,17 @@ std::vector<ParameterSpec> parameters(const EffectContext& c) {
            false,
            "> 0: REAL faster, < 0: REAL slower (the sign of v - v_sim); +-100 F_ref / A_full: fit range only "
            "(plausibility: |q_i| <= rho (20 |dv^2| + 100 m/s |dv|))"},
-          {"F_t",
-           "N",
-           "first-contact transient amplitude",
+          {"tau_t",
+           "-",
+           "first-contact transient over the rate force on the full cross-section, F_t = tau_t q_i A_full",
            0.0,
-           c.force_ref_N,
-           -100.0,
+           1.0,
+           0.0,
            100.0,
-           {0.1, 0.5},
+           {0.5, 3.0},
            false,
-           "the sign of q_i (an impact peak grows with speed); +-100 F_ref: fit range only"},
+           ">= 0: the transient has the sign of q_i (both grow with v - v_sim; docs/physics.md, inertia); 100: fit "
+           "range only"},
           {"l_t",
            "m",
            "decay depth of the transient",
@@ -64,10 +66,12 @@ double apply(const EffectContext& c, const double* p, double z, const BaseFn& ba
   const double range = range_of(c);
   // Rate-dependent stress q_i on the cross-section, building up over the mobilisation depth l_m
   // (1 - e^{-z/l_m}; l_m at its lower bound = present from first contact), plus the first-contact
-  // transient F_t e^{-z/l_t}. docs/physics.md, inertia.
-  const double q = p[0] * (c.force_ref_N / c.area_full_m2), Ft = p[1] * c.force_ref_N, lt = p[2] * range;
+  // transient F_t e^{-z/l_t}, F_t = tau_t q_i A_full with tau_t >= 0: the transient has the sign of the rate
+  // stress by construction (docs/physics.md, inertia).
+  const double q = p[0] * (c.force_ref_N / c.area_full_m2), tau = p[1], lt = p[2] * range;
   const double lm = p[3] * range;
-  return base(z) + (z > 0 ? q * c.area(z) * -std::expm1(-z / lm) + Ft * std::exp(-z / lt) : 0.0);
+  return base(z) +
+         (z > 0 ? q * (c.area(z) * -std::expm1(-z / lm) + tau * c.area_full_m2 * std::exp(-z / lt)) : 0.0);
 }
 
 void check(EffectCheck& k) {
@@ -77,18 +81,10 @@ void check(EffectCheck& k) {
   // Inertia can only explain the part of the dynamic pressure that REAL has and SIM lacks:
   // q_i = C_d rho (v_real^2 - v_sim^2), with v_sim = 0 when SIM's speed is unknown.
   const double vs = std::isnan(speed.sim) ? 0.0 : speed.sim;
-  // The rate-dependent stress and the impact transient both follow the sign of v_real - v_sim: a REAL slower than
-  // its simulation resists less (negative q_i and F_t). Beyond 2 SE each must have that sign (or, speeds
-  // unknown, the same sign as the other).
-  const calibration::Parameter* ft = k.param("F_t");
-  auto sign_of = [](const calibration::Parameter* p) {
-    if (!p) return 0;
-    const double se = std::isfinite(p->stderr_) ? p->stderr_ : 0.0;
-    return p->value > 2.0 * se ? 1 : p->value < -2.0 * se ? -1 : 0;
-  };
-  const int sq = sign_of(q), st = sign_of(ft);
+  // The rate-dependent stress and the impact transient both follow the sign of v_real - v_sim (a REAL slower than
+  // its simulation resists less); the form ties the transient's sign to q_i's (tau_t >= 0), so only q_i's sign
+  // is checked against the speeds.
   const bool slower = q && q->value < 0.0;
-  if (sq * st < 0) k.bad("the rate-dependent stress and the first-contact transient have opposite signs");
   if (std::isnan(speed.real)) {
     k.note("speed unknown: drag coefficient not checked");
   } else if (!slower && !(speed.real > vs)) {
@@ -128,8 +124,8 @@ std::string phrase(const EffectPhrase& f) {
   return "a rate-dependent (inertial / viscous) stress q_i = " + pm(f.P("q_i"), 1e-3, "kPa") +
          " on the cross-section" +
          (f.held("l_m") ? std::string() : ", built up over " + pm(f.P("l_m"), 1e3, "mm")) +
-         ", with a first-contact transient of " + pm(f.P("F_t"), 1.0, "N") + " decaying over " +
-         pm(f.P("l_t"), 1e3, "mm");
+         ", with a first-contact transient of " + pm(f.P("tau_t"), 1.0, "") +
+         " x q_i A_full decaying over " + pm(f.P("l_t"), 1e3, "mm");
 }
 
 }  // namespace
@@ -141,9 +137,8 @@ const EffectModel& inertia_model() {
     e.name = "inertia";
     e.synonyms = {"inertialdrag", "drag", "speed"};
     e.info = {"inertia / rate dependence at speed",
-              "M = S + q_i A(z) (1 - exp(-z / l_m)) + F_t exp(-z / l_t), q_i = C_d rho (v^2 - v_sim^2) + rho "
-              "c_v (v - "
-              "v_sim)",
+              "M = S + q_i [A(z) (1 - exp(-z / l_m)) + tau_t A_full exp(-z / l_t)], q_i = C_d rho (v^2 - "
+              "v_sim^2) + rho c_v (v - v_sim), tau_t >= 0",
               "extra force on the cross-section growing with speed (drag ~ v^2, contact damping ~ v), built "
               "up over a "
               "mobilisation depth, with a transient at first contact"};
@@ -153,16 +148,18 @@ const EffectModel& inertia_model() {
         {"q_i", SharedOver::kCondition,
          "the speeds: C_d rho (v^2 - v_sim^2) + rho c_v (v - v_sim), C_d and c_v material constants; force "
          "q_i A(z)"},
-        {"F_t", SharedOver::kCondition, "first-contact transient: grows with the speed and the foot's area"},
+        {"tau_t", SharedOver::kCondition,
+         "first-contact transient over the rate force q_i A_full: its dependence on the speed is not modelled"},
         {"l_t", SharedOver::kFoot, "decay depth of the transient"},
         {"l_m", SharedOver::kFoot, "mobilisation depth of the flow zone under the foot"}};
     e.condition = TestCondition::kSpeed;
     e.scaling_law =
         "inertia ∝ A(z) (C_d rho Δ(v²) + rho c_v Δv): scales with the cross-section and the speed "
         "difference; independent of bed depth and container width";
-    e.magnitudes = {"q_i", "F_t"};
+    e.magnitudes = {"q_i"};
     e.plausibility =
-        "the sign of q_i and F_t that of v_real - v_sim (REAL slower needs both speeds known); |q_i| <= rho (20 "
+        "the sign of q_i (and of the transient tau_t q_i A_full, tau_t >= 0) that of v_real - v_sim (REAL slower "
+        "needs both speeds known); |q_i| <= rho (20 "
         "|Δ(v²)| + 100 m/s |Δv|), rho = REAL's density or 1500 kg/m^3";
     e.plausibility_source =
         "C_d <= 20 (Katsuragi & Durian 2007 force law); c_v <= 100 m/s, the low end of loose dry "
