@@ -305,12 +305,16 @@ void depth_context(FitResult& r, int skipped) {
 // Area law A = a z^b on given points.
 FitResult fit_area_points(DataSet d, const ModelOptions& options, const std::string& what) {
   require_points(d, 2, what);
-  double a, b;
-  power_guess(d, &a, &b);
   const models::ModelDefinition& def = models::definition(models::ModelKind::kArea);
-  std::vector<Parameter> ps = {param_of(def, "a", a), param_of(def, "b", b)};
-  const ModelFns f = functions(def);
-  FitResult r = fit_generic(std::string(def.name), ps, d, f.value, f.gradient, options.fit);
+  std::vector<Parameter> ps = {param_of(def, "a", 1.0), param_of(def, "b", 1.0)};
+  // A = a Z^b is the power law of the fast path (pressure-sinkage's, docs/statistics.md "Fast path"), with the
+  // same bounds; what it cannot certify (a flat foot's constant area: chi^2 = 0) goes the general way.
+  FitResult r;
+  if (!detail::fit_power_law_full(std::string(def.name), ps, d, options.fit, &r)) {
+    power_guess(d, &ps[0].value, &ps[1].value);
+    const ModelFns f = functions(def);
+    r = fit_generic(std::string(def.name), ps, d, f.value, f.gradient, options.fit);
+  }
   r.target = "area_m2";
   return r;
 }

@@ -335,4 +335,33 @@ TEST(FastFullStatistics, BatchRethrowsTheFirstFailingCurvesError) {
   }
 }
 
+// The area law A = a Z^b is the same power law: the fast path gives the general path's result with every
+// statistic to 1e-9 relative, on the curved feet's exact A(Z) (which is not a pure power law, so the residuals
+// are real) and on measured-style areas with scatter; a flat foot's constant area (an exact fit, chi^2 = 0) is
+// left to the general path, which finds b = 0.
+TEST(FastFullStatistics, AreaLawFitsEqualTheGeneralPathAndAFlatFootsConstantAreaGoesTheGeneralWay) {
+  for (FootShape shape : {FootShape::kHemispherical, FootShape::kSemicylindrical}) {
+    const Foot foot = Foot::paper(shape);
+    const tc::FitResult fast = tc::fit_area_law(foot, 200);
+    const tc::FitResult general = tc::fit_area_law(foot, 200, general_only());
+    EXPECT_TRUE(is_fast(fast)) << fast.statistics.message;
+    EXPECT_FALSE(is_fast(general));
+    expect_same_result(fast, general, kRel);
+  }
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  std::vector<double> z, a;
+  for (int i = 1; i <= 80; ++i) {
+    z.push_back(0.02 * i / 80);
+    a.push_back(0.05 * std::pow(z.back(), 0.6) * (1.0 + 0.01 * nd(rng)));
+  }
+  const tc::FitResult fast = tc::fit_area_law(z, a);
+  EXPECT_TRUE(is_fast(fast));
+  expect_same_result(fast, tc::fit_area_law(z, a, general_only()), kRel);
+  EXPECT_NEAR(fast.parameters[1].value, 0.6, 0.02);
+  const tc::FitResult flat = tc::fit_area_law(Foot::paper(FootShape::kCircular), 50);
+  EXPECT_FALSE(is_fast(flat));
+  EXPECT_NEAR(flat.parameters[1].value, 0.0, 1e-9);
+}
+
 }  // namespace

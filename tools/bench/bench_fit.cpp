@@ -163,6 +163,26 @@ void revised_auto(benchmark::State& state, bool fast) {
   state.counters["Z_t_mm"] = 1e3 * f.value("Z_t");
   state.counters["n"] = f.value("n");
 }
+// The area law A = a Z^b fitted to the hemispherical foot's exact A(Z) at 200 depths (Table 5's analogue), with
+// every statistic: the power-law fast path against the general Ceres path (`fast` = false), same result to 1e-9
+// (test AreaLawFitsEqualTheGeneralPath...).
+void area_law(benchmark::State& state, bool fast) {
+  static const terrafit::geometry::Foot foot =
+      terrafit::geometry::Foot::paper(terrafit::geometry::FootShape::kHemispherical);
+  tc::ModelOptions mo;
+  mo.fit.allow_fast_path = fast;
+  tc::FitResult f;
+  for (auto _ : state) {
+    f = tc::fit_area_law(foot, 200, mo);
+    benchmark::DoNotOptimize(f.statistics.chi2);
+  }
+  state.counters["b"] = f.value("b");
+}
+void BM_FitAreaLaw(benchmark::State& state) { area_law(state, true); }
+BENCHMARK(BM_FitAreaLaw)->Unit(benchmark::kMicrosecond);
+void BM_FitAreaLawGeneral(benchmark::State& state) { area_law(state, false); }
+BENCHMARK(BM_FitAreaLawGeneral)->Unit(benchmark::kMicrosecond);
+
 void BM_FitRevisedZtAuto(benchmark::State& state) { revised_auto(state, true); }
 BENCHMARK(BM_FitRevisedZtAuto)->Unit(benchmark::kMillisecond);
 void BM_FitRevisedZtAutoGeneral(benchmark::State& state) { revised_auto(state, false); }
