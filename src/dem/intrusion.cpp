@@ -80,6 +80,7 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
   const auto wall1 = std::chrono::steady_clock::now();
   const std::clock_t cpu1 = std::clock();
   const std::size_t steps0 = sys.steps();
+  const auto [one0, parallel0] = sys.steps_by_threads();
   std::size_t k = 0;
   for (;;) {
     sys.step();
@@ -126,6 +127,10 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
   r.packing_fraction = bed.packing_fraction;
   r.intrusion_steps = sys.steps() - steps0;
   r.steps = r.intrusion_steps + (loaded ? 0 : bed.steps);
+  r.threads = threads;
+  r.intrusion_steps_one_thread = sys.steps_by_threads().first - one0;
+  r.intrusion_steps_parallel = sys.steps_by_threads().second - parallel0;
+  r.threads_used = 2 * r.intrusion_steps_parallel > r.intrusion_steps ? threads : 1;
   Curve& c = r.curve;
   const double width = std::min(foot.extent_x_m(), foot.extent_y_m());
   std::vector<double> inertial;
@@ -176,7 +181,7 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
   nlohmann::json j = nlohmann::json::parse(scenario_to_json_text(s));
   j["run"] = {{"version", std::string(dem_version())},
               {"seed", bed.seed},
-              {"threads", threads},
+              {"threads", r.threads},
               {"dt_s", dt},
               {"rayleigh_time_s", tr},
               {"skin_m", sys.options().skin},
@@ -191,6 +196,9 @@ IntrusionResult run_intrusion_detailed(const Scenario& s, const ProgressFn& prog
               {"quasi_static", r.quasi_static},
               {"steps", r.steps},
               {"intrusion_steps", r.intrusion_steps},
+              {"intrusion_steps_one_thread", r.intrusion_steps_one_thread},
+              {"intrusion_steps_parallel", r.intrusion_steps_parallel},
+              {"threads_used", r.threads_used},
               {"neighbour_rebuilds", sys.neighbour_rebuilds()},
               {"wall_seconds", r.wall_seconds},
               {"cpu_seconds", r.cpu_seconds},

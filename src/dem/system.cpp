@@ -642,6 +642,8 @@ void System::step() {
   }
   if (!forces_valid_) compute_forces(false);
   const bool adapt = adapt_ && opt_.threads > 1 && n_spheres() >= kParallelMin;
+  // The count this step's loops run on (advance_positions, compute_forces); adapt_threads changes it after.
+  const bool parallel = active_threads_ > 1 && n_spheres() >= kParallelMin;
   const auto t0 = adapt ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
   // Two parallel regions per step: (kick, drift, place, skin test) and (forces, reduction, kick).
   const bool rebuilt = advance_positions();
@@ -649,6 +651,7 @@ void System::step() {
   compute_forces(true);
   time_ += opt_.dt;
   ++steps_;
+  if (parallel) ++parallel_steps_;
   if (adapt) adapt_threads(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), rebuilt);
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "terrafit/dem/bed.h"
@@ -125,12 +126,26 @@ TEST(Intrusion, SameSeedGivesABitIdenticalCurveAndASavedBedIsReused) {
   EXPECT_EQ(rec.combined.meta.medium, "quartz-sand-2");
   std::filesystem::remove(csv);
   // Reuse of the saved bed: same bodies; the saved bed drops residual velocities, so the curves agree
-  // closely but not bit for bit.
-  Scenario again = tiny(1);
+  // closely but not bit for bit. It is pressed with two threads requested: the run block records the request
+  // and the count the steps ran on, one (the bed is below the 5,000 spheres of the parallel loops).
+  Scenario again = tiny(2);
   again.bed_file = path;
   const IntrusionResult c = run_intrusion_detailed(again);
   ASSERT_EQ(c.curve.size(), a.curve.size());
   EXPECT_EQ(c.n_bodies, a.n_bodies);
+  ASSERT_LT(c.n_spheres, 5000u);
+  for (const IntrusionResult* r : {&a, &c}) {
+    const nlohmann::json run = nlohmann::json::parse(r->scenario_json)["run"];
+    EXPECT_EQ(run["threads"], r == &a ? 1 : 2);
+    EXPECT_EQ(run["threads"], r->threads);
+    EXPECT_EQ(run["threads_used"], 1);
+    EXPECT_LE(run["threads_used"].get<int>(), run["threads"].get<int>());
+    EXPECT_EQ(run["intrusion_steps_one_thread"].get<std::size_t>() + run["intrusion_steps_parallel"].get<std::size_t>(),
+              run["intrusion_steps"].get<std::size_t>());
+    EXPECT_EQ(run["intrusion_steps_one_thread"], r->intrusion_steps);
+    EXPECT_EQ(run["intrusion_steps_parallel"], 0);
+    EXPECT_GT(r->intrusion_steps, 0u);
+  }
   for (std::size_t k = 2; k < a.curve.size(); ++k)
     EXPECT_NEAR(c.curve.force_N[k], a.curve.force_N[k], 0.15 * a.curve.force_N.back()) << k;
   const PreparedBed bed = load_bed(path);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -258,6 +259,54 @@ TEST(Parallel, RunningOnFewerThreadsThanRequestedGivesTheSameBits) {
     EXPECT_EQ(two[k].velocity, one[k].velocity);
     EXPECT_EQ(two[k].position, mixed[k].position);
     EXPECT_EQ(two[k].velocity, mixed[k].velocity);
+  }
+}
+
+// The steps are counted on the thread count that ran them (System::steps_by_threads, recorded in a run's `run`
+// block): pinned counts, a switch every 7 steps, and the contention fallback's first period, whose two probe
+// windows of 24 steps run on two threads and then on one whatever the timings say; each pair sums to steps().
+TEST(Parallel, StepsAreCountedOnTheThreadCountThatRanThem) {
+  auto system = [] {
+    auto sys = std::make_unique<System>(soft_spheres(2));
+    sys->walls().x_max = sys->walls().y_max = 0.05;
+    std::mt19937_64 rng(17);
+    std::uniform_real_distribution<double> j(-0.2e-3, 0.2e-3), rr(0.5e-3, 0.9e-3);
+    for (int i = 0; i < 5200; ++i)  // above the serial threshold
+      sys->add_sphere(rr(rng), Vec3(0.0015 + 0.002 * (i % 24) + j(rng), 0.0015 + 0.002 * ((i / 24) % 24) + j(rng),
+                                    0.001 + 0.002 * (i / 576)));
+    return sys;
+  };
+  using Counts = std::pair<std::size_t, std::size_t>;  // steps on one thread, on options().threads
+  {
+    auto sys = system();
+    sys->set_running_threads(1);
+    sys->run(10);
+    EXPECT_EQ(sys->steps_by_threads(), Counts(10, 0));
+    sys->set_running_threads(2);
+    sys->run(5);
+    EXPECT_EQ(sys->steps_by_threads(), Counts(10, 5));
+    for (int k = 0; k < 28; ++k) {  // switched every 7 steps, starting on one: 14 + 14
+      if (k % 7 == 0) sys->set_running_threads(1 + (k / 7) % 2);
+      sys->step();
+    }
+    EXPECT_EQ(sys->steps_by_threads(), Counts(24, 19));
+    EXPECT_EQ(sys->steps_by_threads().first + sys->steps_by_threads().second, sys->steps());
+  }
+  {
+    auto sys = system();  // adapting (the default): 24 steps on the requested two, 24 on one, then it decides
+    sys->run(48);
+    EXPECT_EQ(sys->steps_by_threads(), Counts(24, 24));
+    EXPECT_EQ(sys->thread_decisions().first + sys->thread_decisions().second, 1u);
+    sys->run(2);
+    EXPECT_EQ(sys->steps_by_threads().first + sys->steps_by_threads().second, 50u);
+    EXPECT_EQ(sys->steps_by_threads().second, sys->running_threads() > 1 ? 26u : 24u);
+  }
+  {
+    System small(soft_spheres(2));  // below 5,000 spheres every step runs on one thread, whatever was requested
+    small.walls().x_max = small.walls().y_max = 0.02;
+    for (int i = 0; i < 100; ++i) small.add_sphere(0.6e-3, Vec3(0.002 + 0.0018 * (i % 10), 0.002 + 0.0018 * (i / 10), 0.002));
+    small.run(20);
+    EXPECT_EQ(small.steps_by_threads(), Counts(20, 0));
   }
 }
 

@@ -222,6 +222,9 @@ int run_simulate(const SimulateCliOptions& o, CLI::App& sub) {
               << std::setprecision(4)
               << static_cast<double>(r.n_spheres) * static_cast<double>(r.intrusion_steps) / r.intrusion_wall_seconds
               << " particle-timesteps/s (CPU " << std::setprecision(3) << r.intrusion_cpu_seconds << " s)\n";
+  if (r.threads > 1)  // the contention fallback may run steps on one thread (docs/dem.md); the result is the same
+    std::cout << "  threads: " << r.threads << " requested, " << r.threads_used << " used (intrusion steps on "
+              << r.threads << ": " << r.intrusion_steps_parallel << ", on 1: " << r.intrusion_steps_one_thread << ")\n";
   std::cout << std::setprecision(4) << "  free surface " << r.free_surface_z_m * 1e3 << " mm above the floor, packing "
             << r.packing_fraction << "\n";
   std::cout << "  speed " << s.intrusion.speed_m_per_s * 1e3 << " mm/s, max inertial number " << r.max_inertial_number

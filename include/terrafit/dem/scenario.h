@@ -281,6 +281,13 @@ struct IntrusionResult {
   bool quasi_static = true;        // max_inertial_number <= intrusion.inertial_number_limit
   std::size_t steps = 0;           // total time steps (preparation + intrusion)
   std::size_t intrusion_steps = 0;
+  // Threads: `threads` is the requested count (numerics.threads, 0 resolved to the cores), which fixes the
+  // force loop's chunks and so the result; the contention fallback (System::step) may run steps on one thread
+  // instead. Intrusion steps run on one thread and on `threads` > 1 (their sum is intrusion_steps; below
+  // 5,000 spheres every step runs on one), and the count that ran more than half of them (1 or threads).
+  int threads = 1;
+  std::size_t intrusion_steps_one_thread = 0, intrusion_steps_parallel = 0;
+  int threads_used = 1;
   double wall_seconds = 0.0;       // elapsed time of the whole run [s]
   double intrusion_wall_seconds = 0.0;
   double cpu_seconds = 0.0;        // process CPU time of the whole run, all threads [s]

@@ -155,6 +155,10 @@ class System {
   // thread and on options().threads (System::step).
   int running_threads() const { return active_threads_; }
   std::pair<std::size_t, std::size_t> thread_decisions() const { return {adapt_decisions_[0], adapt_decisions_[1]}; }
+  // Steps run so far on one thread and on options().threads > 1 (their sum is steps()): what the fallback and
+  // set_running_threads actually used. Systems below the parallel threshold (5,000 spheres) run every step on
+  // one thread, whatever options().threads.
+  std::pair<std::size_t, std::size_t> steps_by_threads() const { return {steps_ - parallel_steps_, parallel_steps_}; }
   // Runs the steps on n threads (clamped to 1 .. options().threads) from now on, without adapting; the
   // results do not change.
   void set_running_threads(int n);
@@ -208,6 +212,7 @@ class System {
   PairConstants pc_pp_, pc_pf_, pc_pw_;
   double time_ = 0.0;
   std::size_t steps_ = 0, rebuilds_ = 0;
+  std::size_t parallel_steps_ = 0;  // steps whose loops ran on options().threads > 1 threads
 
   // Bodies (SoA).
   std::vector<double> bx_, by_, bz_, bvx_, bvy_, bvz_, bwx_, bwy_, bwz_;  // centre, velocity, omega (world)
