@@ -13,4 +13,8 @@ if(TARGET terrafit_cli)
   terrafit_add_test(bulk_test_cli SOURCES test_bulk_cli.cpp LIBS terrafit::io TIMEOUT 60)
   target_compile_definitions(test_bulk_test_cli PRIVATE TERRAFIT_CLI="$<TARGET_FILE:terrafit_cli>")
   add_dependencies(test_bulk_test_cli terrafit_cli)
+  # The calibrated sand presets' names in every command that takes a sand (dem::calibrated_sand_presets()).
+  terrafit_add_test(presets_cli SOURCES test_presets_cli.cpp LIBS terrafit::dem terrafit::io TIMEOUT 60)
+  target_compile_definitions(test_presets_cli PRIVATE TERRAFIT_CLI="$<TARGET_FILE:terrafit_cli>")
+  add_dependencies(test_presets_cli terrafit_cli)
 endif()
